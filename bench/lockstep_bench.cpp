@@ -121,14 +121,16 @@ std::vector<couav::world::Action> trivial_actions(int num_tasks, const std::vect
 // A station as a participant of its own: Observation in, Actions out, on a thread.
 class TrivialStation {
  public:
-  TrivialStation(std::uint32_t domain, int station)
+  // `lockstep_profile`: the deployment's (in_process_keep_all beside an EmbeddedSystem).
+  TrivialStation(std::uint32_t domain, int station,
+                 std::string_view lockstep_profile = tp::profiles::kReliableKeepAll)
       : station_(station),
         participant_(domain, tp::default_participant_profile(), tp::default_profiles_file(),
                      "trivial_station/" + std::to_string(station)),
         observations_(participant_,
                       std::string(tp::topics::kObservation) + "/" + std::to_string(station),
-                      tp::profiles::kReliableKeepAll),
-        actions_(participant_, tp::topics::kActions, tp::profiles::kReliableKeepAll),
+                      lockstep_profile),
+        actions_(participant_, tp::topics::kActions, lockstep_profile),
         thread_([this] { serve(); }) {}
   ~TrivialStation() {
     stop_ = true;
@@ -136,6 +138,10 @@ class TrivialStation {
   }
   TrivialStation(const TrivialStation&) = delete;
   TrivialStation& operator=(const TrivialStation&) = delete;
+  // As StationAgentNode::wait_for_peers: both sides of both matches before a run.
+  bool wait_for_peers(std::chrono::milliseconds timeout) {
+    return observations_.wait_for_matched(1, timeout) && actions_.wait_for_matched(1, timeout);
+  }
 
  private:
   void serve() {
@@ -394,7 +400,13 @@ class Embedded final : public Deployment {
                       .station_agents = !trivial}) {
     if (trivial) {
       for (int g = 0; g < cfg.world.num_stations; ++g) {
-        trivial_.push_back(std::make_unique<TrivialStation>(domain, g));
+        trivial_.push_back(
+            std::make_unique<TrivialStation>(domain, g, tp::profiles::kInProcessKeepAll));
+      }
+      for (const auto& t : trivial_) {
+        if (!t->wait_for_peers(std::chrono::seconds(30))) {
+          throw std::runtime_error("embedded: a trivial station did not match fleet_sim");
+        }
       }
     }
   }
@@ -653,15 +665,6 @@ double status_rtt_us(const ControlClient& fleet) {
     rtt.push_back(micros(Clock::now() - t0));
   }
   return median(rtt);
-}
-
-// The stations' total compute so far (StationStatus.mean_compute_us over every observation).
-double stations_compute_s(const Deployment& d, double observations_per_station) {
-  double total = 0.0;
-  for (const auto& s : d.stations()) {
-    total += s.station_status().mean_compute_us() * observations_per_station * 1e-6;
-  }
-  return total;
 }
 
 // --- Hops: the floor under a step ------------------------------------------------------------
@@ -959,7 +962,6 @@ struct Setup {
   bool trivial = false;
   std::unique_ptr<Deployment> deployment;
   std::vector<Rep> reps;
-  double observations = 0.0;  // per station so far (for the stations' mean compute)
 };
 
 double med(const std::vector<Rep>& v, double Rep::*field) {
@@ -968,48 +970,45 @@ double med(const std::vector<Rep>& v, double Rep::*field) {
   return median(x);
 }
 
+// A training run through the cores and through each set-up with the method's agents. The same
+// rounds (checked) mean the same decisions and gradient updates, so the core's time is the
+// work of the policies, the learners and the world, and the services' extra CPU time is the
+// middleware's (DDS, gRPC, the nodes' conversions, the collector's store). On the wall clock,
+// the stations compute at the same time as each other, so the middleware's share is read from
+// the steps themselves: their time outside the policies (step_us) plus the episodes' ends.
 void print_training_share(const Options& o, const couav::config::Config& cfg,
                           std::vector<Setup>& setups) {
   const std::string method = "couav-pro";
   const RunSpec spec{"core-train", method, o.train_episodes, 0, cfg.seed};
   const CoreRun core = play_core(cfg, spec, false);
   std::cout << "\nA training run: " << method << ", " << o.train_episodes << " episodes, "
-            << core.steps << " steps\n"
-            << "| set-up | wall s | world s | policies on the critical path s | policies, every"
-               " station s | CPU s, every thread | middleware and waiting, share of wall |"
-               " middleware, share of CPU | Status polls (round trip us), share of wall |"
-               " rounds differing from core |\n"
-            << "|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|\n";
-  std::cout << "| core (no middleware) | " << fixed(core.wall_s, 2) << " | "
-            << fixed(core.world_s, 3) << " | " << fixed(core.compute_s, 2) << " | "
-            << fixed(core.compute_s, 2) << " | " << fixed(core.wall_s, 2) << " | "
-            << fixed(100.0 * (core.wall_s - core.world_s - core.compute_s) / core.wall_s, 1)
-            << " % (conversions, link core) | | | |\n";
-  const double cores = std::max(1U, std::thread::hardware_concurrency());
+            << core.steps << " steps; core: " << fixed(core.compute_s, 2)
+            << " s in the policies and learners, " << fixed(core.world_s, 3) << " s in the world\n"
+            << "| set-up | wall s | CPU s, every thread | middleware CPU s (CPU - core's) | share of"
+               " CPU | steps outside the policies + episode ends, s | share of wall | gRPC: Status"
+               " polls x round trip (us), share of wall | rounds differing from core |\n"
+            << "|---|---:|---:|---:|---:|---:|---:|---:|---:|\n";
+  std::cout << "| core (no middleware, one thread) | " << fixed(core.wall_s, 2) << " | "
+            << fixed(core.wall_s, 2) << " | 0 | 0 % | "
+            << fixed(core.wall_s - core.compute_s - core.world_s, 3) << " | "
+            << fixed(100.0 * (core.wall_s - core.compute_s - core.world_s) / core.wall_s, 1)
+            << " % | | |\n";
   for (auto& s : setups) {
     if (s.trivial || o.method != method) continue;  // the deployment's stations must learn
     const Deployment& d = *s.deployment;
-    const double before = stations_compute_s(d, s.observations);
     const auto request =
         start_request("lockstep-train-" + s.name, method, o.train_episodes, 0, cfg.seed);
     const ServicesRun run = run_services(d, request);
-    s.observations += run.timing.at("steps") + run.timing.at("episodes");
-    const double policies = stations_compute_s(d, s.observations) - before;
     const double wall = run.timing.at("run_s");
-    const double world = run.timing.at("world_s");
-    // On the critical path: each step's slowest station, plus the end-of-episode learning (the
-    // done observations' updates, not reported in Actions), which the stations do at the same
-    // time as each other on the machine's cores while the next episode starts.
-    const double done_learning = std::max(0.0, policies - run.timing.at("compute_reported_s"));
-    const double stations = static_cast<double>(d.stations().size());
-    const double critical =
-        run.timing.at("compute_critical_s") + done_learning / std::min(stations, cores);
+    const double outside = (run.timing.at("step_us_mean") * run.timing.at("steps") +
+                            run.timing.at("episode_end_us_mean") * run.timing.at("episodes")) *
+                           1e-6;
+    const double middleware_cpu = run.cpu_s - core.wall_s;
     const double rtt = status_rtt_us(d.fleet());
-    std::cout << "| " << s.name << " | " << fixed(wall, 2) << " | " << fixed(world, 3) << " | "
-              << fixed(critical, 2) << " | " << fixed(policies, 2) << " | " << fixed(run.cpu_s, 2)
-              << " | " << fixed(100.0 * (wall - world - critical) / wall, 1) << " % | "
-              << fixed(100.0 * (run.cpu_s - policies - world) / run.cpu_s, 1) << " % | "
-              << run.polls << " (" << fixed(rtt, 0) << "), "
+    std::cout << "| " << s.name << " | " << fixed(wall, 2) << " | " << fixed(run.cpu_s, 2) << " | "
+              << fixed(middleware_cpu, 2) << " | " << fixed(100.0 * middleware_cpu / run.cpu_s, 1)
+              << " % | " << fixed(outside, 3) << " | " << fixed(100.0 * outside / wall, 1)
+              << " % | " << run.polls << " x " << fixed(rtt, 0) << ", "
               << fixed(100.0 * run.polls * rtt * 1e-6 / wall, 2) << " % | "
               << differences(core.rounds, run.rounds) << " |\n";
   }
@@ -1046,7 +1045,7 @@ int run(const Options& o) {
       setups.push_back({"embedded", trivial,
                         std::make_unique<Embedded>(
                             cfg, info.name, trivial ? kEmbeddedTrivial : kEmbedded, trivial),
-                        {}, 0.0});
+                        {}});
     }
     if (o.processes) {
       setups.push_back({"processes", trivial,
@@ -1054,7 +1053,7 @@ int run(const Options& o) {
                                                     cfg.world.num_stations,
                                                     trivial ? kProcessesTrivial : kProcesses,
                                                     trivial),
-                        {}, 0.0});
+                        {}});
     }
   }
   std::cout << "services up in " << fixed(seconds(Clock::now() - s0), 1) << " s\n" << std::flush;
@@ -1073,7 +1072,6 @@ int run(const Options& o) {
                         info.name, 0, o.episodes, cfg.seed);
       const ServicesRun services = run_services(*s.deployment, request);
       s.reps.push_back(rep_of(services, cores[s.trivial]));
-      s.observations += services.timing.at("steps") + services.timing.at("episodes");
     }
     std::cout << "repetition " << r + 1 << " (median step, compute excluded, us):";
     for (const auto& [trivial, reps] : core_reps) {

@@ -23,6 +23,13 @@
     reliable_keep_all  RELIABLE, KEEP_ALL, VOLATILE: clock, observations, actions, link
                        request/response. Nothing is dropped: a full reader blocks the writer
                        (flow control) instead of losing a sample.
+    in_process_keep_all  BEST_EFFORT, KEEP_ALL, VOLATILE: the same topics when every service
+                       is in one process (EmbeddedSystem: couav run, couav experiment). Intra-process
+                       delivery (library_settings below) hands each sample to the reader's
+                       history inside write(); with KEEP_ALL and no resource limits nothing can
+                       be dropped there, and RELIABLE's heartbeat + acknack per sample only
+                       cost time: half of a lockstep step here (docs/PERFORMANCE.md, issue 5).
+                       Never across processes: over UDP or shared memory a sample can be lost.
     metrics            RELIABLE, KEEP_ALL, TRANSIENT_LOCAL: metrics topics, so a collector that
                        joins late still receives every sample written before it matched.
     latest_state       RELIABLE, KEEP_LAST 1 per instance, TRANSIENT_LOCAL: heartbeat/lifecycle,
@@ -33,6 +40,10 @@
   Unbounded sequences need PREALLOCATED_WITH_REALLOC payloads (sizes grow per sample).
 -->
 <dds xmlns="http://www.eprosima.com/XMLSchemas/fastRTPS_Profiles">
+  <!-- Intra-process delivery (the default, stated because in_process_keep_all relies on it). -->
+  <library_settings>
+    <intraprocess_delivery>FULL</intraprocess_delivery>
+  </library_settings>
   <profiles>
     <transport_descriptors>
       <transport_descriptor>
@@ -149,6 +160,52 @@
       <qos>
         <reliability>
           <kind>RELIABLE</kind>
+        </reliability>
+        <durability>
+          <kind>VOLATILE</kind>
+        </durability>
+      </qos>
+      <historyMemoryPolicy>PREALLOCATED_WITH_REALLOC</historyMemoryPolicy>
+    </data_reader>
+
+    <!-- in_process_keep_all: the lockstep data plane inside one process (see above). -->
+    <data_writer profile_name="in_process_keep_all">
+      <topic>
+        <historyQos>
+          <kind>KEEP_ALL</kind>
+        </historyQos>
+        <resourceLimitsQos>
+          <max_samples>0</max_samples>
+          <max_instances>0</max_instances>
+          <max_samples_per_instance>0</max_samples_per_instance>
+          <allocated_samples>64</allocated_samples>
+        </resourceLimitsQos>
+      </topic>
+      <qos>
+        <reliability>
+          <kind>BEST_EFFORT</kind>
+        </reliability>
+        <durability>
+          <kind>VOLATILE</kind>
+        </durability>
+      </qos>
+      <historyMemoryPolicy>PREALLOCATED_WITH_REALLOC</historyMemoryPolicy>
+    </data_writer>
+    <data_reader profile_name="in_process_keep_all">
+      <topic>
+        <historyQos>
+          <kind>KEEP_ALL</kind>
+        </historyQos>
+        <resourceLimitsQos>
+          <max_samples>0</max_samples>
+          <max_instances>0</max_instances>
+          <max_samples_per_instance>0</max_samples_per_instance>
+          <allocated_samples>64</allocated_samples>
+        </resourceLimitsQos>
+      </topic>
+      <qos>
+        <reliability>
+          <kind>BEST_EFFORT</kind>
         </reliability>
         <durability>
           <kind>VOLATILE</kind>

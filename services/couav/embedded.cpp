@@ -36,6 +36,8 @@ struct EmbeddedSystem::Impl {
 EmbeddedSystem::EmbeddedSystem(const config::Config& cfg, EmbeddedOptions options)
     : impl_(std::make_unique<Impl>()) {
   const auto& info = methods::method_info(options.method);
+  // Every service of the lockstep is in this process: its topics need no RELIABLE protocol.
+  const std::string in_process{transport::profiles::kInProcessKeepAll};
   impl_->collector = std::make_unique<metrics_collector::MetricsCollectorNode>(
       metrics_collector::NodeOptions{.domain_id = options.domain_id,
                                      .grpc_address = "127.0.0.1:0",
@@ -45,7 +47,8 @@ EmbeddedSystem::EmbeddedSystem(const config::Config& cfg, EmbeddedOptions option
   impl_->link = std::make_unique<satellite_link::SatelliteLinkNode>(
       satellite_link::NodeOptions{.domain_id = options.domain_id,
                                   .grpc_address = "127.0.0.1:0",
-                                  .participant_profile = options.participant_profile});
+                                  .participant_profile = options.participant_profile,
+                                  .lockstep_profile = in_process});
   std::vector<int> stations;
   if (!options.station_agents) {
     // none: the caller's own participants answer the observations
@@ -61,14 +64,16 @@ EmbeddedSystem::EmbeddedSystem(const config::Config& cfg, EmbeddedOptions option
                                    .method = info.name,
                                    .station = g,
                                    .participant_profile = options.participant_profile,
-                                   .checkpoint_path = {}}));
+                                   .checkpoint_path = {},
+                                   .lockstep_profile = in_process}));
   }
   impl_->fleet = std::make_unique<fleet_sim::FleetSimNode>(
       fleet_sim::NodeOptions{.domain_id = options.domain_id,
                              .grpc_address = "127.0.0.1:0",
                              .step_deadline = options.step_deadline,
                              .startup_timeout = std::chrono::milliseconds(30000),
-                             .participant_profile = options.participant_profile});
+                             .participant_profile = options.participant_profile,
+                             .lockstep_profile = in_process});
   impl_->metrics_client.emplace(loopback(impl_->collector->grpc_port()));
   impl_->link_client.emplace(loopback(impl_->link->grpc_port()));
   impl_->fleet_client.emplace(loopback(impl_->fleet->grpc_port()));
@@ -83,6 +88,15 @@ EmbeddedSystem::EmbeddedSystem(const config::Config& cfg, EmbeddedOptions option
     c->wait_until_serving(std::chrono::seconds(10));
     c->change_state(control::TRANSITION_CONFIGURE, yaml);
     c->change_state(control::TRANSITION_ACTIVATE);
+  }
+  // fleet_sim waits for its own endpoints at Start; the peers' side of each match is waited
+  // for here (the lockstep topics are best effort in one process: in_process_keep_all).
+  const auto peers_timeout = std::chrono::milliseconds(30000);
+  bool matched = impl_->link->wait_for_peers(peers_timeout);
+  for (const auto& a : impl_->agents) matched = matched && a->wait_for_peers(peers_timeout);
+  if (!matched) {
+    throw std::runtime_error("embedded: the services' DDS endpoints did not match within 30 s (DDS domain " +
+                             std::to_string(options.domain_id) + ")");
   }
 }
 

@@ -185,6 +185,7 @@ struct FleetSimNode::Impl {
   transport::Reader<msg::Actions> actions_reader;
   transport::Writer<msg::LinkRequest> link_writer;
   transport::Reader<msg::LinkResponse> link_reader;
+  bool link_idle = false;  // the last LinkResponse's idle (run thread only)
   transport::Writer<msg::EpisodeMetrics> metrics_writer;
 
   // Run state, guarded by mutex.
@@ -355,10 +356,20 @@ struct FleetSimNode::Impl {
            m.phase() == static_cast<std::uint8_t>(sim.phase()) && m.step() == sim.step();
   }
 
+  // One LinkRequest/LinkResponse round trip: this step's uplinks up, what is due at it down.
+  // Skipped when the link said it is idle (simulated time, nothing in flight) and there is
+  // nothing to send: its answer would be empty, so the step's deliveries and traffic are the
+  // same, and a step costs one round trip (observations/actions) instead of two. The first
+  // step of a round always asks: it starts the round's random streams in the link.
   void exchange_with_link(FleetSim& sim) {
+    std::vector<world::StationNews> uplinks = sim.uplinks();
+    if (link_idle && uplinks.empty() && sim.step() != 0) {
+      sim.deliver({}, 0, 0.0, 0.0, 0);
+      return;
+    }
     msg::LinkRequest request;
     stamp(request, sim);
-    for (const auto& n : sim.uplinks()) request.uplinks().push_back(to_msg(n));
+    for (const auto& n : uplinks) request.uplinks().push_back(to_msg(n));
     link_writer.write(request);
     const auto deadline = Clock::now() + options.step_deadline;
     std::vector<msg::LinkResponse> responses;
@@ -378,6 +389,7 @@ struct FleetSimNode::Impl {
         }
         sim.deliver(deliveries, static_cast<int>(r.messages()), r.bytes(), r.cost(),
                     static_cast<int>(r.lost()));
+        link_idle = r.idle();
         return;
       }
       const auto left =
@@ -662,15 +674,15 @@ FleetSimNode::Impl::Impl(NodeOptions o)
                   options.participant_profile.empty() ? transport::default_participant_profile()
                                                       : options.participant_profile,
                   transport::default_profiles_file(), "fleet_sim"),
-      clock_writer(participant, tp::kClock, pr::kReliableKeepAll),
-      global_writer(participant, tp::kGlobalObservation, pr::kReliableKeepAll),
-      actions_reader(participant, tp::kActions, pr::kReliableKeepAll),
-      link_writer(participant, tp::kLinkRequest, pr::kReliableKeepAll),
-      link_reader(participant, tp::kLinkResponse, pr::kReliableKeepAll),
+      clock_writer(participant, tp::kClock, options.lockstep_profile),
+      global_writer(participant, tp::kGlobalObservation, options.lockstep_profile),
+      actions_reader(participant, tp::kActions, options.lockstep_profile),
+      link_writer(participant, tp::kLinkRequest, options.lockstep_profile),
+      link_reader(participant, tp::kLinkResponse, options.lockstep_profile),
       metrics_writer(participant, tp::kEpisodeMetrics, pr::kMetrics) {
   for (int g = 0; g < 4; ++g) {
     observation_writers.push_back(std::make_unique<transport::Writer<msg::Observation>>(
-        participant, observation_topic(g), pr::kReliableKeepAll));
+        participant, observation_topic(g), options.lockstep_profile));
   }
   run_control = std::make_unique<RunControlService>(*this);
   lifecycle_service = std::make_unique<service::LifecycleService>(lifecycle);

@@ -131,6 +131,7 @@ struct SatelliteLinkNode::Impl {
                             (after.downlink.bytes_submitted - before.downlink.bytes_submitted)));
     response.cost(after.end_to_end.cost - before.end_to_end.cost);
     response.lost(static_cast<std::uint32_t>(after.end_to_end.lost() - before.end_to_end.lost()));
+    response.idle(!wall && !link->next_delivery_step().has_value());
     if (messages > 0 || !deliveries.empty()) {
       msg::LinkMetrics m;
       m.run_id(request.run_id());
@@ -284,8 +285,8 @@ SatelliteLinkNode::Impl::Impl(NodeOptions o)
                   options.participant_profile.empty() ? transport::default_participant_profile()
                                                       : options.participant_profile,
                   transport::default_profiles_file(), "satellite_link"),
-      request_reader(participant, tp::kLinkRequest, pr::kReliableKeepAll),
-      response_writer(participant, tp::kLinkResponse, pr::kReliableKeepAll),
+      request_reader(participant, tp::kLinkRequest, options.lockstep_profile),
+      response_writer(participant, tp::kLinkResponse, options.lockstep_profile),
       metrics_writer(participant, tp::kLinkMetrics, pr::kMetrics) {
   control_service = std::make_unique<ControlService>(*this);
   lifecycle_service = std::make_unique<service::LifecycleService>(lifecycle);
@@ -297,6 +298,10 @@ SatelliteLinkNode::SatelliteLinkNode(NodeOptions options)
     : impl_(std::make_unique<Impl>(std::move(options))) {}
 SatelliteLinkNode::~SatelliteLinkNode() = default;
 int SatelliteLinkNode::grpc_port() const { return impl_->server->port(); }
+bool SatelliteLinkNode::wait_for_peers(std::chrono::milliseconds timeout) const {
+  return impl_->request_reader.wait_for_matched(1, timeout) &&
+         impl_->response_writer.wait_for_matched(1, timeout);
+}
 void SatelliteLinkNode::stop() { impl_->stop(); }
 void SatelliteLinkNode::wait() { service::wait_until_done(impl_->lifecycle, impl_->finished); }
 

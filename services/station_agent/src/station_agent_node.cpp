@@ -349,14 +349,14 @@ StationAgentNode::Impl::Impl(NodeOptions o)
                   options.participant_profile.empty() ? transport::default_participant_profile()
                                                       : options.participant_profile,
                   transport::default_profiles_file(), name),
-      actions_writer(participant, tp::kActions, pr::kReliableKeepAll),
+      actions_writer(participant, tp::kActions, options.lockstep_profile),
       training_writer(participant, tp::kTrainingMetrics, pr::kMetrics) {
   if (options.station >= 0) {
     observation_reader.emplace(
         participant, std::string(tp::kObservation) + "/" + std::to_string(options.station),
-        pr::kReliableKeepAll);
+        options.lockstep_profile);
   } else {
-    global_reader.emplace(participant, tp::kGlobalObservation, pr::kReliableKeepAll);
+    global_reader.emplace(participant, tp::kGlobalObservation, options.lockstep_profile);
   }
   control_service = std::make_unique<ControlService>(*this);
   lifecycle_service = std::make_unique<service::LifecycleService>(lifecycle);
@@ -369,6 +369,12 @@ StationAgentNode::StationAgentNode(NodeOptions options)
 StationAgentNode::~StationAgentNode() = default;
 int StationAgentNode::grpc_port() const { return impl_->server->port(); }
 std::string StationAgentNode::participant_name() const { return impl_->name; }
+bool StationAgentNode::wait_for_peers(std::chrono::milliseconds timeout) const {
+  const bool observations = impl_->observation_reader
+                                ? impl_->observation_reader->wait_for_matched(1, timeout)
+                                : impl_->global_reader->wait_for_matched(1, timeout);
+  return observations && impl_->actions_writer.wait_for_matched(1, timeout);
+}
 void StationAgentNode::stop() { impl_->stop(); }
 void StationAgentNode::wait() { service::wait_until_done(impl_->lifecycle, impl_->finished); }
 

@@ -38,6 +38,10 @@ inline constexpr std::string_view kParticipantClient = "couav_participant_client
 inline constexpr std::string_view kDiscoveryServer = "discovery_server";
 // Data writer / reader profiles (the same name on both sides).
 inline constexpr std::string_view kReliableKeepAll = "reliable_keep_all";
+/// The lockstep data plane when every participant is in one process (EmbeddedSystem): there
+/// Fast DDS delivers a sample into the reader's history inside write(), so none can be lost and
+/// RELIABLE's per-sample heartbeat and acknack only cost time (docs/INTERFACES.md).
+inline constexpr std::string_view kInProcessKeepAll = "in_process_keep_all";
 inline constexpr std::string_view kMetrics = "metrics";
 inline constexpr std::string_view kLatestState = "latest_state";
 }  // namespace profiles

@@ -14,6 +14,7 @@
 #include <cstdint>
 #include <memory>
 #include <string>
+#include "couav/transport/topics.hpp"
 
 namespace couav::fleet_sim {
 
@@ -23,6 +24,9 @@ struct NodeOptions {
   std::chrono::milliseconds step_deadline{10000};
   std::chrono::milliseconds startup_timeout{30000};  // for the participants to be matched
   std::string participant_profile;  // empty: $COUAV_DDS_PROFILE or couav_participant
+  /// The writer/reader profile of the lockstep topics: reliable_keep_all between processes,
+  /// in_process_keep_all when every service is in this process (EmbeddedSystem).
+  std::string lockstep_profile{transport::profiles::kReliableKeepAll};
 };
 
 class FleetSimNode {

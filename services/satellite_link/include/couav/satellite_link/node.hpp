@@ -5,9 +5,11 @@
 // simulated time, so the answer depends on the step, never on when the request arrived.
 #pragma once
 
+#include <chrono>
 #include <cstdint>
 #include <memory>
 #include <string>
+#include "couav/transport/topics.hpp"
 
 namespace couav::satellite_link {
 
@@ -15,6 +17,9 @@ struct NodeOptions {
   std::uint32_t domain_id = 0;
   std::string grpc_address = "127.0.0.1:0";
   std::string participant_profile;  // empty: $COUAV_DDS_PROFILE or couav_participant
+  /// The writer/reader profile of the lockstep topics: reliable_keep_all between processes,
+  /// in_process_keep_all when every service is in this process (EmbeddedSystem).
+  std::string lockstep_profile{transport::profiles::kReliableKeepAll};
 };
 
 class SatelliteLinkNode {
@@ -25,6 +30,11 @@ class SatelliteLinkNode {
   SatelliteLinkNode& operator=(const SatelliteLinkNode&) = delete;
 
   [[nodiscard]] int grpc_port() const;
+  /// True once this node's lockstep reader and writer each see their peer (fleet_sim), false on
+  /// timeout. A best-effort profile (in_process_keep_all) cannot repair a sample written in the
+  /// moment between one side matching and the other, so EmbeddedSystem waits for this on every
+  /// node before a run starts.
+  [[nodiscard]] bool wait_for_peers(std::chrono::milliseconds timeout) const;
   void wait();
   void stop();
 

@@ -4,9 +4,11 @@
 // agent from the configuration; activate starts answering observations.
 #pragma once
 
+#include <chrono>
 #include <cstdint>
 #include <memory>
 #include <string>
+#include "couav/transport/topics.hpp"
 
 namespace couav::station_agent {
 
@@ -17,6 +19,9 @@ struct NodeOptions {
   int station = -1;                 // 0..3, or -1 (kCentral) for a centralised method
   std::string participant_profile;  // empty: $COUAV_DDS_PROFILE or couav_participant
   std::string checkpoint_path;      // if set: saved atomically after every training episode
+  /// The writer/reader profile of the lockstep topics: reliable_keep_all between processes,
+  /// in_process_keep_all when every service is in this process (EmbeddedSystem).
+  std::string lockstep_profile{transport::profiles::kReliableKeepAll};
 };
 
 class StationAgentNode {
@@ -28,6 +33,11 @@ class StationAgentNode {
 
   [[nodiscard]] int grpc_port() const;
   [[nodiscard]] std::string participant_name() const;
+  /// True once this node's lockstep reader and writer each see their peer (fleet_sim), false on
+  /// timeout. A best-effort profile (in_process_keep_all) cannot repair a sample written in the
+  /// moment between one side matching and the other, so EmbeddedSystem waits for this on every
+  /// node before a run starts.
+  [[nodiscard]] bool wait_for_peers(std::chrono::milliseconds timeout) const;
   void wait();
   void stop();
 

@@ -155,10 +155,9 @@ class TrivialStation {
         if (m.done()) continue;
         const auto t0 = Clock::now();
         const auto row = static_cast<std::size_t>(m.num_tasks()) + 1;
-        const auto chosen = trivial_actions(m.num_tasks(), m.deciding_uavs(),
-                                            [&](std::size_t i, int task) {
-                                              return m.masks()[i * row + task] != 0;
-                                            });
+        const auto chosen = trivial_actions(
+            m.num_tasks(), m.deciding_uavs(),
+            [&](std::size_t i, int task) { return m.masks()[i * row + task] != 0; });
         out.actions().clear();
         for (const auto& a : chosen) {
           couav::msg::Action x;
@@ -259,8 +258,8 @@ class LinkCore {
     if (key != round_) {
       round_ = key;
       link_.begin_round(couav::util::stream_seed(
-          seed_, (static_cast<std::uint64_t>(key.first) << 32U) +
-                     static_cast<std::uint64_t>(key.second)));
+          seed_,
+          (static_cast<std::uint64_t>(key.first) << 32U) + static_cast<std::uint64_t>(key.second)));
     }
     const auto before = link_.stats();
     for (const auto& news : sim.uplinks()) {
@@ -441,7 +440,8 @@ class Processes final : public Deployment {
       args.insert(args.end(), common.begin(), common.end());
       return args;
     };
-    metrics_.emplace(*spawn(couav, with({"metrics_collector", "--db", db_, "--http", "127.0.0.1:0"}),
+    metrics_.emplace(*spawn(couav,
+                            with({"metrics_collector", "--db", db_, "--http", "127.0.0.1:0"}),
                             "metrics_collector", tag));
     spawn(couav, with({"satellite_link"}), "satellite_link", tag);
     std::vector<int> ids;
@@ -526,14 +526,14 @@ class Processes final : public Deployment {
   // stdout until the line that says it is up: "...: gRPC on port N" (its control client is
   // returned) or "...: ready" (a trivial station, no gRPC).
   std::optional<ControlClient> spawn(const std::string& program,
-                                     const std::vector<std::string>& args,
-                                     const std::string& name, const std::string& tag) {
+                                     const std::vector<std::string>& args, const std::string& name,
+                                     const std::string& tag) {
     int fds[2];
     if (pipe2(fds, O_CLOEXEC) != 0) throw std::runtime_error("pipe2 failed");
     Child child;
-    child.log = (std::filesystem::temp_directory_path() /
-                 ("couav-lockstep-" + tag + "-" + name + ".log"))
-                    .string();
+    child.log =
+        (std::filesystem::temp_directory_path() / ("couav-lockstep-" + tag + "-" + name + ".log"))
+            .string();
     std::vector<std::string> argv_text = {program};
     argv_text.insert(argv_text.end(), args.begin(), args.end());
     std::vector<char*> argv;
@@ -597,7 +597,7 @@ class Processes final : public Deployment {
 struct ServicesRun {
   std::map<std::string, double> timing;  // StatusReply.step_timing
   double cpu_s = 0.0;
-  int polls = 0;  // Status calls made while waiting
+  int polls = 0;                                      // Status calls made while waiting
   std::vector<std::map<std::string, double>> rounds;  // from the collector, in episode order
 };
 
@@ -617,7 +617,8 @@ ServicesRun run_services(const Deployment& d, const couav::control::StartRequest
   couav::control::CountRequest count;
   count.set_run_id(request.run_id());
   for (int i = 0; d.metrics().count(count).episode_samples() < expected; ++i) {
-    if (i > 400) throw std::runtime_error("run " + request.run_id() + ": the collector misses episodes");
+    if (i > 400)
+      throw std::runtime_error("run " + request.run_id() + ": the collector misses episodes");
     std::this_thread::sleep_for(std::chrono::milliseconds(25));  // polling an RPC, not DDS
   }
   couav::control::QueryRequest query;
@@ -794,7 +795,8 @@ void hops(const std::string& self, const couav::config::Config& cfg, std::uint32
   const std::string pairs = std::string(tp::profiles::kParticipant);
   std::vector<std::pair<std::string, std::string>> transports = {
       {pairs, "two processes, shared memory + UDP (couav_participant)"},
-      {std::string(tp::profiles::kParticipantUdp), "two processes, UDPv4 only (couav_participant_udp)"}};
+      {std::string(tp::profiles::kParticipantUdp),
+       "two processes, UDPv4 only (couav_participant_udp)"}};
   for (const auto& [profile, what] : transports) {
     const pid_t pid = fork();
     if (pid < 0) throw std::runtime_error("fork failed");
@@ -981,13 +983,14 @@ void print_training_share(const Options& o, const couav::config::Config& cfg,
   const std::string method = "couav-pro";
   const RunSpec spec{"core-train", method, o.train_episodes, 0, cfg.seed};
   const CoreRun core = play_core(cfg, spec, false);
-  std::cout << "\nA training run: " << method << ", " << o.train_episodes << " episodes, "
-            << core.steps << " steps; core: " << fixed(core.compute_s, 2)
-            << " s in the policies and learners, " << fixed(core.world_s, 3) << " s in the world\n"
-            << "| set-up | wall s | CPU s, every thread | middleware CPU s (CPU - core's) | share of"
-               " CPU | steps outside the policies + episode ends, s | share of wall | gRPC: Status"
-               " polls x round trip (us), share of wall | rounds differing from core |\n"
-            << "|---|---:|---:|---:|---:|---:|---:|---:|---:|\n";
+  std::cout
+      << "\nA training run: " << method << ", " << o.train_episodes << " episodes, " << core.steps
+      << " steps; core: " << fixed(core.compute_s, 2) << " s in the policies and learners, "
+      << fixed(core.world_s, 3) << " s in the world\n"
+      << "| set-up | wall s | CPU s, every thread | middleware CPU s (CPU - core's) | share of"
+         " CPU | steps outside the policies + episode ends, s | share of wall | gRPC: Status"
+         " polls x round trip (us), share of wall | rounds differing from core |\n"
+      << "|---|---:|---:|---:|---:|---:|---:|---:|---:|\n";
   std::cout << "| core (no middleware, one thread) | " << fixed(core.wall_s, 2) << " | "
             << fixed(core.wall_s, 2) << " | 0 | 0 % | "
             << fixed(core.wall_s - core.compute_s - core.world_s, 3) << " | "
@@ -1042,17 +1045,18 @@ int run(const Options& o) {
   for (const bool trivial : {false, true}) {
     if (trivial ? !o.trivial : !o.agents) continue;
     if (o.embedded) {
-      setups.push_back({"embedded", trivial,
-                        std::make_unique<Embedded>(
-                            cfg, info.name, trivial ? kEmbeddedTrivial : kEmbedded, trivial),
+      setups.push_back({"embedded",
+                        trivial,
+                        std::make_unique<Embedded>(cfg, info.name,
+                                                   trivial ? kEmbeddedTrivial : kEmbedded, trivial),
                         {}});
     }
     if (o.processes) {
-      setups.push_back({"processes", trivial,
-                        std::make_unique<Processes>(o.couav, o.self, o.overrides, info.name,
-                                                    cfg.world.num_stations,
-                                                    trivial ? kProcessesTrivial : kProcesses,
-                                                    trivial),
+      setups.push_back({"processes",
+                        trivial,
+                        std::make_unique<Processes>(
+                            o.couav, o.self, o.overrides, info.name, cfg.world.num_stations,
+                            trivial ? kProcessesTrivial : kProcesses, trivial),
                         {}});
     }
   }
@@ -1083,24 +1087,27 @@ int run(const Options& o) {
     std::cout << "\n" << std::flush;
   }
 
-  std::cout << "\nOne lockstep step, medians over " << o.repetitions
-            << " runs of each set-up's per-run quantiles (us; compute = the slowest station's,"
-               " excluded from step)\n"
-            << "| set-up | stations | steps/run | step p50 | step p90 | ratio to core (p50) |"
-               " overhead vs core (p50) | compute p50 / p90 | raw step p50 | link | observe |"
-               " actions | advance | episode end, mean | CPU per step | rounds differing from"
-               " core | target |\n"
-            << "|---|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---|\n";
+  std::cout
+      << "\nOne lockstep step, medians over " << o.repetitions
+      << " runs of each set-up's per-run quantiles (us; compute = the slowest station's,"
+         " excluded from step)\n"
+      << "| set-up | stations | steps/run | step p50 | step p90 | ratio to core (p50) |"
+         " overhead vs core (p50) | compute p50 / p90 | raw step p50 | link | observe |"
+         " actions | advance | episode end, mean | CPU per step | rounds differing from"
+         " core | target |\n"
+      << "|---|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---|\n";
   bool met = true;
   for (const bool trivial : {false, true}) {
     if (!core_reps.contains(trivial)) continue;
     const auto& core = core_reps[trivial];
     const std::string stations = trivial ? "trivial" : info.name + " (eval)";
-    std::cout << "| core (no middleware) | " << stations << " | " << fixed(med(core, &Rep::steps), 0)
-              << " | " << fixed(med(core, &Rep::p50), 1) << " | " << fixed(med(core, &Rep::p90), 1)
-              << " | 1 | 0 | " << fixed(med(core, &Rep::compute_p50), 1) << " / "
-              << fixed(med(core, &Rep::compute_p90), 1) << " | " << fixed(med(core, &Rep::raw_p50), 1)
-              << " | | | | " << fixed(med(core, &Rep::advance_p50), 1) << " | | "
+    std::cout << "| core (no middleware) | " << stations << " | "
+              << fixed(med(core, &Rep::steps), 0) << " | " << fixed(med(core, &Rep::p50), 1)
+              << " | " << fixed(med(core, &Rep::p90), 1) << " | 1 | 0 | "
+              << fixed(med(core, &Rep::compute_p50), 1) << " / "
+              << fixed(med(core, &Rep::compute_p90), 1) << " | "
+              << fixed(med(core, &Rep::raw_p50), 1) << " | | | | "
+              << fixed(med(core, &Rep::advance_p50), 1) << " | | "
               << fixed(med(core, &Rep::cpu_per_step_us), 0) << " | | |\n";
     for (const auto& s : setups) {
       if (s.trivial != trivial) continue;

@@ -95,8 +95,9 @@ EmbeddedSystem::EmbeddedSystem(const config::Config& cfg, EmbeddedOptions option
   bool matched = impl_->link->wait_for_peers(peers_timeout);
   for (const auto& a : impl_->agents) matched = matched && a->wait_for_peers(peers_timeout);
   if (!matched) {
-    throw std::runtime_error("embedded: the services' DDS endpoints did not match within 30 s (DDS domain " +
-                             std::to_string(options.domain_id) + ")");
+    throw std::runtime_error(
+        "embedded: the services' DDS endpoints did not match within 30 s (DDS domain " +
+        std::to_string(options.domain_id) + ")");
   }
 }
 

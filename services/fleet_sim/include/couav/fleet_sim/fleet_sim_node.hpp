@@ -14,6 +14,7 @@
 #include <cstdint>
 #include <memory>
 #include <string>
+
 #include "couav/transport/topics.hpp"
 
 namespace couav::fleet_sim {

@@ -9,6 +9,7 @@
 #include <cstdint>
 #include <memory>
 #include <string>
+
 #include "couav/transport/topics.hpp"
 
 namespace couav::satellite_link {

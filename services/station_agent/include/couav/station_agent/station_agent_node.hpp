@@ -8,6 +8,7 @@
 #include <cstdint>
 #include <memory>
 #include <string>
+
 #include "couav/transport/topics.hpp"
 
 namespace couav::station_agent {

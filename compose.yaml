@@ -24,8 +24,9 @@
 #   distributed  station_0..station_3 (couav-pro, masac: one agent per station)
 #   central      station_central, one `station_agent --central` (sac, dqn, ga, rnd, greedy,
 #                alns): COMPOSE_PROFILES=central COUAV_METHOD=sac COUAV_EPISODES=2 ...
-#   monitoring   prometheus, scraping metrics_collector:9464/metrics (deploy/prometheus.yml;
-#                needs the prom/prometheus image)
+#   monitoring   prometheus (Debian's, deploy/prometheus/Dockerfile, built by `up --build` or
+#                `build prometheus`), scraping metrics_collector:9464/metrics with
+#                deploy/prometheus.yml; its UI on COUAV_PROMETHEUS_PORT (9090)
 # Multi-host / no multicast: add deploy/compose.discovery.yaml (Fast DDS Discovery Server).
 # Real packet delay between containers: deploy/netem.sh (satellite_link has NET_ADMIN).
 
@@ -139,8 +140,8 @@ services:
     command:
       - |
         run="$${COUAV_RUN_ID:-$$COUAV_METHOD-$$COUAV_SEED}"
-        fleet="couav ctl --target fleet_sim:50051"
-        metrics="couav ctl --target metrics_collector:50051"
+        fleet="couavctl --target fleet_sim:50051"
+        metrics="couavctl --target metrics_collector:50051"
         echo "runner: $$COUAV_METHOD, $$COUAV_EPISODES training + $$COUAV_EVAL_EPISODES evaluation episodes, seed $$COUAV_SEED, run $$run"
         $$fleet start --method "$$COUAV_METHOD" --episodes "$$COUAV_EPISODES" \
           --eval-episodes "$$COUAV_EVAL_EPISODES" --seed "$$COUAV_SEED" --run-id "$$run"
@@ -159,7 +160,9 @@ services:
         [ "$${n:-0}" -ge "$$expected" ]
 
   prometheus:
-    image: ${COUAV_PROMETHEUS_IMAGE:-prom/prometheus:v2.53.0}
+    image: ${COUAV_PROMETHEUS_IMAGE:-couav-prometheus:latest}
+    build:
+      context: deploy/prometheus
     profiles: [monitoring]
     volumes:
       - ./deploy/prometheus.yml:/etc/prometheus/prometheus.yml:ro

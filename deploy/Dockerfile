@@ -34,12 +34,16 @@ COPY deploy/dds/profiles.xml /usr/local/share/couav/dds/profiles.xml
 COPY deploy/healthcheck.sh /usr/local/bin/couav-healthcheck
 ARG COUAV_BINARY=build/release/bin/couav
 COPY ${COUAV_BINARY} /usr/local/bin/couav
+# The gRPC client without libtorch, for the runner (`couav ctl` loads libtorch on every call).
+ARG COUAV_CTL_BINARY=build/release/bin/couavctl
+COPY ${COUAV_CTL_BINARY} /usr/local/bin/couavctl
 
 # Every library resolves, OpenBLAS is the libblas.so.3 in use, and the binary starts.
 RUN set -e; \
     if ldd /usr/local/bin/couav | grep "not found"; then exit 1; fi; \
     readlink -f /usr/lib/x86_64-linux-gnu/libblas.so.3 | grep -q openblas; \
-    couav config >/dev/null
+    couav config >/dev/null; \
+    couavctl --help >/dev/null
 
 # Inside containers Fast DDS must not use shared memory (it silently drops data across
 # containers): UDPv4 only. compose.yaml sets both again from the environment.

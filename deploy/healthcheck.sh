@@ -12,7 +12,8 @@
 # finished within its timeout. So the two unary calls are spoken here directly: cleartext
 # HTTP/2 with prior knowledge (as gRPC's insecure channels do) over bash's /dev/tcp, the
 # requests' HPACK headers as literals, the replies found in the DATA frames: ~0.1 CPU seconds.
-# When the reply cannot be read (not the expected framing), it falls back to `couav ctl`.
+# When the reply cannot be read (not the expected framing), it falls back to `couavctl`
+# (the gRPC client without libtorch).
 set -u
 port="${1:-50051}"
 
@@ -53,10 +54,10 @@ call request 1 /grpc.health.v1.Health/Check
 call request 3 /couav.control.Lifecycle/GetState
 
 fallback() {
-  couav ctl --target "127.0.0.1:${port}" health >/dev/null 2>&1 &&
-    couav ctl --target "127.0.0.1:${port}" state 2>/dev/null | grep -q STATE_ACTIVE &&
-    { touch "$mark"; echo "SERVING, STATE_ACTIVE (couav ctl)"; exit 0; }
-  echo "not serving or not active (couav ctl)"
+  couavctl --target "127.0.0.1:${port}" health >/dev/null 2>&1 &&
+    couavctl --target "127.0.0.1:${port}" state 2>/dev/null | grep -q STATE_ACTIVE &&
+    { touch "$mark"; echo "SERVING, STATE_ACTIVE (couavctl)"; exit 0; }
+  echo "not serving or not active (couavctl)"
   exit 1
 }
 
@@ -74,6 +75,7 @@ if ! { exec 3<>"/dev/tcp/127.0.0.1/${port}"; } 2>/dev/null; then
   echo "not serving: no gRPC server on port ${port}"
   exit 1
 fi
+# shellcheck disable=SC2059  # the request is printf escapes by design
 printf "$request" >&3
 # Read until both replies are in (or 3 s): HTTP/2 keeps the connection open.
 reply=""

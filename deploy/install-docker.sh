@@ -37,8 +37,16 @@ if ! $SUDO docker info >/dev/null 2>&1; then
   if ! pgrep -x dockerd >/dev/null; then
     log="${COUAV_DOCKERD_LOG:-/var/log/couav-dockerd.log}"
     echo "install-docker: starting dockerd (log ${log})" >&2
-    # setsid + nohup: the daemon outlives this script and the test that called it.
-    $SUDO sh -c "setsid nohup dockerd >>'${log}' 2>&1 </dev/null &"
+    # setsid + nohup: the daemon outlives this script and the test that called it. Without the
+    # descriptors this script inherited: a lock held by a caller (flock on a build lock) must
+    # not be held by dockerd forever.
+    (
+      for fd in /proc/self/fd/*; do
+        fd="${fd##*/}"
+        if [ "$fd" -gt 2 ] 2>/dev/null; then eval "exec ${fd}>&-" 2>/dev/null || true; fi
+      done
+      exec $SUDO setsid nohup dockerd >>"${log}" 2>&1 </dev/null
+    ) &
   fi
   for _ in $(seq 1 "${wait_s}"); do
     if $SUDO docker info >/dev/null 2>&1; then break; fi

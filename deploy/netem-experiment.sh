@@ -26,7 +26,7 @@
 set -euo pipefail
 root="$(cd "$(dirname "$0")/.." && pwd)"
 cd "$root"
-couav="${COUAV:-${root}/build/release/bin/couav}"
+couav_source="${COUAV:-${root}/build/release/bin/couav}"
 method="${COUAV_METHOD:-couav-pro}"
 episodes="${COUAV_EPISODES:-2}"
 eval_episodes="${COUAV_EVAL_EPISODES:-1}"
@@ -35,13 +35,26 @@ reps="${REPS:-3}"
 overrides=(--set "seed=${seed}")
 for kv in ${COUAV_SET-rl.warmup_transitions=32}; do overrides+=(--set "$kv"); done
 work="$(mktemp -d /tmp/couav-netem.XXXXXX)"
+# A copy for the client calls: a rebuild of the tree during the experiment must not break it.
+couav="${work}/couav"
+cp "$couav_source" "$couav"
 project="couav-netem-$$"
 services=(fleet_sim satellite_link metrics_collector station_0 station_1 station_2 station_3)
 reconfigured=(satellite_link station_0 station_1 station_2 station_3 fleet_sim)
 
 export COMPOSE_PROFILES=distributed COUAV_IMAGE="${COUAV_IMAGE:-couav:latest}"
 export COUAV_METHOD="$method" COUAV_SEED="$seed" COUAV_CONFIG="${root}/config/default.yaml"
-export COUAV_DDS_PROFILE=couav_participant_udp COUAV_DDS_DOMAIN=$((201 + $$ % 32))
+export COUAV_DDS_PROFILE=couav_participant_udp
+unset COUAV_DDS_DOMAIN
+# A DDS domain of its own, reserved machine-wide as couav's processes do (flock on
+# /tmp/couav-dds-domain-N.lock, held until exit), from 201 up: apart from the embedded runs'
+# and the tests' domains, so no participant on the host meets the containers'.
+for d in $(seq 201 232); do
+  exec {domain_lock}>"/tmp/couav-dds-domain-${d}.lock"
+  if flock -n "$domain_lock"; then export COUAV_DDS_DOMAIN="$d"; break; fi
+  exec {domain_lock}>&-
+done
+[ -n "${COUAV_DDS_DOMAIN:-}" ] || { echo "no free DDS domain in 201..232" >&2; exit 1; }
 export COUAV_PUBLISH=127.0.0.1 COUAV_FLEET_PORT="" COUAV_METRICS_GRPC_PORT="" COUAV_METRICS_HTTP_PORT=""
 compose=(deploy/compose.sh -p "$project")
 

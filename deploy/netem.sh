@@ -67,9 +67,16 @@ apply_nfqueue() {
   nsenter -t "$pid" -n iptables -t mangle -A POSTROUTING -o "$dev" -j NFQUEUE \
     --queue-num "$queue" --queue-bypass
   # The delayer's socket lives in the container's network namespace; the process on the host.
-  nsenter -t "$pid" -n setsid python3 "$here/nfqueue_delay.py" --queue "$queue" \
-    --delay-ms "$(ms "$delay")" --jitter-ms "$(ms "$jitter")" --loss "$(probability "$loss")" \
-    --seed "$seed" >>"$(state_file "$c").log" 2>&1 </dev/null &
+  local args=(--queue "$queue" --delay-ms "$(ms "$delay")" --jitter-ms "$(ms "$jitter")"
+              --loss "$(probability "$loss")" --seed "$seed")
+  (  # without inherited descriptors (a caller's lock must not outlive it in the delayer)
+    for fd in /proc/self/fd/*; do
+      fd="${fd##*/}"
+      if [ "$fd" -gt 2 ] 2>/dev/null; then eval "exec ${fd}>&-" 2>/dev/null || true; fi
+    done
+    exec nsenter -t "$pid" -n setsid python3 "$here/nfqueue_delay.py" "${args[@]}" \
+      >>"$(state_file "$c").log" 2>&1 </dev/null
+  ) &
   echo "$! $queue" >"$(state_file "$c")"
   sleep 0.3
   if ! kill -0 "$!" 2>/dev/null; then

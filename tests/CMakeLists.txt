@@ -26,3 +26,13 @@ couav_add_test(experiment_test LABEL integration SOURCES integration/experiment_
 add_test(NAME report_script COMMAND /usr/bin/python3 -B ${PROJECT_SOURCE_DIR}/tests/scripts/test_report.py)
 set_tests_properties(report_script PROPERTIES LABELS unit TIMEOUT 120)
 
+# End-to-end (label e2e): the compose stack in Docker, from the couav built here. The script
+# installs docker.io, docker-compose and debootstrap and starts dockerd when they are missing
+# (root or sudo; without either it is skipped), builds the images, runs a short experiment
+# through the gRPC client and compares it with the embedded run. RUN_SERIAL: seven containers
+# on a 2-core machine would disturb the timing-sensitive tests beside it.
+if(NOT CMAKE_CXX_FLAGS MATCHES "-fsanitize")
+  add_test(NAME e2e_compose COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/e2e/compose_test.sh $<TARGET_FILE:couav>)
+  set_tests_properties(e2e_compose PROPERTIES LABELS e2e TIMEOUT 1200 RUN_SERIAL TRUE
+                                              SKIP_RETURN_CODE 77)
+endif()

@@ -16,7 +16,7 @@
 # Exit 77 (ctest: skipped) when Docker cannot be had: not root, no sudo and no docker access.
 set -euo pipefail
 root="$(cd "$(dirname "$0")/../.." && pwd)"
-binary="$(readlink -f "${1:-${root}/build/release/bin/couav}")"
+source_binary="$(readlink -f "${1:-${root}/build/release/bin/couav}")"
 cd "$root"
 
 method="${COUAV_E2E_METHOD:-masac}"
@@ -26,6 +26,12 @@ seed="${COUAV_E2E_SEED:-7}"
 project="couav-e2e-$$-$(date +%s)"
 run_id="e2e-${method}-${seed}"
 work="$(mktemp -d /tmp/couav-e2e.XXXXXX)"
+# One copy of the binaries for the image, the embedded run and the client calls (couavctl:
+# the client without libtorch, built beside couav).
+binary="${work}/couav"
+ctl="${work}/couavctl"
+cp "$source_binary" "$binary"
+cp "$(dirname "$source_binary")/couavctl" "$ctl"
 t0=$(date +%s.%N)
 elapsed() { awk -v a="$1" -v b="$(date +%s.%N)" 'BEGIN{printf "%.1f", b-a}'; }
 log() { echo "e2e [$(elapsed "$t0") s] $*"; }
@@ -40,7 +46,7 @@ if [ "$(id -u)" -ne 0 ] && ! docker info >/dev/null 2>&1; then SUDO="sudo"; fi
 t=$(date +%s.%N)
 "${root}/deploy/install-docker.sh"
 log "docker engine ready in $(elapsed "$t") s"
-docker() { if [ -n "$SUDO" ]; then sudo docker "$@"; else command docker "$@"; fi; }
+docker() { if [ -n "$SUDO" ]; then sudo "$(command -v docker)" "$@"; else command docker "$@"; fi; }
 compose() { $SUDO "${root}/deploy/compose.sh" -p "$project" "$@"; }
 
 # --- the image ------------------------------------------------------------------------------
@@ -53,12 +59,21 @@ export COMPOSE_PROFILES=distributed
 export COUAV_IMAGE="${COUAV_IMAGE:-couav:latest}"
 export COUAV_METHOD="$method" COUAV_EPISODES="$episodes" COUAV_EVAL_EPISODES="$eval_episodes"
 export COUAV_SEED="$seed" COUAV_RUN_ID="$run_id"
-# 201..232: apart from the tests' (61..160) and embedded runs' (100..199) domains on the host.
-export COUAV_DDS_DOMAIN=$((201 + $$ % 32))
+unset COUAV_DDS_DOMAIN
+# A DDS domain of its own, reserved machine-wide as couav's processes do (flock on
+# /tmp/couav-dds-domain-N.lock, held until exit), from 201 up: apart from the embedded runs'
+# and the tests' domains, so no participant on the host meets the containers'.
+for d in $(seq 201 232); do
+  exec {domain_lock}>"/tmp/couav-dds-domain-${d}.lock"
+  if flock -n "$domain_lock"; then export COUAV_DDS_DOMAIN="$d"; break; fi
+  exec {domain_lock}>&-
+done
+[ -n "${COUAV_DDS_DOMAIN:-}" ] || { echo "no free DDS domain in 201..232" >&2; exit 1; }
 export COUAV_DDS_PROFILE=couav_participant_udp
 export COUAV_CONFIG="${root}/config/default.yaml"
 export COUAV_PUBLISH=127.0.0.1 COUAV_FLEET_PORT="" COUAV_METRICS_GRPC_PORT="" COUAV_METRICS_HTTP_PORT=""
 
+# shellcheck disable=SC2086  # $left below: one id per word
 cleanup() {
   local rc=$?
   set +e
@@ -128,7 +143,7 @@ log "experiment through the runner in $(elapsed "$t") s"
 # The collector, checked from the host through its published gRPC port.
 metrics_target="$(compose port metrics_collector 50051)"
 fleet_target="$(compose port fleet_sim 50051)"
-count="$("$binary" ctl --target "$metrics_target" count --run-id "$run_id")"
+count="$("$ctl" --target "$metrics_target" count --run-id "$run_id")"
 echo "$count"
 samples="$(sed -n 's/^episode_samples: //p' <<<"$count")"
 duplicates="$(sed -n 's/^duplicates: //p' <<<"$count")"
@@ -138,7 +153,7 @@ if [ "${samples:-0}" != "$expected" ] || [ "${duplicates:-0}" != 0 ]; then
        "and ${duplicates:-0} duplicates (expected 0)"
   exit 1
 fi
-status="$("$binary" ctl --target "$fleet_target" status)"
+status="$("$ctl" --target "$fleet_target" status)"
 grep -q "state: RUN_STATE_DONE" <<<"$status" || { echo "e2e: FAIL: run not done: $status"; exit 1; }
 missed="$(sed -n 's/^missed_decisions: //p' <<<"$status")"
 [ "${missed:-0}" = 0 ] || { echo "e2e: FAIL: ${missed} missed decisions"; exit 1; }

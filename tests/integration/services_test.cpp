@@ -328,6 +328,15 @@ TEST(Services, BadRequestsGetInvalidArgumentNamingTheField) {
     EXPECT_NE(std::string(e.what()).find("code 3"), std::string::npos)
         << e.what();  // INVALID_ARGUMENT
   }
+  auto rescaled = start_request("x", "greedy", 0, 1, 1);
+  rescaled.set_scale(cfg.world.num_tasks + 10);  // the stations would not know the scenarios
+  try {
+    system.fleet().start(rescaled);
+    ADD_FAILURE() << "accepted";
+  } catch (const couav::cli::ControlError& e) {
+    EXPECT_NE(std::string(e.what()).find("scale:"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("world.num_tasks"), std::string::npos) << e.what();
+  }
   couav::control::SetImpairmentsRequest bad;
   (*bad.mutable_fields())["uplink_latency_s"] = "-1";
   try {

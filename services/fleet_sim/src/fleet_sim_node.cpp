@@ -253,7 +253,16 @@ struct FleetSimNode::Impl {
       throw std::invalid_argument("scale: " + std::to_string(request.scale()) +
                                   " is not a number of tasks in [1, 100000] (0: config)");
     }
-    if (request.scale() > 0) cfg.world.num_tasks = request.scale();
+    // The station agents build each scenario from their own configuration, so a run cannot
+    // change the scale alone: a scale other than the configured one would make every station
+    // reject every observation. Reconfigure all the services instead.
+    if (request.scale() > 0 && request.scale() != cfg.world.num_tasks) {
+      throw std::invalid_argument(
+          "scale: " + std::to_string(request.scale()) + " differs from world.num_tasks = " +
+          std::to_string(cfg.world.num_tasks) +
+          " of the services' configuration; configure every service with --set world.num_tasks=" +
+          std::to_string(request.scale()) + " instead (0: the configured scale)");
+    }
     s.train_episodes = static_cast<int>(request.episodes());
     s.eval_episodes = static_cast<int>(request.eval_episodes());
     s.seed = request.seed() != 0 ? request.seed() : cfg.seed;

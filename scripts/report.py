@@ -914,6 +914,8 @@ def figure_communication(data, path):
         return False
     methods = [m for m in data.methods() if m in KNOWN_METHODS] + \
         [m for m in data.methods() if m not in KNOWN_METHODS]
+    if not methods:  # no unit of the default variant (a sweep): the trade-off figure has it
+        return False
     scales = data.scales("eval")
     fig, axes = plt.subplots(2, 2, figsize=(13, 8))
     for ax, (metric, label) in zip(axes.flat, COMM_METRICS):

@@ -304,6 +304,27 @@ class ReportTest(unittest.TestCase):
         self.assertIn("Total wall time of the units: 13.0 s", self.report)
 
 
+class SweepOnlyTest(unittest.TestCase):
+    """A sweep's results: every unit a named variant, none the default (the latency-sweep preset)."""
+
+    def test_sweep_without_default_variant_gets_its_link_figures(self):
+        with tempfile.TemporaryDirectory() as folder:
+            rows = []
+            for variant, f in (("profile=geo;loss=0;T0=5", 1.0), ("profile=geo;loss=0;T0=20", 0.9)):
+                for ep in range(len(DEV)):
+                    for metric, v in (("average_reward", 2.9 * f), ("satellite_bytes", 3.6e4 / f)):
+                        rows.append(f"r1,couav-pro@110:{variant},couav-pro,110,{variant},7,{ep},"
+                                    f"eval,{metric},{v + 0.01 * DEV[ep]!r}\n")
+            with open(os.path.join(folder, "metrics.csv"), "w") as f:
+                f.write(METRICS_HEADER)
+                f.writelines(rows)
+            proc = run_report(folder)
+            self.assertEqual(proc.returncode, 0, proc.stderr)
+            self.assertTrue(os.path.exists(os.path.join(folder, "report.md")))
+            # No default-variant method: the communication figure is left out, not a crash.
+            self.assertFalse(os.path.exists(os.path.join(folder, "figures", "communication.png")))
+
+
 class UnusableMetricsTest(unittest.TestCase):
     def test_bad_metrics_header_exits_non_zero(self):
         with tempfile.TemporaryDirectory() as folder:

@@ -908,6 +908,16 @@ def figure_overall(data, path):
     save_figure(fig, path)
 
 
+def reference_variant(data, method, scale):
+    """The variant that stands for MASAC (no link) or SAC (every step) beside the CoUAV-Pro
+    sweep: the default one, else the method's only (first) variant at that scale (the
+    latency-sweep preset names them no-link and profile=geo;every-step)."""
+    found = data.variants(method, scale)
+    if "default" in found or not found:
+        return "default"
+    return sorted(found)[0]
+
+
 def figure_communication(data, path):
     present = [m for m, _ in COMM_METRICS if m in data.metrics_present()]
     if not present:
@@ -1007,7 +1017,8 @@ def figure_link_tradeoff(data, path):
                                 textcoords="offset points")
             for m, marker, lab in (("masac", "s", "MASAC (no link)"),
                                    ("sac", "^", "SAC (global, every step)")):
-                sx, sy = data.summary(m, scale, xm, "default"), data.summary(m, scale, ym)
+                ref = reference_variant(data, m, scale)
+                sx, sy = data.summary(m, scale, xm, ref), data.summary(m, scale, ym, ref)
                 if sy and sy.n:
                     x = sx.mean if sx and sx.n else 0.0
                     ax.errorbar([x], [sy.mean], yerr=[sy.half if sy.has_ci else 0.0],
@@ -1686,7 +1697,11 @@ def section_beyond(data, figs):
                        "(satellite.profile = ideal) charges nothing; the link sweep prices it.")
             out.append("")
     else:
-        out.append("Not drawn: no duplicate-visit or satellite metrics in metrics.csv.")
+        if data.methods():
+            out.append("Not drawn: no duplicate-visit or satellite metrics in metrics.csv.")
+        else:
+            out.append("Not drawn: no unit of a method's default variant (the variants are in "
+                       "the Variants table and the link figures below).")
         out.append("")
     # trade-off
     out.append("### Performance vs link cost")
@@ -1704,8 +1719,10 @@ def section_beyond(data, figs):
                                  ("average_reward", "collection_rate", "satellite_bytes",
                                   "satellite_cost")])
             for m, what in (("masac", "no link"), ("sac", "every step")):
-                rows.append([sc, name_of(m), what, "", ""] +
-                            [data.cell(m, sc, k) for k in
+                ref = reference_variant(data, m, sc)
+                label = name_of(m) + ("" if ref == "default" else f" {ref}")
+                rows.append([sc, label, what, "", ""] +
+                            [data.cell(m, sc, k, ref) for k in
                              ("average_reward", "collection_rate", "satellite_bytes",
                               "satellite_cost")])
         out += md_table(["|Tk|", "method", "profile", "loss", "T0", "average_reward",

@@ -315,6 +315,11 @@ class SweepOnlyTest(unittest.TestCase):
                     for metric, v in (("average_reward", 2.9 * f), ("satellite_bytes", 3.6e4 / f)):
                         rows.append(f"r1,couav-pro@110:{variant},couav-pro,110,{variant},7,{ep},"
                                     f"eval,{metric},{v + 0.01 * DEV[ep]!r}\n")
+            # MASAC and SAC under the sweep's own variant names, not the default one.
+            for method, variant, reward in (("masac", "no-link", 2.5), ("sac", "every-step", 3.5)):
+                for ep in range(len(DEV)):
+                    rows.append(f"r1,{method}@110:{variant},{method},110,{variant},7,{ep},eval,"
+                                f"average_reward,{reward + 0.01 * DEV[ep]!r}\n")
             with open(os.path.join(folder, "metrics.csv"), "w") as f:
                 f.write(METRICS_HEADER)
                 f.writelines(rows)
@@ -323,6 +328,15 @@ class SweepOnlyTest(unittest.TestCase):
             self.assertTrue(os.path.exists(os.path.join(folder, "report.md")))
             # No default-variant method: the communication figure is left out, not a crash.
             self.assertFalse(os.path.exists(os.path.join(folder, "figures", "communication.png")))
+            with open(os.path.join(folder, "report.md"), encoding="utf-8") as f:
+                report = f.read()
+            self.assertIn("no unit of a method's default variant", report)
+            # The trade-off table takes MASAC's and SAC's sweep variants as the references.
+            rows = table_after(report, "### Performance vs link cost")
+            by_method = {r[1]: r for r in rows}
+            self.assertIn("MASAC no-link", by_method)
+            self.assertTrue(by_method["MASAC no-link"][5].startswith("2.5"), by_method)
+            self.assertTrue(by_method["SAC every-step"][5].startswith("3.5"), by_method)
 
 
 class UnusableMetricsTest(unittest.TestCase):

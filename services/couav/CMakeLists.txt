@@ -16,14 +16,18 @@ target_link_libraries(couav_cli
   PRIVATE couav::warnings couav::transport couav::service couav::fleet_sim_node
           couav::station_agent_node couav::satellite_link_node couav::metrics_collector_node
           yaml-cpp)
-# The report script and the commit go into the results of `couav experiment`.
-execute_process(COMMAND git -C ${PROJECT_SOURCE_DIR} rev-parse --short HEAD
-                OUTPUT_VARIABLE couav_git_commit OUTPUT_STRIP_TRAILING_WHITESPACE ERROR_QUIET)
-if(NOT couav_git_commit)
-  set(couav_git_commit unknown)
-endif()
+# The report script's path and the commit go into the results of `couav experiment`; the
+# commit is read at every build (cmake/GitCommit.cmake), not at configure time.
+set(couav_build_info ${CMAKE_CURRENT_BINARY_DIR}/build_info.cpp)
+add_custom_target(couav_git_commit
+  COMMAND ${CMAKE_COMMAND} -DSOURCE_DIR=${PROJECT_SOURCE_DIR} -DOUT=${couav_build_info}
+          -P ${PROJECT_SOURCE_DIR}/cmake/GitCommit.cmake
+  BYPRODUCTS ${couav_build_info}
+  COMMENT "couav: the commit of the build")
+target_sources(couav_cli PRIVATE ${couav_build_info})
+add_dependencies(couav_cli couav_git_commit)
 set_source_files_properties(experiment.cpp PROPERTIES COMPILE_DEFINITIONS
-  "COUAV_SOURCE_DIR=\"${PROJECT_SOURCE_DIR}\";COUAV_GIT_COMMIT=\"${couav_git_commit}\"")
+  "COUAV_SOURCE_DIR=\"${PROJECT_SOURCE_DIR}\"")
 
 add_executable(couav main.cpp)
 target_link_libraries(couav PRIVATE couav::cli couav::warnings)

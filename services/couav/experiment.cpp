@@ -17,6 +17,7 @@
 #include <stdexcept>
 #include <thread>
 
+#include "build_info.hpp"
 #include "couav/agents/learner.hpp"
 #include "couav/config/loader.hpp"
 #include "couav/methods/methods.hpp"
@@ -32,9 +33,6 @@
 
 #ifndef COUAV_SOURCE_DIR
 #define COUAV_SOURCE_DIR "."
-#endif
-#ifndef COUAV_GIT_COMMIT
-#define COUAV_GIT_COMMIT "unknown"
 #endif
 
 namespace couav::cli {
@@ -345,7 +343,7 @@ std::string shell_output(const std::string& command) {
 
 std::string versions_text() {
   std::ostringstream v;
-  v << "couav 0.1.0, commit " << COUAV_GIT_COMMIT << "\n";
+  v << "couav 0.1.0, commit " << git_commit() << "\n";
   v << shell_output(
       "dpkg-query -W -f='${Package} ${Version}\\n' libtorch-dev libopenblas0-pthread "
       "libfastrtps-dev libgrpc++-dev libprotobuf-dev coinor-libcbc-dev libsqlite3-dev "

@@ -59,16 +59,9 @@ export COMPOSE_PROFILES=distributed
 export COUAV_IMAGE="${COUAV_IMAGE:-couav:latest}"
 export COUAV_METHOD="$method" COUAV_EPISODES="$episodes" COUAV_EVAL_EPISODES="$eval_episodes"
 export COUAV_SEED="$seed" COUAV_RUN_ID="$run_id"
-unset COUAV_DDS_DOMAIN
-# A DDS domain of its own, reserved machine-wide as couav's processes do (flock on
-# /tmp/couav-dds-domain-N.lock, held until exit), from 201 up: apart from the embedded runs'
-# and the tests' domains, so no participant on the host meets the containers'.
-for d in $(seq 201 232); do
-  exec {domain_lock}>"/tmp/couav-dds-domain-${d}.lock"
-  if flock -n "$domain_lock"; then export COUAV_DDS_DOMAIN="$d"; break; fi
-  exec {domain_lock}>&-
-done
-[ -n "${COUAV_DDS_DOMAIN:-}" ] || { echo "no free DDS domain in 201..232" >&2; exit 1; }
+# shellcheck source=SCRIPTDIR/../../deploy/dds-domain.sh
+source "${root}/deploy/dds-domain.sh"
+reserve_dds_domain
 export COUAV_DDS_PROFILE=couav_participant_udp
 export COUAV_CONFIG="${root}/config/default.yaml"
 export COUAV_PUBLISH=127.0.0.1 COUAV_FLEET_PORT="" COUAV_METRICS_GRPC_PORT="" COUAV_METRICS_HTTP_PORT=""

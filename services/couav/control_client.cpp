@@ -1,5 +1,7 @@
 #include "control_client.hpp"
 
+#include <algorithm>
+#include <chrono>
 #include <ostream>
 #include <string>
 #include <thread>
@@ -11,10 +13,11 @@ namespace {
 
 template <class Stub, class Request, class Reply, class Method>
 Reply call(const std::shared_ptr<grpc::Channel>& channel, const std::string& target,
-           const char* rpc, Method method, const Request& request) {
+           const char* rpc, Method method, const Request& request,
+           std::chrono::system_clock::time_point deadline = transport::default_deadline()) {
   auto stub = Stub(channel);
   grpc::ClientContext context;
-  context.set_deadline(transport::default_deadline());
+  context.set_deadline(deadline);
   Reply reply;
   const grpc::Status status = (stub.*method)(&context, request, &reply);
   if (!status.ok()) {
@@ -22,6 +25,15 @@ Reply call(const std::shared_ptr<grpc::Channel>& channel, const std::string& tar
                        " (gRPC code " + std::to_string(status.error_code()) + ")");
   }
   return reply;
+}
+
+// Checkpoint and Restore wait for the station's learner to finish what it is doing (the
+// updates of an episode's end can take seconds on a loaded machine), then write or read a
+// model: they get ten minutes, or the configured deadline if it is longer.
+std::chrono::system_clock::time_point model_io_deadline() {
+  return std::chrono::system_clock::now() +
+         std::max<std::chrono::milliseconds>(transport::default_timeout(),
+                                             std::chrono::minutes(10));
 }
 
 }  // namespace
@@ -115,15 +127,15 @@ control::CheckpointReply ControlClient::checkpoint(const std::string& path) cons
   request.set_path(path);
   return call<control::StationControl::Stub, control::CheckpointRequest, control::CheckpointReply>(
       channel_, target_, "StationControl.Checkpoint", &control::StationControl::Stub::Checkpoint,
-      request);
+      request, model_io_deadline());
 }
 
 control::RestoreReply ControlClient::restore(const std::string& path) const {
   control::RestoreRequest request;
   request.set_path(path);
   return call<control::StationControl::Stub, control::RestoreRequest, control::RestoreReply>(
-      channel_, target_, "StationControl.Restore", &control::StationControl::Stub::Restore,
-      request);
+      channel_, target_, "StationControl.Restore", &control::StationControl::Stub::Restore, request,
+      model_io_deadline());
 }
 
 control::StationStatus ControlClient::set_mode(control::Phase mode) const {

@@ -177,7 +177,7 @@ control::ExportCsvReply ControlClient::export_csv(const control::ExportCsvReques
 control::StatusReply wait_for_run(
     const ControlClient& fleet, const std::function<void(const control::StatusReply&)>& progress) {
   for (;;) {
-    const control::StatusReply status = fleet.status();
+    control::StatusReply status = fleet.status();
     if (progress) progress(status);
     switch (status.state()) {
       case control::RUN_STATE_DONE:

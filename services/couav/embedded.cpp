@@ -33,7 +33,7 @@ struct EmbeddedSystem::Impl {
   }
 };
 
-EmbeddedSystem::EmbeddedSystem(const config::Config& cfg, EmbeddedOptions options)
+EmbeddedSystem::EmbeddedSystem(const config::Config& cfg, const EmbeddedOptions& options)
     : impl_(std::make_unique<Impl>()) {
   const auto& info = methods::method_info(options.method);
   // Every service of the lockstep is in this process: its topics need no RELIABLE protocol.

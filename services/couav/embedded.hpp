@@ -31,7 +31,7 @@ struct EmbeddedOptions {
 /// YAML for every service) and activated.
 class EmbeddedSystem {
  public:
-  EmbeddedSystem(const config::Config& cfg, EmbeddedOptions options);
+  EmbeddedSystem(const config::Config& cfg, const EmbeddedOptions& options);
   ~EmbeddedSystem();
   EmbeddedSystem(const EmbeddedSystem&) = delete;
   EmbeddedSystem& operator=(const EmbeddedSystem&) = delete;

@@ -19,7 +19,7 @@ namespace {
 namespace tp = transport::topics;
 namespace pr = transport::profiles;
 
-const char* const kProfiles[] = {"ideal", "geo", "meo", "leo"};
+constexpr const char* kProfiles[] = {"ideal", "geo", "meo", "leo"};
 
 void fill_fields(const std::vector<ImpairmentInfo>& infos,
                  google::protobuf::RepeatedPtrField<control::ImpairmentField>* out) {

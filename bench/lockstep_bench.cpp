@@ -61,6 +61,7 @@
 #include "couav/config/loader.hpp"
 #include "couav/fleet_sim/fleet_sim.hpp"
 #include "couav/methods/methods.hpp"
+#include "couav/satellite_link/lockstep_link.hpp"
 #include "couav/satellite_link/satellite_link.hpp"
 #include "couav/station_agent/station_agent.hpp"
 #include "couav/transport/dds.hpp"
@@ -244,54 +245,6 @@ couav::station_agent::GlobalObservationData global_observation_of(const FleetSim
   return g;
 }
 
-// What satellite_link's node does with one LinkRequest, on its core.
-class LinkCore {
- public:
-  explicit LinkCore(const couav::config::Config& cfg) : seed_(cfg.seed), link_(cfg) {
-    if (link_.mode() != couav::config::LinkMode::kSimulated) {
-      throw std::invalid_argument("lockstep_bench: the reference needs satellite.mode simulated");
-    }
-  }
-
-  void exchange(FleetSim& sim) {
-    const std::pair<int, int> key{static_cast<int>(sim.phase()), sim.episode()};
-    if (key != round_) {
-      round_ = key;
-      link_.begin_round(couav::util::stream_seed(
-          seed_,
-          (static_cast<std::uint64_t>(key.first) << 32U) + static_cast<std::uint64_t>(key.second)));
-    }
-    const auto before = link_.stats();
-    for (const auto& news : sim.uplinks()) {
-      couav::satellite_link::Outgoing out;
-      out.sender = news.from_station;
-      out.bytes = static_cast<std::uint64_t>(news.payload_bytes);
-      out.payload = std::make_shared<const couav::world::StationNews>(news);
-      link_.broadcast(out, sim.step());
-    }
-    const auto copies = link_.collect(sim.step());
-    const auto& after = link_.stats();
-    std::vector<couav::world::NewsDelivery> deliveries;
-    deliveries.reserve(copies.size());
-    for (const auto& d : copies) {
-      deliveries.push_back(
-          {d.receiver, *std::static_pointer_cast<const couav::world::StationNews>(d.payload)});
-    }
-    const auto messages = (after.uplink.submitted - before.uplink.submitted) +
-                          (after.downlink.submitted - before.downlink.submitted);
-    const auto bytes = (after.uplink.bytes_submitted - before.uplink.bytes_submitted) +
-                       (after.downlink.bytes_submitted - before.downlink.bytes_submitted);
-    sim.deliver(deliveries, static_cast<int>(messages), static_cast<double>(bytes),
-                after.end_to_end.cost - before.end_to_end.cost,
-                static_cast<int>(after.end_to_end.lost() - before.end_to_end.lost()));
-  }
-
- private:
-  std::uint64_t seed_;
-  couav::satellite_link::SatelliteLink link_;
-  std::pair<int, int> round_{-1, -1};
-};
-
 // Plays the run in lockstep through the cores: the method's station agents, or trivial ones.
 CoreRun play_core(const couav::config::Config& cfg, const RunSpec& spec, bool trivial) {
   CoreRun run;
@@ -306,7 +259,8 @@ CoreRun play_core(const couav::config::Config& cfg, const RunSpec& spec, bool tr
           std::make_unique<couav::station_agent::StationAgent>(cfg, spec.method, p, cfg.seed));
     }
   }
-  LinkCore link(cfg);
+  // The reference asks the link at every step (the services skip its idle steps).
+  couav::satellite_link::LockstepLink link(cfg);
   const auto play_start = Clock::now();
   // One observation to every participant; returns the compute of their policies.
   auto observe = [&](bool submit) {

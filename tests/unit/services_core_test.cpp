@@ -5,6 +5,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <functional>
 #include <map>
 #include <memory>
 #include <stdexcept>
@@ -12,6 +13,7 @@
 #include "couav/agents/training.hpp"
 #include "couav/fleet_sim/fleet_sim.hpp"
 #include "couav/methods/methods.hpp"
+#include "couav/satellite_link/lockstep_link.hpp"
 #include "couav/station_agent/station_agent.hpp"
 
 using couav::fleet_sim::FleetSim;
@@ -76,8 +78,10 @@ struct Played {
   int missed_decisions = 0;
 };
 
-// Plays the run in lockstep; `silent` is a station that never answers (-2: none).
-Played play(const couav::config::Config& cfg, const RunSpec& spec, int silent = -2) {
+// Plays the run in lockstep; `silent` is a station that never answers (-2: none); `link` is
+// the satellite exchange of each step.
+Played play(const couav::config::Config& cfg, const RunSpec& spec, int silent = -2,
+            const std::function<void(FleetSim&)>& link = ideal_link) {
   FleetSim sim(cfg, spec);
   std::vector<std::unique_ptr<StationAgent>> agents;
   for (int p : sim.participants()) {
@@ -107,12 +111,12 @@ Played play(const couav::config::Config& cfg, const RunSpec& spec, int silent = 
   };
   while (!sim.finished()) {
     sim.begin_episode();
-    ideal_link(sim);
+    link(sim);
     while (!sim.episode_done()) {
       send_observations(true);
       if (silent >= 0) sim.miss(silent);
       sim.advance();
-      ideal_link(sim);
+      link(sim);
     }
     send_observations(false);  // the final observation: rewards of the last step, done
     std::vector<double> values;
@@ -169,6 +173,51 @@ INSTANTIATE_TEST_SUITE_P(Methods, LockstepCores,
                            for (char& c : n) c = c == '-' ? '_' : c;
                            return n;
                          });
+
+// fleet_sim's node skips the link exchange while the link is idle and there is nothing to send
+// (FleetSim::link_exchange_needed). Over a delayed, jittered and lossy link, whose copies arrive
+// one or more steps after they were sent, that must give exactly the rounds of asking the link
+// at every step, as the middleware-free reference (and the lockstep benchmark) do.
+TEST(LockstepCores, SkippingTheIdleLinkGivesTheRoundsOfAskingItEveryStep) {
+  auto cfg = small_config();
+  cfg.satellite.profile = couav::config::SatelliteProfile::kGeo;
+  cfg.satellite.downlink.jitter_s = 25.0;  // copies spread over up to 3 steps of 10 s
+  cfg.satellite.uplink.loss_model = couav::config::LossModel::kRandom;
+  cfg.satellite.uplink.loss_probability = 0.3;
+  const RunSpec spec{"t", "couav-pro", 2, 1, cfg.seed};
+
+  couav::satellite_link::LockstepLink every_step(cfg);
+  const Played asked = play(cfg, spec, -2, [&](FleetSim& sim) { every_step.exchange(sim); });
+
+  couav::satellite_link::LockstepLink when_needed(cfg);
+  bool idle = false;
+  int exchanged = 0;
+  int skipped = 0;
+  const Played skipping = play(cfg, spec, -2, [&](FleetSim& sim) {
+    if (!sim.link_exchange_needed(idle)) {
+      sim.deliver({}, 0, 0.0, 0.0, 0);
+      ++skipped;
+      return;
+    }
+    ++exchanged;
+    idle = when_needed.exchange(sim);
+  });
+
+  ASSERT_EQ(skipping.rounds.size(), asked.rounds.size());
+  for (std::size_t r = 0; r < asked.rounds.size(); ++r) {
+    EXPECT_EQ(skipping.rounds[r], asked.rounds[r]) << "round " << r;
+  }
+  // The case is not trivial: steps were skipped (52 of 270 here: with this jitter copies are in
+  // flight most of the time), copies were delivered steps after they were sent and some were
+  // lost, and the link changed the rounds against the ideal one.
+  EXPECT_GE(skipped, 20);
+  const auto& stats = when_needed.link().stats();
+  EXPECT_GT(stats.end_to_end.delivered, 0U);
+  EXPECT_GT(stats.end_to_end.lost(), 0U);
+  EXPECT_GT(stats.end_to_end.latency.max_s, cfg.world.dt_s);  // a copy a step or more late
+  EXPECT_EQ(stats.end_to_end.delivered, every_step.link().stats().end_to_end.delivered);
+  EXPECT_NE(play(cfg, spec).rounds, asked.rounds);
+}
 
 TEST(LockstepCores, ASilentStationIsCountedAndItsUavsGoHome) {
   const auto cfg = small_config();

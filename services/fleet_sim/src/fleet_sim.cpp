@@ -87,6 +87,10 @@ void FleetSim::deliver(std::span<const world::NewsDelivery> deliveries, int mess
   counters_.link_lost += lost;
 }
 
+bool FleetSim::link_exchange_needed(bool link_idle) const {
+  return !link_idle || step() == 0 || world_.satellite_sync_due();
+}
+
 StationView FleetSim::view(int station) const {
   if (station < 0 || station >= cfg_.world.num_stations) {
     throw std::invalid_argument("station " + std::to_string(station) + " out of range");

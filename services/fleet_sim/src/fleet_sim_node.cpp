@@ -258,8 +258,8 @@ struct FleetSimNode::Impl {
     // reject every observation. Reconfigure all the services instead.
     if (request.scale() > 0 && request.scale() != cfg.world.num_tasks) {
       throw std::invalid_argument(
-          "scale: " + std::to_string(request.scale()) + " differs from world.num_tasks = " +
-          std::to_string(cfg.world.num_tasks) +
+          "scale: " + std::to_string(request.scale()) +
+          " differs from world.num_tasks = " + std::to_string(cfg.world.num_tasks) +
           " of the services' configuration; configure every service with --set world.num_tasks=" +
           std::to_string(request.scale()) + " instead (0: the configured scale)");
     }
@@ -371,14 +371,13 @@ struct FleetSimNode::Impl {
   // same, and a step costs one round trip (observations/actions) instead of two. The first
   // step of a round always asks: it starts the round's random streams in the link.
   void exchange_with_link(FleetSim& sim) {
-    std::vector<world::StationNews> uplinks = sim.uplinks();
-    if (link_idle && uplinks.empty() && sim.step() != 0) {
+    if (!sim.link_exchange_needed(link_idle)) {
       sim.deliver({}, 0, 0.0, 0.0, 0);
       return;
     }
     msg::LinkRequest request;
     stamp(request, sim);
-    for (const auto& n : uplinks) request.uplinks().push_back(to_msg(n));
+    for (const auto& n : sim.uplinks()) request.uplinks().push_back(to_msg(n));
     link_writer.write(request);
     const auto deadline = Clock::now() + options.step_deadline;
     std::vector<msg::LinkResponse> responses;

@@ -82,6 +82,11 @@ class FleetSim {
   /// The link's deliveries due at this step, and what the link counted for them.
   void deliver(std::span<const world::NewsDelivery> deliveries, int messages, double bytes,
                double cost, int lost);
+  /// Whether this step must be exchanged with the link, given whether the link said after the
+  /// last exchange that it is idle (simulated time, nothing in flight). Not when it is idle and
+  /// there is nothing to send: its answer could only be empty (then deliver({}, 0, 0, 0, 0)).
+  /// Always at step 0, which starts the link's round.
+  [[nodiscard]] bool link_exchange_needed(bool link_idle) const;
 
   /// Station g's observation of this step, with its UAVs' rewards of the previous step.
   [[nodiscard]] StationView view(int station) const;

@@ -1,0 +1,51 @@
+#include "couav/satellite_link/lockstep_link.hpp"
+
+#include <memory>
+#include <stdexcept>
+#include <vector>
+
+#include "couav/util/rng.hpp"
+
+namespace couav::satellite_link {
+
+LockstepLink::LockstepLink(const config::Config& cfg) : seed_(cfg.seed), link_(cfg) {
+  if (link_.mode() != config::LinkMode::kSimulated) {
+    throw std::invalid_argument("LockstepLink: satellite.mode must be simulated");
+  }
+}
+
+bool LockstepLink::exchange(fleet_sim::FleetSim& sim) {
+  const std::pair<int, int> key{static_cast<int>(sim.phase()), sim.episode()};
+  if (key != round_) {
+    // The node's seed of a round: the run's seed and (phase, episode).
+    round_ = key;
+    link_.begin_round(util::stream_seed(seed_, (static_cast<std::uint64_t>(key.first) << 32U) +
+                                                   static_cast<std::uint64_t>(key.second)));
+  }
+  const LinkStats before = link_.stats();
+  for (const auto& news : sim.uplinks()) {
+    Outgoing out;
+    out.sender = news.from_station;
+    out.bytes = static_cast<std::uint64_t>(news.payload_bytes);
+    out.payload = std::make_shared<const world::StationNews>(news);
+    link_.broadcast(out, sim.step());
+  }
+  const auto copies = link_.collect(sim.step());
+  const LinkStats& after = link_.stats();
+  std::vector<world::NewsDelivery> deliveries;
+  deliveries.reserve(copies.size());
+  for (const auto& d : copies) {
+    deliveries.push_back(
+        {d.receiver, *std::static_pointer_cast<const world::StationNews>(d.payload)});
+  }
+  const auto messages = (after.uplink.submitted - before.uplink.submitted) +
+                        (after.downlink.submitted - before.downlink.submitted);
+  const auto bytes = (after.uplink.bytes_submitted - before.uplink.bytes_submitted) +
+                     (after.downlink.bytes_submitted - before.downlink.bytes_submitted);
+  sim.deliver(deliveries, static_cast<int>(messages), static_cast<double>(bytes),
+              after.end_to_end.cost - before.end_to_end.cost,
+              static_cast<int>(after.end_to_end.lost() - before.end_to_end.lost()));
+  return !link_.next_delivery_step().has_value();
+}
+
+}  // namespace couav::satellite_link

@@ -18,5 +18,5 @@ target_link_libraries(planners_gaps PRIVATE couav::planners couav::warnings)
 # per service on loopback, side by side; a plain program that times whole runs.
 add_executable(lockstep_bench lockstep_bench.cpp)
 target_link_libraries(lockstep_bench PRIVATE couav::cli couav::fleet_sim_core
-  couav::station_agent_core couav::satellite_link_core couav::satellite_link_lockstep
+  couav::station_agent_core couav::satellite_link_core couav::fleet_sim_lockstep
   couav::transport couav::util couav::warnings)

@@ -60,8 +60,8 @@
 #include "control_client.hpp"
 #include "couav/config/loader.hpp"
 #include "couav/fleet_sim/fleet_sim.hpp"
+#include "couav/fleet_sim/lockstep_cores.hpp"
 #include "couav/methods/methods.hpp"
-#include "couav/satellite_link/lockstep_link.hpp"
 #include "couav/satellite_link/satellite_link.hpp"
 #include "couav/station_agent/station_agent.hpp"
 #include "couav/transport/dds.hpp"
@@ -214,36 +214,8 @@ struct CoreRun {
   std::vector<std::map<std::string, double>> rounds;  // per episode, training then evaluation
 };
 
-couav::station_agent::ObservationData observation_of(const FleetSim& sim, int station) {
-  const auto view = sim.view(station);
-  couav::station_agent::ObservationData o;
-  o.episode = sim.episode();
-  o.training = sim.phase() == couav::fleet_sim::Phase::kTrain;
-  o.step = view.observation->step;
-  o.time_s = view.observation->time_s;
-  o.station = station;
-  o.scenario_seed = sim.scenario_seed();
-  o.num_tasks = sim.world().scenario().num_tasks();
-  o.uavs.assign(view.observation->own_uavs.begin(), view.observation->own_uavs.end());
-  o.knowledge = *view.observation->knowledge;
-  o.deciding_uavs = view.observation->deciding_uavs;
-  o.masks = view.observation->masks;
-  o.previous_rewards = view.previous_rewards;
-  o.done = sim.episode_done();
-  return o;
-}
-
-couav::station_agent::GlobalObservationData global_observation_of(const FleetSim& sim) {
-  couav::station_agent::GlobalObservationData g;
-  g.episode = sim.episode();
-  g.training = sim.phase() == couav::fleet_sim::Phase::kTrain;
-  g.step = sim.step();
-  g.scenario_seed = sim.scenario_seed();
-  g.world_state = sim.global_state();
-  g.previous_rewards = sim.previous_rewards();
-  g.done = sim.episode_done();
-  return g;
-}
+using couav::fleet_sim::global_observation_of;
+using couav::fleet_sim::observation_of;
 
 // Plays the run in lockstep through the cores: the method's station agents, or trivial ones.
 CoreRun play_core(const couav::config::Config& cfg, const RunSpec& spec, bool trivial) {
@@ -260,7 +232,7 @@ CoreRun play_core(const couav::config::Config& cfg, const RunSpec& spec, bool tr
     }
   }
   // The reference asks the link at every step (the services skip its idle steps).
-  couav::satellite_link::LockstepLink link(cfg);
+  couav::fleet_sim::LockstepLink link(cfg);
   const auto play_start = Clock::now();
   // One observation to every participant; returns the compute of their policies.
   auto observe = [&](bool submit) {
@@ -857,16 +829,7 @@ Options parse(int argc, char** argv) {
   return o;
 }
 
-couav::control::StartRequest start_request(const std::string& run_id, const std::string& method,
-                                           int train, int eval, std::uint64_t seed) {
-  couav::control::StartRequest r;
-  r.set_run_id(run_id);
-  r.set_method(method);
-  r.set_episodes(static_cast<std::uint32_t>(train));
-  r.set_eval_episodes(static_cast<std::uint32_t>(eval));
-  r.set_seed(seed);
-  return r;
-}
+using couav::cli::start_request;
 
 // One run of one set-up.
 struct Rep {

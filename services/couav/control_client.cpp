@@ -38,6 +38,17 @@ std::chrono::system_clock::time_point model_io_deadline() {
 
 }  // namespace
 
+control::StartRequest start_request(const std::string& run_id, const std::string& method,
+                                    int episodes, int eval_episodes, std::uint64_t seed) {
+  control::StartRequest r;
+  r.set_run_id(run_id);
+  r.set_method(method);
+  r.set_episodes(static_cast<std::uint32_t>(std::max(episodes, 0)));
+  r.set_eval_episodes(static_cast<std::uint32_t>(std::max(eval_episodes, 0)));
+  r.set_seed(seed);
+  return r;
+}
+
 ControlClient::ControlClient(std::string target)
     : target_(std::move(target)), channel_(transport::make_channel(target_)) {}
 

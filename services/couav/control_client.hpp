@@ -19,6 +19,11 @@ class ControlError : public std::runtime_error {
   using std::runtime_error::runtime_error;
 };
 
+/// RunControl.Start's request: `episodes` training then `eval_episodes` evaluation episodes of
+/// `method`, with `seed` (0: the configuration's) and `run_id` (empty: fleet_sim picks one).
+control::StartRequest start_request(const std::string& run_id, const std::string& method,
+                                    int episodes, int eval_episodes, std::uint64_t seed);
+
 /// One service's control endpoint ("host:port"). Every call throws ControlError naming the
 /// RPC, the target and the server's status message when it does not succeed.
 class ControlClient {

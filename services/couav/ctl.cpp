@@ -12,15 +12,6 @@ namespace {
 constexpr std::string_view kCtlUsage =
     R"(usage: couav ctl --target HOST:PORT <verb> [options]   (or couavctl ...)
 
-ctl verbs (--target HOST:PORT of the service):
-  health | state | configure [--config F] [--set K=V] (reconfigure and activate) | activate |
-  deactivate | cleanup | shutdown
-  start --method M [--episodes N] [--eval-episodes N] [--seed N] [--run-id ID] [--scale T]
-  stop [--run-id ID] | status | wait                                     (fleet_sim)
-  impairments | impair [--profile P] [--field NAME=VALUE]... | reset-impairments | link-stats
-  checkpoint FILE | restore FILE | mode train|eval | station-status      (station_agent)
-  query [--run-id ID] [--method M] [--metric NAME] [--phase train|eval] [--source S]
-  runs | count [--run-id ID] [--phase P] | export FILE [--run-id ID] [--source S]
 )";
 
 control::Phase parse_phase(const std::string& text, std::string_view flag) {
@@ -70,12 +61,9 @@ int ctl_verb(const ServiceOptions& o, std::ostream& out, std::ostream& err) {
     out << c.change_state(control::TRANSITION_SHUTDOWN).DebugString();
   } else if (verb == "start") {
     if (o.method.empty()) throw UsageError("ctl start: --method is required");
-    control::StartRequest r;
-    r.set_method(o.method);
-    r.set_episodes(static_cast<std::uint32_t>(std::max(o.episodes, 0)));
-    r.set_eval_episodes(static_cast<std::uint32_t>(o.eval_episodes < 0 ? 1 : o.eval_episodes));
-    r.set_seed(o.seed.value_or(0));
-    r.set_run_id(o.run_id);
+    control::StartRequest r =
+        start_request(o.run_id, o.method, o.episodes, o.eval_episodes < 0 ? 1 : o.eval_episodes,
+                      o.seed.value_or(0));
     r.set_scale(o.scale);
     out << c.start(r).DebugString();
   } else if (verb == "stop") {
@@ -145,12 +133,12 @@ int ctl_main(std::span<const std::string_view> args, std::ostream& out, std::ost
   try {
     const ServiceOptions o = parse_service_options(args);
     if (o.help) {
-      out << kCtlUsage;
+      out << kCtlUsage << kCtlVerbsHelp;
       return 0;
     }
     return ctl_verb(o, out, err);
   } catch (const UsageError& e) {
-    err << "couav ctl: " << e.what() << "\n\n" << kCtlUsage;
+    err << "couav ctl: " << e.what() << "\n\n" << kCtlUsage << kCtlVerbsHelp;
     return 2;
   } catch (const std::exception& e) {
     err << "couav ctl: " << e.what() << "\n";

@@ -8,6 +8,19 @@
 
 namespace couav::cli {
 
+/// The verbs of `couav ctl`, for its usage and for `couav run --help`.
+inline constexpr std::string_view kCtlVerbsHelp =
+    R"(ctl verbs (--target HOST:PORT of the service):
+  health | state | configure [--config F] [--set K=V] (reconfigure and activate) | activate |
+  deactivate | cleanup | shutdown
+  start --method M [--episodes N] [--eval-episodes N] [--seed N] [--run-id ID] [--scale T]
+  stop [--run-id ID] | status | wait                                     (fleet_sim)
+  impairments | impair [--profile P] [--field NAME=VALUE]... | reset-impairments | link-stats
+  checkpoint FILE | restore FILE | mode train|eval | station-status      (station_agent)
+  query [--run-id ID] [--method M] [--metric NAME] [--phase train|eval] [--source S]
+  runs | count [--run-id ID] [--phase P] | export FILE [--run-id ID] [--source S]
+)";
+
 /// args[0] is "ctl" (or the program name); returns the exit code.
 int ctl_main(std::span<const std::string_view> args, std::ostream& out, std::ostream& err);
 

@@ -377,13 +377,9 @@ std::pair<std::string, std::string> run_unit(const config::Config& base, const E
   e.domain_id = transport::reserve_free_domain(100);
   e.method = u.method;
   EmbeddedSystem system(cfg, e);
-  control::StartRequest request;
   const std::string unit_run = run_id + "/" + u.id;
-  request.set_run_id(unit_run);
-  request.set_method(u.method);
-  request.set_episodes(static_cast<std::uint32_t>(u.train_episodes));
-  request.set_eval_episodes(static_cast<std::uint32_t>(u.eval_episodes));
-  request.set_seed(cfg.seed);
+  const control::StartRequest request =
+      start_request(unit_run, u.method, u.train_episodes, u.eval_episodes, cfg.seed);
   system.run(request, [&](const control::StatusReply& s) {
     if (quiet) return;
     err << "\r  " << u.id << ": " << (s.phase() == control::PHASE_EVAL ? "eval " : "train")

@@ -63,15 +63,6 @@ options (station_agent): --station N | --central, --method NAME, --checkpoint FI
 options (metrics_collector): --db FILE (default couav-metrics.sqlite), --http HOST:PORT
                      (default 127.0.0.1:9464)
 
-ctl verbs (--target HOST:PORT of the service):
-  health | state | configure [--config F] [--set K=V] (reconfigure and activate) | activate |
-  deactivate | cleanup | shutdown
-  start --method M [--episodes N] [--eval-episodes N] [--seed N] [--run-id ID] [--scale T]
-  stop [--run-id ID] | status | wait                                     (fleet_sim)
-  impairments | impair [--profile P] [--field NAME=VALUE]... | reset-impairments | link-stats
-  checkpoint FILE | restore FILE | mode train|eval | station-status      (station_agent)
-  query [--run-id ID] [--method M] [--metric NAME] [--phase train|eval] [--source S]
-  runs | count [--run-id ID] [--phase P] | export FILE [--run-id ID] [--source S]
 )";
 
 // --- A service in the foreground -------------------------------------------------------------
@@ -148,13 +139,10 @@ int run_command(const ServiceOptions& o, std::ostream& out, std::ostream& err) {
   e.step_deadline = std::chrono::milliseconds(o.step_deadline_ms);
   e.participant_profile = o.dds_profile;
   EmbeddedSystem system(cfg, e);
-  control::StartRequest request;
-  request.set_run_id(o.run_id.empty() ? info.name + "-" + std::to_string(cfg.seed) : o.run_id);
-  request.set_method(info.name);
-  request.set_episodes(
-      static_cast<std::uint32_t>(info.learns ? (o.episodes < 0 ? 20 : o.episodes) : 0));
-  request.set_eval_episodes(static_cast<std::uint32_t>(o.eval_episodes < 0 ? 5 : o.eval_episodes));
-  request.set_seed(cfg.seed);
+  const control::StartRequest request =
+      start_request(o.run_id.empty() ? info.name + "-" + std::to_string(cfg.seed) : o.run_id,
+                    info.name, info.learns ? (o.episodes < 0 ? 20 : o.episodes) : 0,
+                    o.eval_episodes < 0 ? 5 : o.eval_episodes, cfg.seed);
   out << "couav run: " << info.name << ", " << cfg.world.num_tasks << " tasks, "
       << request.episodes() << " training + " << request.eval_episodes()
       << " evaluation episodes, seed " << cfg.seed << ", DDS domain " << e.domain_id << "\n"
@@ -222,7 +210,7 @@ int run_service_command(std::span<const std::string_view> args, std::ostream& ou
     if (args[0] == "ctl") return ctl_main(args, out, err);
     const ServiceOptions o = parse_service_options(args);
     if (o.help) {
-      out << kServicesUsage;
+      out << kServicesUsage << kCtlVerbsHelp;
       return 0;
     }
     if (o.command == "run") return run_command(o, out, err);
@@ -232,7 +220,7 @@ int run_service_command(std::span<const std::string_view> args, std::ostream& ou
     if (o.command == "metrics_collector") return metrics_collector_command(o, out);
     return ctl_main(args, out, err);
   } catch (const UsageError& e) {
-    err << "couav " << args[0] << ": " << e.what() << "\n\n" << kServicesUsage;
+    err << "couav " << args[0] << ": " << e.what() << "\n\n" << kServicesUsage << kCtlVerbsHelp;
     return 2;
   } catch (const std::exception& e) {
     err << "couav " << args[0] << ": " << e.what() << "\n";

@@ -7,3 +7,10 @@ couav_add_library(fleet_sim_node
   SOURCES src/fleet_sim_node.cpp
   PUBLIC_DEPS couav::fleet_sim_core
   PRIVATE_DEPS couav::service couav::transport couav::methods)
+# The cores in lockstep without middleware (observations as the topics carry them, the link
+# core exchanged as its node does): the reference of the lockstep benchmark and the tests.
+couav_add_library(fleet_sim_lockstep
+  SOURCES src/lockstep_cores.cpp
+  PUBLIC_DEPS couav::fleet_sim_core couav::station_agent_core couav::satellite_link_core
+              couav::config
+  PRIVATE_DEPS couav::util couav::world)

@@ -8,9 +8,3 @@ couav_add_library(satellite_link_node
   SOURCES src/node.cpp
   PUBLIC_DEPS couav::satellite_link_core
   PRIVATE_DEPS couav::service couav::transport couav::util)
-# The link core exchanged with fleet_sim's core in one thread, as the two nodes do over DDS: the
-# middleware-free reference of the lockstep benchmark and the tests.
-couav_add_library(satellite_link_lockstep
-  SOURCES src/lockstep_link.cpp
-  PUBLIC_DEPS couav::satellite_link_core couav::fleet_sim_core couav::config
-  PRIVATE_DEPS couav::util couav::world)

@@ -93,16 +93,7 @@ couav::cli::EmbeddedOptions embedded(std::uint32_t domain, const std::string& me
   return o;
 }
 
-couav::control::StartRequest start_request(const std::string& run_id, const std::string& method,
-                                           int train, int eval, std::uint64_t seed) {
-  couav::control::StartRequest r;
-  r.set_run_id(run_id);
-  r.set_method(method);
-  r.set_episodes(static_cast<std::uint32_t>(train));
-  r.set_eval_episodes(static_cast<std::uint32_t>(eval));
-  r.set_seed(seed);
-  return r;
-}
+using couav::cli::start_request;
 
 void expect_world_metrics_equal(const Rounds& got, const Rounds& expected) {
   ASSERT_EQ(got.size(), expected.size());

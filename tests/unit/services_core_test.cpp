@@ -12,11 +12,13 @@
 
 #include "couav/agents/training.hpp"
 #include "couav/fleet_sim/fleet_sim.hpp"
+#include "couav/fleet_sim/lockstep_cores.hpp"
 #include "couav/methods/methods.hpp"
-#include "couav/satellite_link/lockstep_link.hpp"
 #include "couav/station_agent/station_agent.hpp"
 
 using couav::fleet_sim::FleetSim;
+using couav::fleet_sim::global_observation_of;
+using couav::fleet_sim::observation_of;
 using couav::fleet_sim::RunSpec;
 using couav::station_agent::StationAgent;
 
@@ -31,27 +33,6 @@ couav::config::Config small_config() {
   cfg.rl.replay_capacity = 4000;
   cfg.sharing.sync_interval_steps = 5;
   return cfg;
-}
-
-// What crosses the Observation topic, built from the simulator's view (the nodes do this
-// through the IDL types).
-couav::station_agent::ObservationData observation_of(const FleetSim& sim, int station) {
-  const auto view = sim.view(station);
-  couav::station_agent::ObservationData o;
-  o.episode = sim.episode();
-  o.training = sim.phase() == couav::fleet_sim::Phase::kTrain;
-  o.step = view.observation->step;
-  o.time_s = view.observation->time_s;
-  o.station = station;
-  o.scenario_seed = sim.scenario_seed();
-  o.num_tasks = sim.world().scenario().num_tasks();
-  o.uavs.assign(view.observation->own_uavs.begin(), view.observation->own_uavs.end());
-  o.knowledge = *view.observation->knowledge;
-  o.deciding_uavs = view.observation->deciding_uavs;
-  o.masks = view.observation->masks;
-  o.previous_rewards = view.previous_rewards;
-  o.done = sim.episode_done();
-  return o;
 }
 
 // The ideal link: every uplink reaches every other station at the step it was sent.
@@ -94,15 +75,7 @@ Played play(const couav::config::Config& cfg, const RunSpec& spec, int silent = 
       if (p == silent) continue;
       std::vector<couav::world::Action> actions;
       if (sim.centralised()) {
-        couav::station_agent::GlobalObservationData g;
-        g.episode = sim.episode();
-        g.training = sim.phase() == couav::fleet_sim::Phase::kTrain;
-        g.step = sim.step();
-        g.scenario_seed = sim.scenario_seed();
-        g.world_state = sim.global_state();
-        g.previous_rewards = sim.previous_rewards();
-        g.done = sim.episode_done();
-        actions = agents[i]->on_global_observation(g);
+        actions = agents[i]->on_global_observation(global_observation_of(sim));
       } else {
         actions = agents[i]->on_observation(observation_of(sim, p));
       }
@@ -186,10 +159,10 @@ TEST(LockstepCores, SkippingTheIdleLinkGivesTheRoundsOfAskingItEveryStep) {
   cfg.satellite.uplink.loss_probability = 0.3;
   const RunSpec spec{"t", "couav-pro", 2, 1, cfg.seed};
 
-  couav::satellite_link::LockstepLink every_step(cfg);
+  couav::fleet_sim::LockstepLink every_step(cfg);
   const Played asked = play(cfg, spec, -2, [&](FleetSim& sim) { every_step.exchange(sim); });
 
-  couav::satellite_link::LockstepLink when_needed(cfg);
+  couav::fleet_sim::LockstepLink when_needed(cfg);
   bool idle = false;
   int exchanged = 0;
   int skipped = 0;

@@ -1,4 +1,4 @@
-#include "couav/satellite_link/lockstep_link.hpp"
+#include "couav/fleet_sim/lockstep_cores.hpp"
 
 #include <memory>
 #include <stdexcept>
@@ -6,7 +6,41 @@
 
 #include "couav/util/rng.hpp"
 
-namespace couav::satellite_link {
+namespace couav::fleet_sim {
+
+using satellite_link::LinkStats;
+using satellite_link::Outgoing;
+
+station_agent::ObservationData observation_of(const FleetSim& sim, int station) {
+  const auto view = sim.view(station);
+  station_agent::ObservationData o;
+  o.episode = sim.episode();
+  o.training = sim.phase() == Phase::kTrain;
+  o.step = view.observation->step;
+  o.time_s = view.observation->time_s;
+  o.station = station;
+  o.scenario_seed = sim.scenario_seed();
+  o.num_tasks = sim.world().scenario().num_tasks();
+  o.uavs.assign(view.observation->own_uavs.begin(), view.observation->own_uavs.end());
+  o.knowledge = *view.observation->knowledge;
+  o.deciding_uavs = view.observation->deciding_uavs;
+  o.masks = view.observation->masks;
+  o.previous_rewards = view.previous_rewards;
+  o.done = sim.episode_done();
+  return o;
+}
+
+station_agent::GlobalObservationData global_observation_of(const FleetSim& sim) {
+  station_agent::GlobalObservationData g;
+  g.episode = sim.episode();
+  g.training = sim.phase() == Phase::kTrain;
+  g.step = sim.step();
+  g.scenario_seed = sim.scenario_seed();
+  g.world_state = sim.global_state();
+  g.previous_rewards = sim.previous_rewards();
+  g.done = sim.episode_done();
+  return g;
+}
 
 LockstepLink::LockstepLink(const config::Config& cfg) : seed_(cfg.seed), link_(cfg) {
   if (link_.mode() != config::LinkMode::kSimulated) {
@@ -14,7 +48,7 @@ LockstepLink::LockstepLink(const config::Config& cfg) : seed_(cfg.seed), link_(c
   }
 }
 
-bool LockstepLink::exchange(fleet_sim::FleetSim& sim) {
+bool LockstepLink::exchange(FleetSim& sim) {
   const std::pair<int, int> key{static_cast<int>(sim.phase()), sim.episode()};
   if (key != round_) {
     // The node's seed of a round: the run's seed and (phase, episode).
@@ -48,4 +82,4 @@ bool LockstepLink::exchange(fleet_sim::FleetSim& sim) {
   return !link_.next_delivery_step().has_value();
 }
 
-}  // namespace couav::satellite_link
+}  // namespace couav::fleet_sim

@@ -58,7 +58,7 @@ options:
   --episodes N         override every learner's training episodes
   --eval-episodes N    override every unit's evaluation episodes
   --config FILE, --set KEY=VALUE   base configuration of every unit
-  --no-report          do not run scripts/report.py afterwards
+  --no-report          do not run scripts/report afterwards
   --quiet              no progress bar
 )";
 
@@ -623,7 +623,7 @@ int experiment_command(std::span<const std::string_view> args, std::ostream& out
                                 run_gaps(base, plan, dir, out));
     }
     if (o.report) {
-      const std::string script = std::string(COUAV_SOURCE_DIR) + "/scripts/report.py";
+      const std::string script = std::string(COUAV_SOURCE_DIR) + "/scripts/report";
       const std::string command = "/usr/bin/python3 '" + script + "' '" + dir.string() + "'";
       out << "report: " << command << "\n" << std::flush;
       if (std::system(command.c_str()) != 0) {

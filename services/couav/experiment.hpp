@@ -1,6 +1,6 @@
 // `couav experiment`: a plan of units (method x scale x variant), each a training and
 // evaluation run through the embedded services, written to results/<run-id>/ with atomic files
-// so an interrupted experiment resumes from its last completed unit; then scripts/report.py
+// so an interrupted experiment resumes from its last completed unit; then scripts/report
 // draws the figures and writes report.md.
 #pragma once
 

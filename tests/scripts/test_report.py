@@ -1,5 +1,6 @@
 #!/usr/bin/python3
-"""Tests of scripts/report.py on tiny synthetic results folders (plain unittest, headless).
+"""Tests of scripts/report (the report package) on tiny synthetic results folders (plain
+unittest, headless).
 
 run: /usr/bin/python3 -m unittest tests/scripts/test_report.py     (from the repository root)
  or: /usr/bin/python3 tests/scripts/test_report.py
@@ -14,7 +15,7 @@ The synthetic data are made so that the right answers are known by hand:
 - every cell has the five deviations -2, -1, 0, 1, 2 (times a step) around its mean, so the 95 %
   CI half-width is t(0.975, 4) * step * sqrt(2.5) / sqrt(5), computed by hand below.
 """
-import importlib.util
+import importlib
 import math
 import os
 import re
@@ -24,17 +25,18 @@ import tempfile
 import unittest
 
 HERE = os.path.dirname(os.path.abspath(__file__))
-SCRIPT = os.path.normpath(os.path.join(HERE, "..", "..", "scripts", "report.py"))
+SCRIPTS = os.path.normpath(os.path.join(HERE, "..", "..", "scripts"))
+SCRIPT = os.path.join(SCRIPTS, "report")  # the package, run as a directory (its __main__.py)
 
 os.environ.setdefault("MPLBACKEND", "Agg")
-sys.dont_write_bytecode = True  # importing scripts/report.py must leave no __pycache__ behind
+sys.dont_write_bytecode = True  # importing scripts/report must leave no __pycache__ behind
 
 
 def load_report_module():
-    spec = importlib.util.spec_from_file_location("couav_report", SCRIPT)
-    mod = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(mod)
-    return mod
+    """The report's statistics module, report.stats, imported from scripts/."""
+    if SCRIPTS not in sys.path:
+        sys.path.insert(0, SCRIPTS)
+    return importlib.import_module("report.stats")
 
 
 DEV = [-2, -1, 0, 1, 2]

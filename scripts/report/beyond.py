@@ -1,0 +1,210 @@
+"""The report's "Beyond the paper" section: communication, performance vs link cost,
+degradation under link profiles and loss, the decay gap, and the gaps to ALNS and to the MILP
+optimum."""
+import math
+from collections import defaultdict
+
+from report.figures import PROFILE_ORDER, reference_variant
+from report.methods import REFERENCE, method_sort_key, name_of, norm_method
+from report.output import fmt_ci, md_table
+from report.stats import Summary
+
+
+def section_beyond(data, figs):
+    out = ["## Beyond the paper", ""]
+    out += communication_lines(data, figs)
+    out += tradeoff_lines(data, figs)
+    out += degradation_lines(data, figs)
+    out += decay_gap_lines(data)
+    out += alns_gap_lines(data)
+    out += milp_gap_lines(data)
+    return out
+
+
+def communication_lines(data, figs):
+    scales = data.scales("eval")
+    methods = data.methods("eval")
+    out = []
+    out.append("### Communication")
+    out.append("")
+    if figs.get("communication"):
+        out.append("![communication](figures/communication.png)")
+        out.append("")
+        out.append("The numbers are in the Results tables (duplicate_visits, satellite_messages, "
+                   "satellite_bytes, satellite_cost).")
+        out.append("")
+        cost = [data.summary(m, s, "satellite_cost") for m in methods for s in scales]
+        if cost and all(c is None or c.mean == 0 for c in cost):
+            out.append("Every default variant's satellite cost is 0: the ideal link "
+                       "(satellite.profile = ideal) charges nothing; the link sweep prices it.")
+            out.append("")
+    else:
+        if data.methods():
+            out.append("Not drawn: no duplicate-visit or satellite metrics in metrics.csv.")
+        else:
+            out.append("Not drawn: no unit of a method's default variant (the variants are in "
+                       "the Variants table and the link figures below).")
+        out.append("")
+    return out
+
+
+def tradeoff_lines(data, figs):
+    out = []
+    out.append("### Performance vs link cost")
+    out.append("")
+    t = figs.get("link_tradeoff")
+    if t:
+        out.append("![link trade-off](figures/link_tradeoff.png)")
+        out.append("")
+        rows = []
+        for sc in t["scales"]:
+            for (profile, loss), vs in sorted(t["sets"][sc].items()):
+                for t0, v in vs:
+                    rows.append([sc, f"CoUAV-Pro {v}", profile, f"{loss:g}", f"{t0:g}"] +
+                                [data.cell("couav-pro", sc, k, v) for k in
+                                 ("average_reward", "collection_rate", "satellite_bytes",
+                                  "satellite_cost")])
+            for m, what in (("masac", "no link"), ("sac", "every step")):
+                ref = reference_variant(data, m, sc)
+                label = name_of(m) + ("" if ref == "default" else f" {ref}")
+                rows.append([sc, label, what, "", ""] +
+                            [data.cell(m, sc, k, ref) for k in
+                             ("average_reward", "collection_rate", "satellite_bytes",
+                              "satellite_cost")])
+        out += md_table(["|Tk|", "method", "profile", "loss", "T0", "average_reward",
+                         "collection_rate", "satellite_bytes", "satellite_cost"], rows)
+        out.append("")
+        out.append(f"x axis: `{t['x']}` (the cost when any point has one, else bytes). "
+                   "The default variant counts as the configuration's T0 and profile.")
+    else:
+        out.append("Not drawn: no CoUAV-Pro variants with at least two values of T0.")
+    out.append("")
+    return out
+
+
+def degradation_lines(data, figs):
+    out = []
+    out.append("### Degradation under link profiles and loss")
+    out.append("")
+    d = figs.get("link_degradation")
+    if d:
+        out.append("![link degradation](figures/link_degradation.png)")
+        out.append("")
+        rows = []
+        for sc in sorted(d):
+            t0, cells = d[sc]
+            for (profile, loss), v in sorted(cells.items(), key=lambda x: (
+                    PROFILE_ORDER.index(x[0][0]) if x[0][0] in PROFILE_ORDER else 9, x[0])):
+                rows.append([sc, f"{t0:g}", profile, f"{loss:g}", v] +
+                            [data.cell("couav-pro", sc, k, v) for k in
+                             ("average_reward", "collection_rate", "duplicate_visits",
+                              "satellite_lost")])
+        out += md_table(["|Tk|", "T0", "profile", "loss", "variant", "average_reward",
+                         "collection_rate", "duplicate_visits", "satellite_lost"], rows)
+    else:
+        out.append("Not drawn: no CoUAV-Pro variants naming a link profile or loss rate.")
+    out.append("")
+    return out
+
+
+def decay_gap_lines(data):
+    scales = data.scales("eval")
+    out = []
+    out.append("### Decay gap: expected E(ΔV) (§V-C) next to measured")
+    out.append("")
+    rows = []
+    for sc in scales:
+        for v in data.variants("couav-pro", sc):
+            e = data.summary("couav-pro", sc, "decay_gap_expected", v)
+            mm = data.summary("couav-pro", sc, "decay_gap_measured", v)
+            p = data.summary("couav-pro", sc, "contact_probability", v)
+            if e or mm:
+                rows.append([sc, v, fmt_ci(p), fmt_ci(e), fmt_ci(mm),
+                             str(mm.n if mm else 0)])
+    if rows:
+        out += md_table(["|Tk|", "CoUAV-Pro variant", "contact probability p", "expected E(ΔV)",
+                         "measured", "n"], rows)
+        out.append("")
+        out.append("Measured: per station and T0 interval, I_n(0)·e^{−λ·n} with n the steps in "
+                   "which the station heard from no other station, averaged over the round "
+                   "(fleet simulator); expected: §V-C's binomial sum with the round's measured "
+                   "per-pair contact probability p.")
+    else:
+        out.append("No CoUAV-Pro rounds with decay_gap_expected / decay_gap_measured.")
+    out.append("")
+    return out
+
+
+def alns_gap_lines(data):
+    scales = data.scales("eval")
+    methods = data.methods("eval")
+    out = []
+    out.append("### Gap to the classical reference (ALNS) at full scale")
+    out.append("")
+    rows = []
+    for m in methods:
+        if m == REFERENCE:
+            continue
+        cells = []
+        for sc in scales:
+            ref = data.series(REFERENCE, sc, "objective")
+            mine = data.series(m, sc, "objective")
+            if not ref or not mine:
+                cells.append("not run")
+                continue
+            ref_by = {(k[1], k[2]): v for k, v in ref.items()}
+            pairs = [(v, ref_by[(k[1], k[2])]) for k, v in mine.items()
+                     if (k[1], k[2]) in ref_by and ref_by[(k[1], k[2])] != 0]
+            if len(pairs) >= 2:
+                s = Summary([100.0 * (r - v) / abs(r) for v, r in pairs])
+                cells.append(f"{fmt_ci(s)} % (paired, n={s.n})")
+            else:
+                a, b = Summary(list(mine.values())), Summary(list(ref.values()))
+                cells.append(f"{100.0 * (b.mean - a.mean) / abs(b.mean):.2f} % (of means)"
+                             if b.mean else "n/a")
+        if any(c != "not run" for c in cells):
+            rows.append([name_of(m)] + cells)
+    if rows:
+        out.append("Gap = 100 (objective_ALNS − objective) / |objective_ALNS| per evaluation "
+                   "scenario (paired by seed and episode), mean ± 95 % CI; positive = worse than "
+                   "ALNS. The objective is §IV's Σ v_m − α ΣE_flight − β ΣE_process.")
+        out.append("")
+        out += md_table(["method"] + [f"|Tk|={s}" for s in scales], rows)
+    else:
+        out.append("ALNS not run (or no objective metric): no gaps to the reference.")
+    out.append("")
+    return out
+
+
+def milp_gap_lines(data):
+    out = []
+    out.append("### Gap to the MILP optimum on small instances (gaps.csv)")
+    out.append("")
+    g = data.gaps
+    if g.status != "ok" or not g.rows:
+        out.append(f"gaps.csv: {g.status if g.status != 'ok' else 'empty'}"
+                   f"{' (' + g.reason + ')' if g.reason else ''}; no MILP gaps.")
+    else:
+        groups = defaultdict(list)
+        inconsistent = 0
+        for r in g.rows:
+            groups[(r["tasks"], r["uavs"], norm_method(r["method"]))].append(r)
+            if r["optimum"] and math.isfinite(r["gap_percent"]):
+                expect = 100.0 * (r["optimum"] - r["objective"]) / abs(r["optimum"])
+                if abs(expect - r["gap_percent"]) > 1e-6 * max(1.0, abs(expect)) + 1e-6:
+                    inconsistent += 1
+        rows = []
+        for (tasks, uavs, m), rs in sorted(groups.items(),
+                                           key=lambda x: (x[0][0], x[0][1],
+                                                          method_sort_key(x[0][2]))):
+            s = Summary([r["gap_percent"] for r in rs])
+            at_opt = sum(1 for r in rs if abs(r["gap_percent"]) <= 1e-6)
+            rows.append([tasks, uavs, name_of(m), f"{fmt_ci(s)} %", s.n, at_opt])
+        out += md_table(["tasks", "UAVs", "method", "gap to optimum", "instances",
+                         "at optimum"], rows)
+        if inconsistent:
+            out.append("")
+            out.append(f"{inconsistent} row(s) of gaps.csv have gap_percent different from "
+                       "100 (optimum − objective)/optimum; the file's gap_percent is shown.")
+    out.append("")
+    return out

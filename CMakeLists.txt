@@ -7,7 +7,7 @@ set(CMAKE_CXX_EXTENSIONS OFF)
 set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
 
 option(COUAV_BUILD_TESTS "Build the test suite" ON)
-option(COUAV_BUILD_BENCHMARKS "Build the Google Benchmark programs" ON)
+option(COUAV_BUILD_BENCHMARKS "Build the benchmark programs" ON)
 
 find_program(CCACHE_PROGRAM ccache)
 if(CCACHE_PROGRAM)
@@ -39,6 +39,5 @@ if(COUAV_BUILD_TESTS)
 endif()
 
 if(COUAV_BUILD_BENCHMARKS)
-  find_package(benchmark REQUIRED)
   add_subdirectory(bench)
 endif()

@@ -1,10 +1,9 @@
 // Benchmarks of the classical planners at the paper's largest scale (16 UAVs, 170 tasks): one
 // round's plan by the ALNS heuristic and by the GA with the default parameters (the cost of
 // PlanFollowingPolicy::begin_round: evaluator tables plus the search), one route evaluation, and
-// the exact MILP on a small instance. BM_Reference is the fixed kernel of world_bench (a 170 x 170
-// distance matrix), run in the same process so figures can be quoted as ratios.
-#include <benchmark/benchmark.h>
-
+// the exact MILP on a small instance. Each is timed in pairs against the fixed reference kernel
+// of bench/support/pairs.hpp and counted under callgrind for the regression gate.
+#include <memory>
 #include <vector>
 
 #include "couav/planners/alns.hpp"
@@ -12,9 +11,12 @@
 #include "couav/planners/milp.hpp"
 #include "couav/planners/route_evaluator.hpp"
 #include "couav/world/policy.hpp"
+#include "support/pairs.hpp"
 
 namespace {
 
+using couav::bench::Kernel;
+using couav::bench::Meter;
 using couav::world::InformationMode;
 using couav::world::World;
 
@@ -24,88 +26,83 @@ couav::config::Config config_with(int tasks) {
   return cfg;
 }
 
-void BM_Reference(benchmark::State& state) {
-  const auto scenario = couav::world::generate_scenario(config_with(170), 1);
-  std::vector<double> matrix(170 * 170);
-  for (auto _ : state) {
-    for (std::size_t i = 0; i < 170; ++i) {
-      for (std::size_t j = 0; j < 170; ++j) {
-        matrix[i * 170 + j] = (scenario.tasks[i].position - scenario.tasks[j].position).norm();
-      }
-    }
-    benchmark::DoNotOptimize(matrix.data());
-  }
-}
-BENCHMARK(BM_Reference);
-
-// Plans rounds of 8 fixed scenarios in turn; the counter is the plan's objective.
+// Plans rounds of 8 fixed scenarios in turn (world reset not timed).
 template <class PolicyType>
-void plan_rounds(benchmark::State& state) {
-  const auto cfg = config_with(static_cast<int>(state.range(0)));
-  World world(cfg, {.information = InformationMode::kGlobal});
-  std::vector<couav::world::Scenario> scenarios;
+Kernel plan_rounds(const std::string& name, int tasks, int counted) {
+  const auto cfg = config_with(tasks);
+  auto world = std::make_shared<World>(cfg, couav::world::WorldOptions{
+                                                .information = InformationMode::kGlobal});
+  auto scenarios = std::make_shared<std::vector<couav::world::Scenario>>();
   for (std::uint64_t seed = 1; seed <= 8; ++seed) {
-    scenarios.push_back(couav::world::generate_scenario(cfg, seed));
+    scenarios->push_back(couav::world::generate_scenario(cfg, seed));
   }
-  PolicyType policy;
-  std::size_t k = 0;
-  double objective = 0.0;
-  for (auto _ : state) {
-    state.PauseTiming();
-    world.reset(scenarios[k % scenarios.size()]);
-    state.ResumeTiming();
-    policy.begin_round(world, k % scenarios.size() + 1);
-    objective += policy.planned_objective();
-    ++k;
-  }
-  state.counters["objective"] = benchmark::Counter(objective / static_cast<double>(k));
+  auto policy = std::make_shared<PolicyType>();
+  return {name + "/" + std::to_string(tasks),
+          "one round's plan, 16 UAVs, " + std::to_string(tasks) + " tasks (scenarios 1-8)",
+          [world, scenarios, policy](Meter& meter, int n) {
+            for (int k = 0; k < n; ++k) {
+              const auto s = static_cast<std::size_t>(k) % scenarios->size();
+              world->reset((*scenarios)[s]);
+              meter.start();
+              policy->begin_round(*world, s + 1);
+              meter.stop();
+            }
+          },
+          counted};
 }
-
-void BM_AlnsPlan(benchmark::State& state) { plan_rounds<couav::planners::AlnsPolicy>(state); }
-BENCHMARK(BM_AlnsPlan)->Arg(110)->Arg(170)->Unit(benchmark::kMillisecond);
-
-void BM_GeneticPlan(benchmark::State& state) { plan_rounds<couav::planners::GeneticPolicy>(state); }
-BENCHMARK(BM_GeneticPlan)->Arg(110)->Arg(170)->Unit(benchmark::kMillisecond);
 
 // One UAV's route of the ALNS plan followed from the depot (the evaluator's inner loop).
-void BM_RouteEvaluation(benchmark::State& state) {
+Kernel route_evaluation() {
   const auto cfg = config_with(170);
-  World world(cfg, {.information = InformationMode::kGlobal});
-  world.reset(std::uint64_t{3});
-  const couav::planners::RouteEvaluator ev(world);
-  const auto plan = couav::planners::AlnsPlanner(cfg.planners).plan(ev, 3);
-  int uav = 0;
-  std::size_t visits = 0;
-  for (auto _ : state) {
-    couav::planners::RouteState s = ev.start(uav);
-    for (int task : plan.routes[static_cast<std::size_t>(uav)]) ev.try_visit(uav, s, task);
-    benchmark::DoNotOptimize(ev.objective(uav, s));
-    visits += plan.routes[static_cast<std::size_t>(uav)].size();
-    uav = (uav + 1) % ev.num_uavs();
-  }
-  state.counters["tasks_per_route"] =
-      benchmark::Counter(static_cast<double>(visits) / static_cast<double>(state.iterations()));
+  auto world = std::make_shared<World>(cfg, couav::world::WorldOptions{
+                                                .information = InformationMode::kGlobal});
+  world->reset(std::uint64_t{3});
+  auto ev = std::make_shared<couav::planners::RouteEvaluator>(*world);
+  auto plan = std::make_shared<couav::planners::Plan>(
+      couav::planners::AlnsPlanner(cfg.planners).plan(*ev, 3));
+  return {"RouteEvaluation", "one UAV's ALNS route (170 tasks, seed 3), UAVs 0..15 in turn",
+          couav::bench::whole([world, ev, plan, uav = 0]() mutable {
+            couav::planners::RouteState s = ev->start(uav);
+            for (int task : plan->routes[static_cast<std::size_t>(uav)]) ev->try_visit(uav, s, task);
+            const double objective = ev->objective(uav, s);
+            asm volatile("" : : "r"(&objective) : "memory");
+            uav = (uav + 1) % ev->num_uavs();
+          }),
+          160};
 }
-BENCHMARK(BM_RouteEvaluation);
 
-// The exact MILP (route formulation) on the gap-table instances: 4 UAVs, 12 tasks.
-void BM_MilpSmall(benchmark::State& state) {
+// The exact MILP (route formulation) on the gap-table instances: 4 UAVs, 12 tasks, seeds 1-10.
+Kernel milp_small(int battery_j) {
   auto cfg = config_with(12);
   cfg.world.uavs_per_station = 1;
-  cfg.uav.battery_flight_j = static_cast<double>(state.range(0));
-  World world(cfg, {.information = InformationMode::kGlobal});
-  std::uint64_t seed = 1;
-  for (auto _ : state) {
-    state.PauseTiming();
-    world.reset(seed);
-    state.ResumeTiming();
-    const couav::planners::RouteEvaluator ev(world);
-    benchmark::DoNotOptimize(couav::planners::MilpPlanner(cfg.planners).solve(ev).objective);
-    seed = seed % 10 + 1;
-  }
+  cfg.uav.battery_flight_j = battery_j;
+  auto world = std::make_shared<World>(cfg, couav::world::WorldOptions{
+                                                .information = InformationMode::kGlobal});
+  return {"MilpSmall/" + std::to_string(battery_j),
+          "exact MILP, 12 tasks, 4 UAVs, B_flight = " + std::to_string(battery_j) +
+              " J (seeds 1-10)",
+          [world, cfg](Meter& meter, int n) {
+            for (int k = 0; k < n; ++k) {
+              world->reset(static_cast<std::uint64_t>(k % 10 + 1));
+              meter.start();
+              const couav::planners::RouteEvaluator ev(*world);
+              const double objective = couav::planners::MilpPlanner(cfg.planners).solve(ev).objective;
+              asm volatile("" : : "r"(&objective) : "memory");
+              meter.stop();
+            }
+          },
+          2};
 }
-BENCHMARK(BM_MilpSmall)->Arg(35000)->Arg(55000)->Unit(benchmark::kMillisecond);
 
 }  // namespace
 
-BENCHMARK_MAIN();
+int main(int argc, char** argv) {
+  using couav::planners::AlnsPolicy;
+  using couav::planners::GeneticPolicy;
+  return couav::bench::main(
+      argc, argv,
+      {plan_rounds<AlnsPolicy>("AlnsPlan", 110, 1), plan_rounds<AlnsPolicy>("AlnsPlan", 170, 1),
+       plan_rounds<GeneticPolicy>("GeneticPlan", 110, 1),
+       plan_rounds<GeneticPolicy>("GeneticPlan", 170, 1), route_evaluation(), milp_small(35000),
+       milp_small(55000)});
+}

@@ -1,19 +1,23 @@
 // Benchmarks of the learning agents: one discrete-SAC update at batch 64 with the network of
 // the default configuration (202 inputs, two hidden layers of 256, 13 actions), one DQN update,
-// and one decision (observation encoding + masked action) in a mid-round world. Refuses to run
-// on the reference BLAS: libtorch is ten times slower with it (DESIGN §7).
-// bench/rl_vs_pytorch.py runs the same update in PyTorch side by side and reports the ratio.
-#include <benchmark/benchmark.h>
-
+// and one decision (observation encoding + masked action) at step 0 of a round (every UAV at its
+// depot, the most tasks feasible) and mid-round (after 20 greedy steps). Each is timed in pairs
+// against the fixed reference kernel of bench/support/pairs.hpp and counted under callgrind;
+// bench/rl_vs_pytorch.py pairs the SAC update with the same update in PyTorch instead, through
+// `--serve`. Refuses to run on the reference BLAS: libtorch is ten times slower with it.
 #include <cstdlib>
 #include <iostream>
+#include <memory>
 
 #include "couav/agents/encoder.hpp"
 #include "couav/agents/learner.hpp"
 #include "couav/planners/baselines.hpp"
 #include "couav/rl/agents.hpp"
+#include "support/pairs.hpp"
 
 namespace {
+
+using couav::bench::Kernel;
 
 const couav::config::Config kConfig;
 
@@ -41,43 +45,74 @@ couav::rl::Batch make_batch(int obs_dim, int actions, int size) {
   return batch;
 }
 
-void BM_SacUpdate(benchmark::State& state) {
+Kernel sac_update() {
   const couav::agents::DecisionEncoder encoder(kConfig, kConfig.rl.candidates);
-  couav::rl::DiscreteSac sac(encoder.obs_dim(), 0, encoder.num_actions(), kConfig.rl, 1);
-  const auto batch = make_batch(encoder.obs_dim(), encoder.num_actions(), kConfig.rl.batch_size);
-  for (auto _ : state) benchmark::DoNotOptimize(sac.update(batch).critic_loss);
+  auto sac = std::make_shared<couav::rl::DiscreteSac>(encoder.obs_dim(), 0, encoder.num_actions(),
+                                                       kConfig.rl, 1);
+  auto batch = std::make_shared<couav::rl::Batch>(
+      make_batch(encoder.obs_dim(), encoder.num_actions(), kConfig.rl.batch_size));
+  return {"SacUpdate", "one discrete-SAC update, batch 64, 202-256-256-13 networks",
+          couav::bench::whole([sac, batch] {
+            const double loss = sac->update(*batch).critic_loss;
+            asm volatile("" : : "r"(&loss) : "memory");
+          }),
+          3};
 }
-BENCHMARK(BM_SacUpdate)->Unit(benchmark::kMicrosecond);
 
-void BM_DqnUpdate(benchmark::State& state) {
+Kernel dqn_update() {
   const couav::agents::DecisionEncoder encoder(kConfig, kConfig.rl.candidates);
-  couav::rl::Dqn dqn(encoder.obs_dim(), encoder.num_actions(), kConfig.rl, 1);
-  const auto batch = make_batch(encoder.obs_dim(), encoder.num_actions(), kConfig.rl.batch_size);
-  for (auto _ : state) benchmark::DoNotOptimize(dqn.update(batch).loss);
+  auto dqn =
+      std::make_shared<couav::rl::Dqn>(encoder.obs_dim(), encoder.num_actions(), kConfig.rl, 1);
+  auto batch = std::make_shared<couav::rl::Batch>(
+      make_batch(encoder.obs_dim(), encoder.num_actions(), kConfig.rl.batch_size));
+  return {"DqnUpdate", "one DQN update, batch 64",
+          couav::bench::whole([dqn, batch] {
+            const double loss = dqn->update(*batch).loss;
+            asm volatile("" : : "r"(&loss) : "memory");
+          }),
+          3};
 }
-BENCHMARK(BM_DqnUpdate)->Unit(benchmark::kMicrosecond);
 
-// One decision: encode the deciding UAV's observation (candidate ranking, features) and draw
-// a masked action from the actor.
-void BM_Decision(benchmark::State& state) {
-  couav::planners::GreedyPolicy greedy;
-  couav::world::World world(kConfig, {.information = greedy.information()});
-  world.reset(3);
-  const couav::agents::DecisionEncoder encoder(kConfig, kConfig.rl.candidates);
-  couav::rl::DiscreteSac sac(encoder.obs_dim(), 0, encoder.num_actions(), kConfig.rl, 1);
-  couav::util::Rng rng(2);
-  std::vector<float> features(static_cast<std::size_t>(encoder.obs_dim()));
-  std::vector<std::uint8_t> mask(static_cast<std::size_t>(encoder.num_actions()));
-  std::vector<int> slots(static_cast<std::size_t>(encoder.candidates()));
-  const auto& obs = world.observations()[0];
-  const couav::world::StepClaims claims(world.scenario().num_tasks(), 4,
-                                        world.options().information);
-  for (auto _ : state) {
-    encoder.encode(world.scenario(), world.costs(), obs, 0, claims, features, mask, slots);
-    benchmark::DoNotOptimize(sac.act(features, mask, rng, true));
+// One decision of station 0's first deciding UAV: encode its observation (candidate ranking,
+// features) and draw a masked action from the actor. `steps` greedy steps are played first
+// (0: every UAV at its depot; 20: mid-round, UAVs spread over the area, some tasks collected).
+Kernel decision(int steps) {
+  struct State {
+    couav::planners::GreedyPolicy greedy;
+    couav::world::World world{kConfig, {.information = greedy.information()}};
+    couav::agents::DecisionEncoder encoder{kConfig, kConfig.rl.candidates};
+    couav::rl::DiscreteSac sac{encoder.obs_dim(), 0, encoder.num_actions(), kConfig.rl, 1};
+    couav::util::Rng rng{2};
+    std::vector<float> features = std::vector<float>(static_cast<std::size_t>(encoder.obs_dim()));
+    std::vector<std::uint8_t> mask =
+        std::vector<std::uint8_t>(static_cast<std::size_t>(encoder.num_actions()));
+    std::vector<int> slots = std::vector<int>(static_cast<std::size_t>(encoder.candidates()));
+  };
+  auto s = std::make_shared<State>();
+  s->world.reset(3);
+  std::vector<couav::world::Action> actions;
+  for (int i = 0; (i < steps || s->world.observations()[0].deciding_uavs.empty()) &&
+                  !s->world.done();
+       ++i) {
+    actions.clear();
+    s->greedy.act(s->world, actions);
+    s->world.step(actions);
   }
+  const int at = s->world.observations()[0].step;
+  return {"Decision/step" + std::to_string(steps),
+          "encode + masked action, station 0's first deciding UAV at step " + std::to_string(at) +
+              " of a 110-task round",
+          couav::bench::whole([s] {
+            const auto& obs = s->world.observations()[0];
+            const couav::world::StepClaims claims(s->world.scenario().num_tasks(), 4,
+                                                  s->world.options().information);
+            s->encoder.encode(s->world.scenario(), s->world.costs(), obs, 0, claims, s->features,
+                              s->mask, s->slots);
+            const int a = s->sac.act(s->features, s->mask, s->rng, true);
+            asm volatile("" : : "r"(a) : "memory");
+          }),
+          100};
 }
-BENCHMARK(BM_Decision)->Unit(benchmark::kMicrosecond);
 
 }  // namespace
 
@@ -89,8 +124,5 @@ int main(int argc, char** argv) {
               << "), which is ten times slower; install libopenblas0-pthread (scripts/setup.sh)\n";
     return 3;
   }
-  benchmark::Initialize(&argc, argv);
-  benchmark::RunSpecifiedBenchmarks();
-  benchmark::Shutdown();
-  return 0;
+  return couav::bench::main(argc, argv, {decision(0), decision(20), sac_update(), dqn_update()});
 }

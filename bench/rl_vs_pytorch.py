@@ -1,13 +1,12 @@
 #!/usr/bin/python3
 """One discrete-SAC update at batch 64, in PyTorch (Debian's python3-torch) and in couav's
-libtorch code (bench/rl_bench), side by side in this script; prints both medians and their
-ratio, and the median of one decision. Targets (issue 3): the C++ update at most 0.7x the
-Python time; a decision under 60 us. Exit status 1 if a target is missed, 3 if libtorch runs
-on the reference BLAS.
+libtorch code (bench/rl_bench --serve), pair by pair; prints both medians and the median of
+the per-pair ratios with its spread. Target: the C++ update at most 0.7x the Python time (the
+decision's bound is checked by rl_bench itself, docs/PERFORMANCE.md). Exit status 1 if the
+target is missed, 3 if libtorch runs on the reference BLAS.
 
-usage: bench/rl_vs_pytorch.py [path/to/rl_bench] [--repetitions N]
+usage: bench/rl_vs_pytorch.py [path/to/rl_bench] [--pairs N] [--count UPDATES_PER_BATCH]
 """
-import json
 import math
 import os
 import statistics
@@ -101,60 +100,82 @@ class PythonSide:
         return self.sac.update(self.obs, self.mask, self.action, self.reward, self.next_obs,
                                self.mask, self.done)
 
-    def median_us(self, count=60):
-        samples = []
+    def seconds(self, count):
+        start = time.perf_counter()
         for _ in range(count):
-            start = time.perf_counter()
             self.update()
-            samples.append(time.perf_counter() - start)
-        return statistics.median(samples) * 1e6
+        return time.perf_counter() - start
 
 
-def cpp_medians_us(binary, repetitions):
-    run = subprocess.run([binary, "--benchmark_filter=BM_SacUpdate|BM_Decision",
-                          f"--benchmark_repetitions={repetitions}", "--benchmark_min_time=0.2",
-                          "--benchmark_report_aggregates_only=true", "--benchmark_format=json"],
-                         capture_output=True, text=True)
-    if run.returncode == 3:
-        sys.stderr.write(run.stderr)
-        sys.exit(3)
-    run.check_returncode()
-    results = {}
-    for b in json.loads(run.stdout)["benchmarks"]:
-        if b.get("aggregate_name", "median") == "median":
-            results[b["run_name"]] = b["real_time"] if b["time_unit"] == "us" else b["real_time"] / 1e3
-    return results
+class CppSide:
+    """rl_bench --serve: a live process that runs N iterations of a named kernel on request,
+    so that each of its batches sits right next to a PyTorch batch in time."""
+
+    def __init__(self, binary):
+        self.proc = subprocess.Popen([binary, "--serve"], stdin=subprocess.PIPE,
+                                     stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+        self.seconds("SacUpdate", 1)  # fails here if the binary refused to start
+
+    def seconds(self, kernel, count):
+        self.proc.stdin.write(f"{kernel} {count}\n")
+        self.proc.stdin.flush()
+        line = self.proc.stdout.readline()
+        if not line:
+            err = self.proc.stderr.read()
+            sys.stderr.write(err)
+            sys.exit(3 if self.proc.wait() == 3 else 1)
+        if line.startswith("ERROR"):
+            sys.exit(f"rl_bench: {line.strip()}")
+        return float(line)
+
+    def close(self):
+        self.proc.stdin.close()
+        self.proc.wait()
+
+
+def quantile(values, q):
+    v = sorted(values)
+    pos = q * (len(v) - 1)
+    lo = int(pos)
+    hi = min(lo + 1, len(v) - 1)
+    return v[lo] + (pos - lo) * (v[hi] - v[lo])
 
 
 def main():
     binary = "build/release/bench/rl_bench"
-    repetitions = 9
+    pairs, count = 15, 20
     args = sys.argv[1:]
     while args:
         arg = args.pop(0)
-        if arg == "--repetitions":
-            repetitions = int(args.pop(0))
+        if arg in ("--pairs", "--repetitions"):
+            pairs = int(args.pop(0))
+        elif arg == "--count":
+            count = int(args.pop(0))
         else:
             binary = arg
     print(f"torch {torch.__version__}, threads {torch.get_num_threads()} -> 1, "
           f"BLAS: {'OpenBLAS' if 'openblas' in torch.__config__.show().lower() else 'see torch.__config__'}")
-    # Interleave the two sides, round by round, so that the load on this shared machine
-    # affects both alike; the figure is the median of the per-round ratios.
-    python = PythonSide()
-    ratios, py, cpp_update, cpp_decision = [], [], [], []
-    for _ in range(repetitions):
-        py.append(python.median_us())
-        cpp = cpp_medians_us(binary, 1)
-        cpp_update.append(cpp["BM_SacUpdate"])
-        cpp_decision.append(cpp["BM_Decision"])
-        ratios.append(cpp_update[-1] / py[-1])
-    py_us, cpp_us, decision_us = (statistics.median(v) for v in (py, cpp_update, cpp_decision))
+    # Pair by pair: a batch of `count` PyTorch updates next to a batch of `count` couav updates
+    # (which goes first alternates), so that the load on this shared machine affects both
+    # halves of a pair alike; the figure is the median of the per-pair ratios.
+    python, cpp = PythonSide(), CppSide(binary)
+    ratios, py, cc = [], [], []
+    for p in range(pairs):
+        if p % 2 == 0:
+            t_py, t_cc = python.seconds(count), cpp.seconds("SacUpdate", count)
+        else:
+            t_cc, t_py = cpp.seconds("SacUpdate", count), python.seconds(count)
+        py.append(t_py / count * 1e6)
+        cc.append(t_cc / count * 1e6)
+        ratios.append(t_cc / t_py)
+    cpp.close()
     ratio = statistics.median(ratios)
-    print(f"SAC update, batch {BATCH}: PyTorch {py_us:.0f} us, couav {cpp_us:.0f} us (medians "
-          f"of {repetitions} interleaved rounds); median ratio {ratio:.2f} (target <= 0.70); "
-          f"ratios {', '.join(f'{r:.2f}' for r in ratios)}")
-    print(f"decision (encode + masked action): {decision_us:.1f} us (target < 60)")
-    ok = ratio <= 0.70 and decision_us < 60.0
+    q1, q3 = quantile(ratios, 0.25), quantile(ratios, 0.75)
+    print(f"SAC update, batch {BATCH}: PyTorch {statistics.median(py):.0f} us, couav "
+          f"{statistics.median(cc):.0f} us (medians over {pairs} pairs of {count} updates); "
+          f"median ratio {ratio:.3f} (IQR {q1:.3f}-{q3:.3f}, spread {100 * (q3 - q1) / ratio:.1f} %; "
+          f"target <= 0.70)")
+    ok = ratio <= 0.70
     print("PASS" if ok else "FAIL")
     return 0 if ok else 1
 

@@ -1,17 +1,18 @@
 // Benchmarks of the world: one greedy round end to end, the world's steps alone (actions
-// replayed), one feasibility mask, and scenario generation, at 16 UAVs and 170 tasks.
-// BM_Reference is a fixed kernel (a 170 x 170 distance matrix) run in the same process, so
-// figures can be quoted as ratios that do not depend on how loaded the machine is.
-#include <benchmark/benchmark.h>
-
-#include <cmath>
+// replayed), one feasibility mask, and scenario generation, at 16 UAVs and 170 tasks. Each is
+// timed in pairs against the fixed reference kernel of bench/support/pairs.hpp, and counted
+// under callgrind for the regression gate (docs/PERFORMANCE.md).
+#include <memory>
 #include <vector>
 
 #include "couav/planners/baselines.hpp"
 #include "couav/world/policy.hpp"
+#include "support/pairs.hpp"
 
 namespace {
 
+using couav::bench::Kernel;
+using couav::bench::Meter;
 using couav::world::Action;
 using couav::world::World;
 
@@ -21,91 +22,87 @@ couav::config::Config config_with(int tasks) {
   return cfg;
 }
 
-void BM_Reference(benchmark::State& state) {
-  const auto scenario = couav::world::generate_scenario(config_with(170), 1);
-  std::vector<double> matrix(170 * 170);
-  for (auto _ : state) {
-    for (std::size_t i = 0; i < 170; ++i) {
-      for (std::size_t j = 0; j < 170; ++j) {
-        matrix[i * 170 + j] = (scenario.tasks[i].position - scenario.tasks[j].position).norm();
-      }
-    }
-    benchmark::DoNotOptimize(matrix.data());
-  }
+// One greedy round (reset, decisions, every step) of the scenarios of seeds 0..15 in turn.
+Kernel greedy_round(int tasks) {
+  auto greedy = std::make_shared<couav::planners::GreedyPolicy>();
+  auto world = std::make_shared<World>(config_with(tasks),
+                                       couav::world::WorldOptions{.information = greedy->information()});
+  return {"GreedyRound/" + std::to_string(tasks),
+          "one round, " + std::to_string(tasks) + " tasks: reset, greedy decisions, all steps",
+          [greedy, world](Meter& meter, int n) {
+            meter.start();
+            for (int i = 0; i < n; ++i) {
+              couav::world::run_round(*world, *greedy, static_cast<std::uint64_t>(i % 16));
+            }
+            meter.stop();
+          },
+          2};
 }
-BENCHMARK(BM_Reference);
-
-void BM_GreedyRound(benchmark::State& state) {
-  const auto cfg = config_with(static_cast<int>(state.range(0)));
-  couav::planners::GreedyPolicy greedy;
-  World world(cfg, {.information = greedy.information()});
-  std::uint64_t seed = 0;
-  int steps = 0;
-  for (auto _ : state) {
-    const auto m = couav::world::run_round(world, greedy, seed++ % 16);
-    steps += m.steps;
-  }
-  state.counters["steps_per_round"] =
-      benchmark::Counter(steps / static_cast<double>(state.iterations()));
-}
-BENCHMARK(BM_GreedyRound)->Arg(110)->Arg(170)->Unit(benchmark::kMicrosecond);
 
 // The world alone: a greedy round's actions are recorded once, then replayed step by step
-// (reset, actions, dynamics, encounter detection, knowledge, masks of the next step).
-void BM_WorldStep(benchmark::State& state) {
+// (actions, dynamics, encounter detection, knowledge, masks of the next step); reset not timed.
+Kernel world_round() {
   const auto cfg = config_with(170);
   couav::planners::GreedyPolicy greedy;
-  World world(cfg, {.information = greedy.information()});
+  auto world = std::make_shared<World>(cfg, couav::world::WorldOptions{.information = greedy.information()});
   const auto scenario = couav::world::generate_scenario(cfg, 3);
-  world.reset(scenario);
-  std::vector<std::vector<Action>> script;
-  while (!world.done()) {
-    script.emplace_back();
-    greedy.act(world, script.back());
-    world.step(script.back());
+  world->reset(scenario);
+  auto script = std::make_shared<std::vector<std::vector<Action>>>();
+  while (!world->done()) {
+    script->emplace_back();
+    greedy.act(*world, script->back());
+    world->step(script->back());
   }
-  for (auto _ : state) {
-    state.PauseTiming();
-    world.reset(scenario);
-    state.ResumeTiming();
-    for (const auto& actions : script) world.step(actions);
-  }
-  // Time per step = reported time / steps_per_round.
-  state.counters["steps_per_round"] = benchmark::Counter(static_cast<double>(script.size()));
+  return {"WorldRound/170",
+          "the world's " + std::to_string(script->size()) +
+              " steps of one recorded greedy round at 170 tasks (per step: divide)",
+          [world, script, scenario](Meter& meter, int n) {
+            for (int i = 0; i < n; ++i) {
+              world->reset(scenario);
+              meter.start();
+              for (const auto& actions : *script) world->step(actions);
+              meter.stop();
+            }
+          },
+          2};
 }
-BENCHMARK(BM_WorldStep)->Unit(benchmark::kMicrosecond);
 
-void BM_FeasibilityMask(benchmark::State& state) {
+// One UAV's mask over 170 tasks, mid-round (20 greedy steps in: UAVs spread over the area).
+Kernel feasibility_mask() {
   const auto cfg = config_with(170);
   couav::planners::GreedyPolicy greedy;
-  World world(cfg, {.information = greedy.information()});
-  world.reset(couav::world::generate_scenario(cfg, 3));
+  auto world = std::make_shared<World>(cfg, couav::world::WorldOptions{.information = greedy.information()});
+  world->reset(couav::world::generate_scenario(cfg, 3));
   std::vector<Action> actions;
-  for (int i = 0; i < 20 && !world.done(); ++i) {  // mid-round: UAVs spread over the area
+  for (int i = 0; i < 20 && !world->done(); ++i) {
     actions.clear();
-    greedy.act(world, actions);
-    world.step(actions);
+    greedy.act(*world, actions);
+    world->step(actions);
   }
-  std::vector<std::uint8_t> mask;
-  int uav = 0;
-  for (auto _ : state) {
-    world.feasibility_mask(uav, mask);
-    benchmark::DoNotOptimize(mask.data());
-    uav = (uav + 1) % 16;
-  }
+  auto mask = std::make_shared<std::vector<std::uint8_t>>();
+  return {"FeasibilityMask", "one UAV's mask over 170 tasks, mid-round (UAVs 0..15 in turn)",
+          couav::bench::whole([world, mask, uav = 0]() mutable {
+            world->feasibility_mask(uav, *mask);
+            asm volatile("" : : "r"(mask->data()) : "memory");
+            uav = (uav + 1) % 16;
+          }),
+          160};
 }
-BENCHMARK(BM_FeasibilityMask);
 
-void BM_ScenarioGeneration(benchmark::State& state) {
-  const auto cfg = config_with(170);
-  std::uint64_t seed = 0;
-  for (auto _ : state) {
-    auto scenario = couav::world::generate_scenario(cfg, seed++);
-    benchmark::DoNotOptimize(scenario.tasks.data());
-  }
+Kernel scenario_generation() {
+  auto cfg = std::make_shared<couav::config::Config>(config_with(170));
+  return {"ScenarioGeneration", "a 170-task scenario (seeds 0..15 in turn)",
+          couav::bench::whole([cfg, seed = std::uint64_t{0}]() mutable {
+            auto scenario = couav::world::generate_scenario(*cfg, seed++ % 16);
+            asm volatile("" : : "r"(scenario.tasks.data()) : "memory");
+          }),
+          16};
 }
-BENCHMARK(BM_ScenarioGeneration)->Unit(benchmark::kMicrosecond);
 
 }  // namespace
 
-BENCHMARK_MAIN();
+int main(int argc, char** argv) {
+  return couav::bench::main(argc, argv,
+                            {greedy_round(110), greedy_round(170), world_round(),
+                             feasibility_mask(), scenario_generation()});
+}

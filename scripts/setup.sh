@@ -9,7 +9,7 @@ packages=(
   # libraries
   libeigen3-dev libyaml-cpp-dev
   # tests and benchmarks
-  libgtest-dev libgmock-dev libbenchmark-dev
+  libgtest-dev libgmock-dev valgrind
   # learning agents: libtorch; it links the reference BLAS unless OpenBLAS is present, which
   # is ten times slower (DESIGN §7). python3-torch is the side-by-side benchmark reference.
   libtorch-dev libopenblas0-pthread python3-torch

@@ -26,6 +26,10 @@ couav_add_test(experiment_test LABEL integration SOURCES integration/experiment_
 # The experiment report (figures, CIs, claim lines) on synthetic results: Debian's python3.
 add_test(NAME report_script COMMAND /usr/bin/python3 -B ${PROJECT_SOURCE_DIR}/tests/scripts/test_report.py)
 set_tests_properties(report_script PROPERTIES LABELS unit TIMEOUT 120)
+# The benchmark regression gate's verdicts (bench/callgrind_gate.py) on synthetic counts.
+add_test(NAME callgrind_gate_script
+         COMMAND /usr/bin/python3 -B ${PROJECT_SOURCE_DIR}/tests/scripts/test_callgrind_gate.py)
+set_tests_properties(callgrind_gate_script PROPERTIES LABELS unit TIMEOUT 60)
 
 # End-to-end (label e2e): the compose stack in Docker, from the couav built here. The script
 # installs docker.io, docker-compose and debootstrap and starts dockerd when they are missing

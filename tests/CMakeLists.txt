@@ -31,6 +31,24 @@ add_test(NAME callgrind_gate_script
          COMMAND /usr/bin/python3 -B ${PROJECT_SOURCE_DIR}/tests/scripts/test_callgrind_gate.py)
 set_tests_properties(callgrind_gate_script PROPERTIES LABELS unit TIMEOUT 60)
 
+# Sanitizer canaries (label canary): deliberate bugs that pass only when the sanitizer of the
+# preset reports them (PASS_REGULAR_EXPRESSION), so CI fails if a sanitizer is not live.
+if(CMAKE_CXX_FLAGS MATCHES "-fsanitize=address")
+  foreach(kind asan ubsan)
+    add_executable(canary_${kind} sanitizers/canary_${kind}.cpp)
+    add_test(NAME canary_${kind} COMMAND canary_${kind})
+  endforeach()
+  set_tests_properties(canary_asan PROPERTIES LABELS canary
+    PASS_REGULAR_EXPRESSION "ERROR: AddressSanitizer: heap-use-after-free")
+  set_tests_properties(canary_ubsan PROPERTIES LABELS canary
+    PASS_REGULAR_EXPRESSION "runtime error: signed integer overflow")
+elseif(CMAKE_CXX_FLAGS MATCHES "-fsanitize=thread")
+  add_executable(canary_tsan sanitizers/canary_tsan.cpp)
+  add_test(NAME canary_tsan COMMAND canary_tsan)
+  set_tests_properties(canary_tsan PROPERTIES LABELS canary
+    PASS_REGULAR_EXPRESSION "WARNING: ThreadSanitizer: data race")
+endif()
+
 # End-to-end (label e2e): the compose stack in Docker, from the couav built here. The script
 # installs docker.io, docker-compose and debootstrap and starts dockerd when they are missing
 # (root or sudo; without either it is skipped), builds the images, runs a short experiment

@@ -1,0 +1,25 @@
+#!/usr/bin/env bash
+# Builds one sanitizer preset (asan: AddressSanitizer + UndefinedBehaviorSanitizer; tsan:
+# ThreadSanitizer) and runs the unit and integration tests under it, with the preset's canaries
+# (deliberate bugs that pass only when reported, so a sanitizer that is not live fails the run).
+# Suppressions: tests/sanitizers/<preset>.supp, each entry naming third-party frames only,
+# with its reason (docs/CONTRIBUTING.md). Extra arguments go to ctest.
+#
+# usage: scripts/sanitize.sh asan|tsan [ctest arguments]
+set -euo pipefail
+root="$(cd "$(dirname "$0")/.." && pwd)"
+preset="${1:?usage: scripts/sanitize.sh asan|tsan [ctest arguments]}"
+shift
+case "${preset}" in asan|tsan) ;; *) echo "sanitize.sh: unknown preset ${preset}" >&2; exit 2 ;; esac
+"${root}/scripts/build.sh" "${preset}"
+cd "${root}"
+supp="${root}/tests/sanitizers"
+# halt_on_error: the first report fails the test that made it.
+export ASAN_OPTIONS="detect_leaks=1:halt_on_error=1:abort_on_error=0:detect_stack_use_after_return=0:suppressions=${supp}/asan.supp"
+export LSAN_OPTIONS="suppressions=${supp}/lsan.supp:print_suppressions=0"
+export UBSAN_OPTIONS="halt_on_error=1:print_stacktrace=1:suppressions=${supp}/ubsan.supp"
+export TSAN_OPTIONS="halt_on_error=1:second_deadlock_stack=1:suppressions=${supp}/tsan.supp:history_size=4"
+jobs="$(nproc)"
+if [ "${preset}" = tsan ]; then jobs=1; fi  # one at a time: TSan's shadow memory is 5-10x
+# The canaries (label canary) pass only when the sanitizer reports their deliberate bug.
+ctest --preset "${preset}" -L 'unit|integration|canary' -j "${jobs}" "$@"

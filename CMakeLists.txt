@@ -16,6 +16,11 @@ endif()
 
 list(APPEND CMAKE_MODULE_PATH "${CMAKE_CURRENT_SOURCE_DIR}/cmake")
 include(CouavWarnings)
+if(CMAKE_CXX_FLAGS MATCHES "-fsanitize=thread")
+  # Lets TSan see Fast DDS's timed mutexes (tests/sanitizers/tsan_clocklock.cpp explains).
+  target_sources(couav_warnings INTERFACE
+    ${CMAKE_CURRENT_SOURCE_DIR}/tests/sanitizers/tsan_clocklock.cpp)
+endif()
 
 find_package(Eigen3 3.4 REQUIRED NO_MODULE)
 find_package(yaml-cpp REQUIRED)

@@ -1,4 +1,4 @@
-// The lockstep benchmark of issue 5: one lockstep step with 4 stations, the fleet simulator, the
+// The lockstep benchmark: one lockstep step with 4 stations, the fleet simulator, the
 // satellite link and the metrics collector, policy compute excluded and reported apart.
 //
 // Set-ups that play the same evaluation episodes (same seed and configuration), side by side

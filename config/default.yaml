@@ -73,9 +73,9 @@ objective:                                  # objective weights (paper §IV)
 sharing:                                    # information sharing between stations (paper §V-C, Algorithm 1)
   sync_interval_steps: 10                   # steps, range [1, 1e6], Table I. T0, steps between satellite syncs of all stations
   decay_lambda: 0.01                        # 1/step, range [0, 100], design decision (Algorithm 1 leaves lambda unspecified). lambda of the decay model I_n(T) = I_n(T-1) exp(-lambda (T - T_recent))
-  model_sync_every: 0                       # syncs, range [0, 1e6], design decision (DESIGN §4: optional). satellite syncs between parameter averagings of the stations' networks; 0 = never
+  model_sync_every: 0                       # syncs, range [0, 1e6], design decision (optional, docs/LEARNING.md). satellite syncs between parameter averagings of the stations' networks; 0 = never
 rl:                                         # learning agents: discrete SAC and DQN (paper §V-C, Table I)
-  hidden_units: 256                         # count, range [1, 4096], design decision (DESIGN §7: 256-256 MLP). width of the two hidden layers
+  hidden_units: 256                         # count, range [1, 4096], design decision (256-256 MLP, docs/LEARNING.md). width of the two hidden layers
   actor_lr: 0.001                           # -, range [0, 1], Table I. actor learning rate
   critic_lr: 0.001                          # -, range [0, 1], Table I. critic learning rate
   alpha_lr: 0.001                           # -, range [0, 1], Christodoulou 2019 (same as the other learning rates). temperature learning rate
@@ -107,9 +107,9 @@ planners:                                   # classical planners: GA, ALNS heuri
   heuristic_destroy_max_fraction: 0.3       # -, range [0, 1], Ropke & Pisinger 2006 (ALNS). ALNS: most collected tasks removed per iteration, as a share
   milp_time_limit_s: 30.0                   # s, range [0.01, 1e6], design decision (docs/PLANNERS.md). MILP: CBC time limit; if reached, the best bound is reported with the incumbent
   milp_max_tasks: 15                        # count, range [1, 63], design decision (docs/PLANNERS.md). MILP: largest instance (|Tk|) it accepts; routes are enumerated, so keep it small
-satellite:                                  # satellite link emulator: latency, loss, bandwidth, outages, cost (DESIGN §5)
+satellite:                                  # satellite link emulator: latency, loss, bandwidth, outages, cost (docs/SATELLITE_LINK.md)
   profile: ideal                            # -, one of ideal|geo|meo|leo, design decision (ideal = the paper's assumption; presets in docs/SATELLITE_LINK.md). preset for every per-direction value left at profile
-  mode: simulated                           # -, one of simulated|wall_clock, design decision (DESIGN §5). simulated: delays in simulated steps (experiments); wall_clock: held in real time (live)
+  mode: simulated                           # -, one of simulated|wall_clock, design decision (docs/SATELLITE_LINK.md). simulated: delays in simulated steps (experiments); wall_clock: held in real time (live)
   seed_stream: 1518211358                   # -, range [0, 18446744073709551615], design decision (docs/SATELLITE_LINK.md). stream of `seed` the link draws from (one sub-stream per direction and station)
   uplink_latency_s: profile                 # s, range [0, 100] or profile, satellite.profile (docs/SATELLITE_LINK.md). uplink (station -> satellite): one-way propagation latency of the hop
   uplink_jitter_s: profile                  # s, range [0, 100] or profile, satellite.profile (docs/SATELLITE_LINK.md). uplink (station -> satellite): latency varies uniformly in +-jitter (clamped at 0)

@@ -17,7 +17,7 @@ FROM debian:bookworm-slim
 #   libyaml-cpp0.7                                   libsqlite3-0 (metrics store)
 #   coinor-libcbc3, coinor-libclp1, coinor-libcoinutils3v5 (the exact MILP planner)
 # libopenblas0-pthread: libtorch links libblas.so.3, which is the reference BLAS (ten times
-# slower, DESIGN §7) unless OpenBLAS provides the alternative. iproute2: `tc netem` for
+# slower) unless OpenBLAS provides the alternative. iproute2: `tc netem` for
 # deploy/netem.sh (it needs the container's NET_ADMIN capability). fastdds-tools:
 # fast-discovery-server, the Discovery Server of deploy/compose.discovery.yaml.
 # deploy/build-image.sh derives the list from the binary again and passes it as this build

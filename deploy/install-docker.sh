@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# Makes a Docker engine and a compose tool available on a Debian 12 machine (DESIGN §7):
+# Makes a Docker engine and a compose tool available on a Debian 12 machine (docs/DEPLOYMENT.md):
 # installs docker.io, docker-compose and debootstrap with apt-get when they are missing, and
 # starts dockerd by hand when no daemon answers (machines without systemd, like CI's VM).
 # Idempotent: with a running engine and the packages present it only checks.

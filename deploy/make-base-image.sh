@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
 # Makes the base image debian:bookworm-slim locally when the engine does not have it and no
-# registry can be reached (DESIGN §7): a minbase bookworm tree from this machine's apt mirror
+# registry can be reached: a minbase bookworm tree from this machine's apt mirror
 # with debootstrap, imported with `docker import`. Elsewhere `docker pull debian:bookworm-slim`
 # gives the official image and this script is not needed; deploy/Dockerfile works on both.
 #

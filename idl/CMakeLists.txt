@@ -1,4 +1,4 @@
-# Interface code generated at build time (issue 5, docs/INTERFACES.md):
+# Interface code generated at build time (docs/INTERFACES.md):
 #   couav::msgs          DDS types of couav.idl, by fastddsgen (type + PubSubType classes)
 #   couav::control_proto gRPC control services of control.proto, by protoc + grpc_cpp_plugin
 # Generated code is not ours: it is compiled without couav::warnings and its include directory

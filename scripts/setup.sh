@@ -11,7 +11,7 @@ packages=(
   # tests and benchmarks
   libgtest-dev libgmock-dev valgrind
   # learning agents: libtorch; it links the reference BLAS unless OpenBLAS is present, which
-  # is ten times slower (DESIGN §7). python3-torch is the side-by-side benchmark reference.
+  # is ten times slower. python3-torch is the side-by-side benchmark reference.
   libtorch-dev libopenblas0-pthread python3-torch
   # exact MILP reference of the SMD-MTSP
   coinor-libcbc-dev

@@ -1,7 +1,7 @@
 <?xml version="1.0" encoding="UTF-8"?>
 <!--
   Fast DDS 2.9 profiles of couav: every QoS of the data plane is set here, never in code
-  (DESIGN §6, docs/INTERFACES.md). Loaded by couav::transport::Participant from
+  (docs/INTERFACES.md). Loaded by couav::transport::Participant from
   $COUAV_DDS_PROFILES, else from the source tree's deploy/dds/profiles.xml, else from the
   installed share/couav/dds/profiles.xml. The participant profile is chosen with
   $COUAV_DDS_PROFILE (default couav_participant).
@@ -10,7 +10,7 @@
     couav_participant         default transports: shared memory + UDPv4 (one host, one process
                               or several); simple multicast discovery.
     couav_participant_udp     UDPv4 only, builtin transports off: for containers, where shared
-                              memory silently drops data across container boundaries (DESIGN §7).
+                              memory silently drops data across container boundaries.
     couav_participant_client  UDPv4 only, Discovery Server CLIENT of the server with GUID prefix
                               44.53.00.5f.45.50.52.4f.53.49.4d.41 (server id 0 of `fastdds
                               discovery`), at 127.0.0.1:11811 unless
@@ -28,7 +28,7 @@
                        delivery (library_settings below) hands each sample to the reader's
                        history inside write(); with KEEP_ALL and no resource limits nothing can
                        be dropped there, and RELIABLE's heartbeat + acknack per sample only
-                       cost time: half of a lockstep step here (docs/PERFORMANCE.md, issue 5).
+                       cost time: half of a lockstep step here (docs/PERFORMANCE.md, "Services").
                        Never across processes: over UDP or shared memory a sample can be lost.
     metrics            RELIABLE, KEEP_ALL, TRANSIENT_LOCAL: metrics topics, so a collector that
                        joins late still receives every sample written before it matched.

@@ -1,4 +1,4 @@
-# Every method of DESIGN §4 by name, behind world::Policy: the one place that maps a method's
+# Every method by name, behind world::Policy: the one place that maps a method's
 # name to its implementation, for the CLI, the station agents and the experiments.
 couav_add_library(methods
   SOURCES src/methods.cpp

@@ -1,4 +1,4 @@
-# Thin wrappers over the middleware (issue 5): Fast DDS participants, typed writers and readers
+# Thin wrappers over the middleware: Fast DDS participants, typed writers and readers
 # with XML QoS profiles, and gRPC server / client helpers. No torch, no algorithm library.
 include(GNUInstallDirs)
 couav_add_library(transport

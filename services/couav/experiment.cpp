@@ -373,8 +373,10 @@ std::pair<std::string, std::string> run_unit(const config::Config& base, const E
   cfg.world.num_tasks = u.scale;
   for (const auto& o : u.overrides) config::apply_override(cfg, o);
   config::validate(cfg);
+  // The unit's own domain, released when the unit ends, so plans of any length run.
+  const transport::DomainLease domain(100);
   EmbeddedOptions e;
-  e.domain_id = transport::reserve_free_domain(100);
+  e.domain_id = domain.id();
   e.method = u.method;
   EmbeddedSystem system(cfg, e);
   const std::string unit_run = run_id + "/" + u.id;

@@ -1,4 +1,4 @@
-# The satellite link emulator's core (DESIGN §5, docs/SATELLITE_LINK.md): plain C++, no
+# The satellite link emulator's core (docs/SATELLITE_LINK.md): plain C++, no
 # middleware; the DDS/gRPC adapter and main.cpp of the satellite_link service build on it.
 couav_add_library(satellite_link_core
   SOURCES src/impairments.cpp src/satellite_link.cpp

@@ -110,7 +110,7 @@ INSTANTIATE_TEST_SUITE_P(SizesModesPolicies, WorldInvariants,
                                            Case{110, InformationMode::kShared, true}),
                          case_name);
 
-// The paper's regime (DESIGN §2): collection well under 100 % at 110 tasks, and every rate
+// The paper's regime: collection well under 100 % at 110 tasks, and every rate
 // falls as |Tk| grows. Means over 20 seeded rounds of the greedy reference.
 TEST(Calibration, GreedyRatesFallWithTaskCountAndStayBelowFull) {
   std::vector<double> collection;

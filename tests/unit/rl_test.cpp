@@ -6,6 +6,7 @@
 #include <cmath>
 #include <set>
 #include <sstream>
+#include <thread>
 
 #include "adam.hpp"
 #include "couav/rl/agents.hpp"
@@ -198,6 +199,31 @@ TEST(DiscreteSac, CheckpointRestoresEverythingSoTrainingContinuesIdentically) {
   }
   // Adam's moments were restored too, or the parameters would now differ.
   EXPECT_EQ(straight.flat_parameters(), resumed.flat_parameters());
+}
+
+// The station agents of one process are built at the same time by their own threads (couav run);
+// each agent's weights must depend on its seed only, never on how the threads interleave
+// (libtorch initialises weights from one global generator).
+TEST(DiscreteSac, AgentsBuiltConcurrentlyGetTheWeightsOfTheirSeed) {
+  auto params = small_params();
+  params.hidden_units = 128;  // long enough to build that unsynchronised threads interleave
+  std::vector<std::vector<float>> expected;
+  for (std::uint64_t seed = 1; seed <= 4; ++seed) {
+    expected.push_back(rl::DiscreteSac(40, 8, 9, params, seed).flat_parameters());
+  }
+  for (int round = 0; round < 10; ++round) {
+    std::vector<std::vector<float>> got(4);
+    std::vector<std::thread> threads;
+    for (std::size_t g = 0; g < 4; ++g) {
+      threads.emplace_back([&, g] {
+        got[g] = rl::DiscreteSac(40, 8, 9, params, g + 1).flat_parameters();
+      });
+    }
+    for (auto& t : threads) t.join();
+    for (std::size_t g = 0; g < 4; ++g) {
+      ASSERT_EQ(got[g], expected[g]) << "round " << round << ", seed " << g + 1;
+    }
+  }
 }
 
 TEST(Dqn, ActsGreedilyOnFeasibleActionsAndExploresOnlyAmongThem) {

@@ -564,3 +564,24 @@ TEST(TransportGrpc, DefaultsBindLoopbackAndBoundTheDeadline) {
 }
 
 }  // namespace
+
+// A lease holds its domain id until it ends: two leases at once never share an id, and a process
+// that takes one lease after another (couav experiment: one per unit) never runs out, however
+// many it takes; here 300 in turn from id 200, where only 33 ids exist.
+TEST(Transport, DomainLeasesAreExclusiveAndReleasedWhenTheyEnd) {
+  {
+    const couav::transport::DomainLease a(200);
+    const couav::transport::DomainLease b(200);
+    EXPECT_NE(a.id(), b.id());
+    EXPECT_GE(a.id(), 200U);
+    EXPECT_LE(b.id(), couav::transport::kMaxDomainId);
+  }
+  for (int unit = 0; unit < 300; ++unit) {
+    const couav::transport::DomainLease lease(200);
+    ASSERT_LE(lease.id(), couav::transport::kMaxDomainId) << "unit " << unit;
+  }
+  couav::transport::DomainLease moved(200);
+  const std::uint32_t id = moved.id();
+  couav::transport::DomainLease taken(std::move(moved));
+  EXPECT_EQ(taken.id(), id);
+}

@@ -266,11 +266,11 @@ constexpr Field kFields[] = {
    "design decision (Algorithm 1 leaves lambda unspecified)",
    "lambda of the decay model I_n(T) = I_n(T-1) exp(-lambda (T - T_recent))"},
   {"sharing.model_sync_every", &in<&Config::sharing, &Sh::model_sync_every>, 0, 1e6, "syncs",
-   "design decision (DESIGN §4: optional)",
+   "design decision (optional, docs/LEARNING.md)",
    "satellite syncs between parameter averagings of the stations' networks; 0 = never"},
 
   {"rl.hidden_units", &in<&Config::rl, &Rl::hidden_units>, 1, 4096, "count",
-   "design decision (DESIGN §7: 256-256 MLP)", "width of the two hidden layers"},
+   "design decision (256-256 MLP, docs/LEARNING.md)", "width of the two hidden layers"},
   {"rl.actor_lr", &in<&Config::rl, &Rl::actor_lr>, 0, 1, "-", kTableI, "actor learning rate"},
   {"rl.critic_lr", &in<&Config::rl, &Rl::critic_lr>, 0, 1, "-", kTableI, "critic learning rate"},
   {"rl.alpha_lr", &in<&Config::rl, &Rl::alpha_lr>, 0, 1, "-",
@@ -344,7 +344,7 @@ constexpr Field kFields[] = {
    "design decision (ideal = the paper's assumption; presets in docs/SATELLITE_LINK.md)",
    "preset for every per-direction value left at profile"},
   {"satellite.mode", EnumChoice<&in<&Config::satellite, &Sa::mode>, kLinkModes>::kRef, 0, 0,
-   "-", "design decision (DESIGN §5)",
+   "-", "design decision (docs/SATELLITE_LINK.md)",
    "simulated: delays in simulated steps (experiments); wall_clock: held in real time (live)"},
   {"satellite.seed_stream", &in<&Config::satellite, &Sa::seed_stream>, 0, 0, "-", kSatDesign,
    "stream of `seed` the link draws from (one sub-stream per direction and station)"},
@@ -439,7 +439,8 @@ constexpr SectionInfo kSections[] = {
     {"sharing", "information sharing between stations (paper §V-C, Algorithm 1)"},
     {"rl", "learning agents: discrete SAC and DQN (paper §V-C, Table I)"},
     {"planners", "classical planners: GA, ALNS heuristic, exact MILP (docs/PLANNERS.md)"},
-    {"satellite", "satellite link emulator: latency, loss, bandwidth, outages, cost (DESIGN §5)"},
+    {"satellite",
+     "satellite link emulator: latency, loss, bandwidth, outages, cost (docs/SATELLITE_LINK.md)"},
 };
 
 // --- Compile-time guards: every Config member has exactly one schema entry. ---

@@ -85,6 +85,17 @@ void load_optimizer(torch::serialize::InputArchive& archive, const std::string& 
   optimizer.load(sub);
 }
 
+// libtorch state shared by every agent of a process, which the station agents of `couav run` reach
+// from their own gRPC threads at the same time: network initialisation draws from torch's one
+// global CPU generator (seeded first; interleaved draws would make weights depend on thread
+// timing), and torch::serialize archives mangle names in shared JIT state (a data race that
+// ThreadSanitizer found when two stations checkpointed at once). This lock makes each agent's
+// "seed, then draw" and each save or load one step.
+std::mutex& torch_shared_state_mutex() {
+  static std::mutex mutex;
+  return mutex;
+}
+
 int sample_index(const float* probs, int n, util::Rng& rng) {
   double draw = rng.uniform();
   int last_valid = 0;
@@ -149,6 +160,7 @@ struct DiscreteSac::Impl {
 
   Impl(int obs, int extra, int actions, const config::RlParams& p, std::uint64_t seed)
       : obs_dim(obs), extra_dim(extra), num_actions(actions), params(p) {
+    const std::lock_guard seeded(torch_shared_state_mutex());
     torch::manual_seed(seed);
     actor = make_mlp(obs, p.hidden_units, actions);
     q1 = make_mlp(obs + extra, p.hidden_units, actions);
@@ -289,6 +301,7 @@ int DiscreteSac::extra_dim() const { return impl_->extra_dim; }
 int DiscreteSac::num_actions() const { return impl_->num_actions; }
 
 void DiscreteSac::save(std::ostream& out) const {
+  const std::lock_guard serialised(torch_shared_state_mutex());
   Impl& m = *impl_;
   torch::serialize::OutputArchive archive;
   save_module(archive, "actor", *m.actor);
@@ -302,6 +315,7 @@ void DiscreteSac::save(std::ostream& out) const {
 }
 
 void DiscreteSac::load(std::istream& in) {
+  const std::lock_guard serialised(torch_shared_state_mutex());
   Impl& m = *impl_;
   torch::serialize::InputArchive archive;
   archive.load_from(in);
@@ -355,6 +369,7 @@ struct Dqn::Impl {
 
   Impl(int obs, int actions, const config::RlParams& p, std::uint64_t seed)
       : obs_dim(obs), num_actions(actions), params(p) {
+    const std::lock_guard seeded(torch_shared_state_mutex());
     torch::manual_seed(seed);
     q = make_mlp(obs, p.hidden_units, actions);
     q_target = make_mlp(obs, p.hidden_units, actions);
@@ -432,6 +447,7 @@ std::vector<float> Dqn::flat_parameters() const {
 }
 
 void Dqn::save(std::ostream& out) const {
+  const std::lock_guard serialised(torch_shared_state_mutex());
   torch::serialize::OutputArchive archive;
   save_module(archive, "q", *impl_->q);
   save_module(archive, "q_target", *impl_->q_target);
@@ -440,6 +456,7 @@ void Dqn::save(std::ostream& out) const {
 }
 
 void Dqn::load(std::istream& in) {
+  const std::lock_guard serialised(torch_shared_state_mutex());
   torch::serialize::InputArchive archive;
   archive.load_from(in);
   load_module(archive, "q", *impl_->q);

@@ -92,14 +92,26 @@ void Lifecycle::shutdown() {
 }
 
 void WorkerThread::start(std::function<void()> loop) {
-  if (thread_.joinable()) thread_.join();
+  std::thread previous;
+  {
+    const std::lock_guard lock(mutex_);
+    previous = std::move(thread_);
+  }
+  if (previous.joinable()) previous.join();
+  const std::lock_guard lock(mutex_);
   running_ = true;
   thread_ = std::thread(std::move(loop));
 }
 
 void WorkerThread::stop() {
   running_ = false;
-  if (thread_.joinable() && thread_.get_id() != std::this_thread::get_id()) thread_.join();
+  std::thread worker;
+  {
+    const std::lock_guard lock(mutex_);
+    if (thread_.joinable() && thread_.get_id() == std::this_thread::get_id()) return;  // itself
+    worker = std::move(thread_);
+  }
+  if (worker.joinable()) worker.join();
 }
 
 void wait_until_done(const Lifecycle& lifecycle, const std::atomic<bool>& finished) {
@@ -190,11 +202,14 @@ void log_effective_config(std::string_view participant, const config::Config& cf
     while (!key_value.empty() && key_value.back() == ' ') key_value.pop_back();
     changed += "\n  " + (start > 0 ? section + "." : std::string()) + key_value;
   }
-  std::cerr << participant << ": effective configuration fnv1a64=" << std::hex
-            << util::fnv1a64(yaml) << std::dec
-            << (changed.empty() ? " (the defaults)" : ", differs from the defaults in:" + changed)
-            << "\n"
-            << std::flush;
+  // Formatted apart and written in one call: the services of one process log at the same time,
+  // and std::hex on std::cerr itself would change its flags under another thread's feet.
+  std::ostringstream text;
+  text << participant << ": effective configuration fnv1a64=" << std::hex << util::fnv1a64(yaml)
+       << std::dec
+       << (changed.empty() ? " (the defaults)" : ", differs from the defaults in:" + changed)
+       << "\n";
+  std::cerr << text.str() << std::flush;
 }
 
 }  // namespace couav::service

@@ -26,6 +26,9 @@
 #include <map>
 #include <mutex>
 #include <set>
+#include <string>
+#include <utility>
+#include <vector>
 
 #ifndef COUAV_DDS_PROFILES_SOURCE
 #define COUAV_DDS_PROFILES_SOURCE ""
@@ -473,16 +476,45 @@ const std::string& ReaderCore::topic() const { return state_->topic_name; }
 dds::DataReader& ReaderCore::native() { return *state_->reader; }
 
 }  // namespace detail
-std::uint32_t reserve_free_domain(std::uint32_t first) {
+DomainLease::DomainLease(std::uint32_t first) {
   for (std::uint32_t id = first; id <= kMaxDomainId; ++id) {
     const std::string path = "/tmp/couav-dds-domain-" + std::to_string(id) + ".lock";
     const int fd = ::open(path.c_str(), O_RDWR | O_CREAT | O_CLOEXEC, 0666);
     if (fd < 0) continue;
-    if (::flock(fd, LOCK_EX | LOCK_NB) == 0) return id;  // fd kept open: held until exit
+    if (::flock(fd, LOCK_EX | LOCK_NB) == 0) {
+      id_ = id;
+      fd_ = fd;  // kept open: the lock is held until the fd is closed
+      return;
+    }
     ::close(fd);
   }
   throw TransportError("no free DDS domain id in [" + std::to_string(first) + ", " +
                        std::to_string(kMaxDomainId) + "]");
+}
+
+DomainLease::~DomainLease() {
+  if (fd_ >= 0) ::close(fd_);  // closing the last fd of the open file releases the flock
+}
+
+DomainLease::DomainLease(DomainLease&& other) noexcept
+    : id_(other.id_), fd_(std::exchange(other.fd_, -1)) {}
+
+DomainLease& DomainLease::operator=(DomainLease&& other) noexcept {
+  if (this != &other) {
+    if (fd_ >= 0) ::close(fd_);
+    id_ = other.id_;
+    fd_ = std::exchange(other.fd_, -1);
+  }
+  return *this;
+}
+
+std::uint32_t reserve_free_domain(std::uint32_t first) {
+  // Held by the process until it ends (the static is destroyed at exit).
+  static std::mutex mutex;
+  static std::vector<DomainLease> held;
+  const std::lock_guard lock(mutex);
+  held.emplace_back(first);
+  return held.back().id();
 }
 
 }  // namespace couav::transport

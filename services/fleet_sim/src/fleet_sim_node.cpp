@@ -201,7 +201,11 @@ struct FleetSimNode::Impl {
   std::map<int, ParticipantState> participants;  // by station id (kCentral = -1)
   StepTimings timings;                           // of the current (or last) run
   std::atomic<bool> stop_run{false};
+  // The run's thread, started by a Start RPC's thread and joined by stop() from another (a
+  // signal's, the destructor's): both under thread_mutex, and no run starts once stopping.
+  std::mutex thread_mutex;
   std::thread run_thread;
+  bool stopping = false;
   bool shut_down = false;
   std::once_flag stop_once;
   int run_counter = 0;
@@ -218,7 +222,13 @@ struct FleetSimNode::Impl {
   void stop() {
     std::call_once(stop_once, [this] {
       stop_run = true;
-      if (run_thread.joinable()) run_thread.join();
+      std::thread last;
+      {
+        const std::lock_guard lock(thread_mutex);
+        stopping = true;
+        last = std::move(run_thread);
+      }
+      if (last.joinable()) last.join();
       if (server) server->shutdown();
       const std::lock_guard lock(mutex);
       shut_down = true;
@@ -281,7 +291,17 @@ struct FleetSimNode::Impl {
       participants.clear();
       timings = StepTimings{};
     }
-    if (run_thread.joinable()) run_thread.join();
+    std::thread previous;
+    {
+      const std::lock_guard lock(thread_mutex);
+      previous = std::move(run_thread);
+    }
+    if (previous.joinable()) previous.join();
+    const std::lock_guard lock(thread_mutex);
+    if (stopping) {
+      set_state(control::RUN_STATE_IDLE, "fleet_sim is shutting down");
+      throw std::logic_error("fleet_sim is shutting down: no run starts");
+    }
     stop_run = false;
     run_thread = std::thread([this, cfg, s] {
       try {

@@ -20,7 +20,7 @@ DirectionImpairments residual_loss(DirectionImpairments d) {
 
 // GEO, Inmarsat BGAN class (L band). RFC 2488 §2: 239.6 ms for a ground station - satellite -
 // ground station hop under the satellite, 279.0 ms at the edge of coverage, so 120-140 ms per
-// direction; 125 ms per direction gives the ~250 ms one way (station to station) of DESIGN §5.
+// direction; 125 ms per direction gives ~250 ms one way (station to station).
 // BGAN background IP: ~400 kbit/s shared per beam; Standard IP billed ~6.95 USD per MB.
 DirectionImpairments geo() {
   DirectionImpairments d;
@@ -46,7 +46,7 @@ DirectionImpairments meo() {
 
 // LEO, Starlink class (~550 km). Measured round trips of 20-60 ms (Michel et al., IMC 2022:
 // median ~50 ms, minimum 20 ms); 10 +- 5 ms per direction gives 40 ms round trip, 20-60 ms at
-// the extremes (DESIGN §5). Losses come in bursts around satellite handovers (Kassem et al., IMC
+// the extremes. Losses come in bursts around satellite handovers (Kassem et al., IMC
 // 2022): Gilbert-Elliott with p(G->B) = 0.005, p(B->G) = 0.5, about 1 % lost in bursts of 2
 // messages on average. Priority plan: 40-220 Mbit/s down, ~0.25 USD per GB (1 TB for 250 USD).
 DirectionImpairments leo(double bandwidth_bps) {

@@ -1,4 +1,4 @@
-// The learning methods of DESIGN §4 as world::Policy implementations:
+// The learning methods (docs/LEARNING.md) as world::Policy implementations:
 //   CoUAV-Pro  one discrete SAC per station; shared information (encounters, satellite sync
 //              every T0 with Algorithm 1's decay in between); at sync steps the critic also
 //              takes the other agents' information and actions as last received; optional

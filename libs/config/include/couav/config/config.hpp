@@ -190,7 +190,7 @@ struct SatelliteDirectionParams {
   std::vector<OutageWindow> outages;       // messages on the hop in these windows are lost
 };
 
-/// The satellite link emulator (DESIGN §5, services/satellite_link, docs/SATELLITE_LINK.md).
+/// The satellite link emulator (services/satellite_link, docs/SATELLITE_LINK.md).
 struct SatelliteParams {
   SatelliteProfile profile = SatelliteProfile::kIdeal;  // the paper's ideal link
   LinkMode mode = LinkMode::kSimulated;

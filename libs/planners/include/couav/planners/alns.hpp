@@ -1,4 +1,4 @@
-// The strong classical reference of DESIGN §4: a multi-depot team-orienteering heuristic with
+// The strong classical reference (docs/PLANNERS.md): a multi-depot team-orienteering heuristic with
 // global information. Greedy ratio insertion builds a first plan; local search (2-opt, relocate,
 // swap, replace, insert-unvisited) improves it; adaptive large neighbourhood search (ALNS,
 // Ropke & Pisinger 2006) then destroys and repairs it under an iteration cap and an optional

@@ -93,6 +93,7 @@ class WorkerThread {
 
  private:
   std::atomic<bool> running_{false};
+  std::mutex mutex_;  // thread_: started by an RPC's thread, stopped by a signal's or the owner
   std::thread thread_;
 };
 

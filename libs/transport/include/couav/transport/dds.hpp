@@ -50,10 +50,29 @@ inline constexpr const char* kDiscoveryServerEnv = "COUAV_DDS_DISCOVERY_SERVER";
 /// Highest domain id whose UDP ports Fast DDS can compute (RTPS port mapping).
 inline constexpr std::uint32_t kMaxDomainId = 232;
 
-/// A DDS domain id no other process on this machine holds (an flock on
-/// /tmp/couav-dds-domain-<id>.lock, released when this process ends), searched from
-/// `first`: runs and tests that start at the same time on one machine never share a domain,
-/// so their samples never meet. Throws TransportError if every id up to kMaxDomainId is taken.
+/// A DDS domain id no other holder on this machine has (an flock on
+/// /tmp/couav-dds-domain-<id>.lock), held for the lease's lifetime: runs and tests that start
+/// at the same time on one machine never share a domain, so their samples never meet, and a
+/// process that runs one unit after another (couav experiment) frees each unit's id when the
+/// unit ends. Move-only; the lock is released by the destructor or when the process ends.
+class DomainLease {
+ public:
+  /// Searches from `first`; throws TransportError if every id up to kMaxDomainId is taken.
+  explicit DomainLease(std::uint32_t first);
+  ~DomainLease();
+  DomainLease(DomainLease&& other) noexcept;
+  DomainLease& operator=(DomainLease&& other) noexcept;
+  DomainLease(const DomainLease&) = delete;
+  DomainLease& operator=(const DomainLease&) = delete;
+  [[nodiscard]] std::uint32_t id() const { return id_; }
+
+ private:
+  std::uint32_t id_ = 0;
+  int fd_ = -1;
+};
+
+/// A domain id held until this process ends (a DomainLease that is never released): for
+/// processes that use one domain for their whole life (tests, `couav run`).
 [[nodiscard]] std::uint32_t reserve_free_domain(std::uint32_t first);
 
 /// One DomainParticipant made from an XML participant profile, with one Publisher and one

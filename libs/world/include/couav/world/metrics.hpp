@@ -1,4 +1,4 @@
-// Per-round metrics (DESIGN §3): the paper's six criteria plus what it argues but never measures.
+// Per-round metrics: the paper's six criteria plus what it argues but never measures.
 #pragma once
 
 #include <string>

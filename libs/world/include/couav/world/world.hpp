@@ -51,7 +51,7 @@ struct UavState {
   int tasks_collected = 0;
 };
 
-/// Who learns of other stations' claims and collections, and how (paper §V-C, DESIGN §4).
+/// Who learns of other stations' claims and collections, and how (paper §V-C, docs/LEARNING.md).
 enum class InformationMode : std::uint8_t {
   kOwn,     // MASAC: own UAVs only (plus what a UAV sees on arrival at a collected task)
   kShared,  // CoUAV-Pro: own + U2U encounters + satellite sync every T0 steps (ideal link)

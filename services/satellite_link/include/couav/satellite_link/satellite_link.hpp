@@ -1,4 +1,4 @@
-// The satellite link emulator's core (DESIGN §5, docs/SATELLITE_LINK.md): plain C++, no
+// The satellite link emulator's core (docs/SATELLITE_LINK.md): plain C++, no
 // middleware. Stations send messages up to the satellite, which relays one copy down to each
 // receiver. Each direction of each station has its own channel (FIFO serialisation, latency,
 // jitter, loss, outages, cost) and its own random stream, so a station's traffic does not

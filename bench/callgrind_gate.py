@@ -152,8 +152,9 @@ def main():
         print(f"baseline written: {baseline_path} ({len(counts)} kernels)")
         return 0
     failures = compare(counts, stored["counts"], stored.get("tolerance", DEFAULT_TOLERANCE), ratios)
-    print(f"(time ratio: median of {pairs} pairs against the reference kernel, reported beside the "
-          "count and never gated: docs/PERFORMANCE.md)")
+    if pairs > 0:
+        print(f"(time ratio: median of {pairs} pairs against the reference kernel, reported beside "
+              "the count and never gated: docs/PERFORMANCE.md)")
     print("callgrind gate: " + ("PASS" if failures == 0 else f"FAIL ({failures})"))
     return 0 if failures == 0 else 1
 

@@ -26,7 +26,8 @@ couav::config::Config config_with(int tasks) {
   return cfg;
 }
 
-// Plans rounds of 8 fixed scenarios in turn (world reset not timed).
+// Plans rounds of 8 fixed scenarios in turn, the turn going on from call to call (world reset
+// not timed).
 template <class PolicyType>
 Kernel plan_rounds(const std::string& name, int tasks, int counted) {
   const auto cfg = config_with(tasks);
@@ -39,9 +40,9 @@ Kernel plan_rounds(const std::string& name, int tasks, int counted) {
   auto policy = std::make_shared<PolicyType>();
   return {name + "/" + std::to_string(tasks),
           "one round's plan, 16 UAVs, " + std::to_string(tasks) + " tasks (scenarios 1-8)",
-          [world, scenarios, policy](Meter& meter, int n) {
+          [world, scenarios, policy, next = std::make_shared<std::size_t>(0)](Meter& meter, int n) {
             for (int k = 0; k < n; ++k) {
-              const auto s = static_cast<std::size_t>(k) % scenarios->size();
+              const auto s = (*next)++ % scenarios->size();
               world->reset((*scenarios)[s]);
               meter.start();
               policy->begin_round(*world, s + 1);
@@ -81,9 +82,9 @@ Kernel milp_small(int battery_j) {
   return {"MilpSmall/" + std::to_string(battery_j),
           "exact MILP, 12 tasks, 4 UAVs, B_flight = " + std::to_string(battery_j) +
               " J (seeds 1-10)",
-          [world, cfg](Meter& meter, int n) {
+          [world, cfg, next = std::make_shared<std::uint64_t>(0)](Meter& meter, int n) {
             for (int k = 0; k < n; ++k) {
-              world->reset(static_cast<std::uint64_t>(k % 10 + 1));
+              world->reset((*next)++ % 10 + 1);
               meter.start();
               const couav::planners::RouteEvaluator ev(*world);
               const double objective = couav::planners::MilpPlanner(cfg.planners).solve(ev).objective;
@@ -104,5 +105,6 @@ int main(int argc, char** argv) {
       {plan_rounds<AlnsPolicy>("AlnsPlan", 110, 1), plan_rounds<AlnsPolicy>("AlnsPlan", 170, 1),
        plan_rounds<GeneticPolicy>("GeneticPlan", 110, 1),
        plan_rounds<GeneticPolicy>("GeneticPlan", 170, 1), route_evaluation(), milp_small(35000),
-       milp_small(55000)});
+       milp_small(55000)},
+      31);  // a pair of the 170-task plans takes about 0.3 s
 }

@@ -124,5 +124,6 @@ int main(int argc, char** argv) {
               << "), which is ten times slower; install libopenblas0-pthread (scripts/setup.sh)\n";
     return 3;
   }
-  return couav::bench::main(argc, argv, {decision(0), decision(20), sac_update(), dqn_update()});
+  return couav::bench::main(argc, argv, {decision(0), decision(20), sac_update(), dqn_update()},
+                            401);  // the updates' memory traffic makes them the noisiest kernels
 }

@@ -93,7 +93,7 @@ class PythonSide:
         self.action = torch.randint(0, ACTIONS, (BATCH, 1), generator=g)
         self.reward, self.done = torch.rand(BATCH, generator=g), torch.zeros(BATCH)
         self.sac = Sac()
-        for _ in range(20):
+        for _ in range(40):  # steady state first, as rl_bench --serve warms its side up
             self.update()
 
     def update(self):
@@ -143,7 +143,7 @@ def quantile(values, q):
 
 def main():
     binary = "build/release/bench/rl_bench"
-    pairs, count = 15, 20
+    pairs, count = 1001, 2
     args = sys.argv[1:]
     while args:
         arg = args.pop(0)

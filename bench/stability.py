@@ -4,6 +4,7 @@ reported ratio moves between runs: the check behind docs/PERFORMANCE.md's claim 
 ratios hold still (within 10 %: (max - min) / median of the runs' ratios).
 
 usage: bench/stability.py [--build DIR] [--runs N] [--pairs N] [--only PROGRAM]
+(--pairs: each program's own default unless given)
 Exit status 1 when a ratio moved by more than 10 %. Run it on a quiet machine.
 """
 import json
@@ -20,7 +21,8 @@ BOUND = 0.10
 
 def one_run(binary, pairs):
     with tempfile.TemporaryDirectory(prefix="couav-stability-") as out:
-        run = subprocess.run([binary, "--pairs", str(pairs), "--json", f"{out}/r.json"],
+        extra = ["--pairs", str(pairs)] if pairs else []
+        run = subprocess.run([binary, *extra, "--json", f"{out}/r.json"],
                              capture_output=True, text=True)
         if run.returncode != 0:
             sys.stderr.write(run.stdout + run.stderr)
@@ -31,8 +33,9 @@ def one_run(binary, pairs):
 
 def pytorch_ratio(build, pairs):
     script = os.path.join(os.path.dirname(os.path.abspath(__file__)), "rl_vs_pytorch.py")
+    extra = ["--pairs", str(pairs)] if pairs else []
     run = subprocess.run(["/usr/bin/python3", script, os.path.join(build, "bench", "rl_bench"),
-                          "--pairs", str(pairs)], capture_output=True, text=True)
+                          *extra], capture_output=True, text=True)
     m = re.search(r"median ratio ([0-9.]+)", run.stdout)
     if m is None:
         sys.stderr.write(run.stdout + run.stderr)
@@ -42,7 +45,7 @@ def pytorch_ratio(build, pairs):
 
 def main():
     args = sys.argv[1:]
-    build, runs, pairs, only = "build/release", 5, 15, None
+    build, runs, pairs, only = "build/release", 5, None, None
     while args:
         a = args.pop(0)
         if a == "--build":

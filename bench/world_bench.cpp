@@ -22,18 +22,17 @@ couav::config::Config config_with(int tasks) {
   return cfg;
 }
 
-// One greedy round (reset, decisions, every step) of the scenarios of seeds 0..15 in turn.
+// One greedy round (reset, decisions, every step) of the scenarios of seeds 0..15 in turn (the
+// turn goes on from call to call, so every batch size covers them alike).
 Kernel greedy_round(int tasks) {
   auto greedy = std::make_shared<couav::planners::GreedyPolicy>();
   auto world = std::make_shared<World>(config_with(tasks),
                                        couav::world::WorldOptions{.information = greedy->information()});
   return {"GreedyRound/" + std::to_string(tasks),
           "one round, " + std::to_string(tasks) + " tasks: reset, greedy decisions, all steps",
-          [greedy, world](Meter& meter, int n) {
+          [greedy, world, next = std::make_shared<std::uint64_t>(0)](Meter& meter, int n) {
             meter.start();
-            for (int i = 0; i < n; ++i) {
-              couav::world::run_round(*world, *greedy, static_cast<std::uint64_t>(i % 16));
-            }
+            for (int i = 0; i < n; ++i) couav::world::run_round(*world, *greedy, (*next)++ % 16);
             meter.stop();
           },
           2};

@@ -122,29 +122,56 @@ inline int calibrate(const Kernel& kernel, double seconds) {
   }
 }
 
-/// Times `workload` against `reference` over `pairs` pairs of batches of about `batch_s` each.
-inline PairStats interleave(const Kernel& reference, const Kernel& workload, int pairs,
-                            double batch_s) {
-  const int n_ref = calibrate(reference, batch_s);
-  const int n_work = calibrate(workload, batch_s);
-  std::vector<double> ratios, ref_us, work_us;
-  for (int p = 0; p < pairs; ++p) {
-    Meter ref(false), work(false);
-    if (p % 2 == 0) {
-      reference.run(ref, n_ref);
-      workload.run(work, n_work);
-    } else {
-      workload.run(work, n_work);
-      reference.run(ref, n_ref);
-    }
-    const double r = ref.seconds() / n_ref, w = work.seconds() / n_work;
-    ref_us.push_back(r * 1e6);
-    work_us.push_back(w * 1e6);
-    ratios.push_back(w / r);
+/// Runs `kernel` for about `seconds` untimed: allocator arenas, BLAS buffers and caches reach
+/// their steady state first (a SAC update runs 30 % slower over its first thirty calls).
+inline void warm_up(const Kernel& kernel, double seconds) {
+  double spent = 0.0;
+  while (spent < seconds) {
+    Meter meter(false);
+    kernel.run(meter, 1);
+    spent += meter.seconds();
   }
-  return {workload.name,       quantile(ref_us, 0.5),   quantile(work_us, 0.5),
-          quantile(ratios, 0.5), quantile(ratios, 0.25), quantile(ratios, 0.75),
-          quantile(ratios, 0.0), quantile(ratios, 1.0),  n_work};
+}
+
+/// Times every workload against `reference` over `pairs` pairs of batches of about `batch_s`
+/// each, after warming all up. The pairs go round robin over the workloads (pair 1 of every
+/// kernel, then pair 2, ...), so each kernel's pairs spread over the whole run: a slow spell of
+/// the machine (seconds long on this shared VM) then touches a few pairs of every kernel instead
+/// of all the pairs of one, and the median of the per-pair ratios does not see it.
+inline std::vector<PairStats> interleave(const Kernel& reference,
+                                         const std::vector<Kernel>& workloads, int pairs,
+                                         double batch_s, double warmup_s) {
+  warm_up(reference, warmup_s);
+  for (const auto& w : workloads) warm_up(w, warmup_s);
+  const int n_ref = calibrate(reference, batch_s);
+  std::vector<int> n_work;
+  for (const auto& w : workloads) n_work.push_back(calibrate(w, batch_s));
+  const std::size_t k = workloads.size();
+  std::vector<std::vector<double>> ratios(k), ref_us(k), work_us(k);
+  for (int p = 0; p < pairs; ++p) {
+    for (std::size_t i = 0; i < k; ++i) {
+      Meter ref(false), work(false);
+      if ((p + static_cast<int>(i)) % 2 == 0) {
+        reference.run(ref, n_ref);
+        workloads[i].run(work, n_work[i]);
+      } else {
+        workloads[i].run(work, n_work[i]);
+        reference.run(ref, n_ref);
+      }
+      const double r = ref.seconds() / n_ref, w = work.seconds() / n_work[i];
+      ref_us[i].push_back(r * 1e6);
+      work_us[i].push_back(w * 1e6);
+      ratios[i].push_back(w / r);
+    }
+  }
+  std::vector<PairStats> rows;
+  for (std::size_t i = 0; i < k; ++i) {
+    rows.push_back({workloads[i].name, quantile(ref_us[i], 0.5), quantile(work_us[i], 0.5),
+                    quantile(ratios[i], 0.5), quantile(ratios[i], 0.25),
+                    quantile(ratios[i], 0.75), quantile(ratios[i], 0.0),
+                    quantile(ratios[i], 1.0), n_work[i]});
+  }
+  return rows;
 }
 
 /// Runs every kernel's callgrind iterations once, collection on only inside the kernel's
@@ -165,8 +192,9 @@ inline void count_instructions(const std::vector<Kernel>& kernels) {
 }
 
 struct Options {
-  int pairs = 15;
-  double batch_s = 0.02;
+  int pairs = 201;
+  double batch_s = 0.01;
+  double warmup_s = 0.3;
   std::string filter = ".*";
   std::string json;
   bool callgrind = false;
@@ -177,8 +205,8 @@ struct Options {
 inline int usage(const char* program, int status) {
   (status == 0 ? std::cout : std::cerr)
       << "usage: " << program
-      << " [--pairs N] [--batch-ms MS] [--filter REGEX] [--json FILE] [--callgrind] [--list]\n"
-         "       [--serve]\n"
+      << " [--pairs N] [--batch-ms MS] [--warmup-ms MS] [--filter REGEX] [--json FILE]\n"
+         "       [--callgrind] [--list] [--serve]\n"
          "  Times each kernel against the reference kernel in pairs and prints the median of\n"
          "  the per-pair ratios with its spread (docs/PERFORMANCE.md). --callgrind counts\n"
          "  instructions instead (run it under valgrind; bench/callgrind_gate.py does).\n"
@@ -200,6 +228,8 @@ inline bool parse(int argc, char** argv, Options& o, int& status) {
         o.pairs = std::stoi(value());
       } else if (a == "--batch-ms") {
         o.batch_s = std::stod(value()) / 1e3;
+      } else if (a == "--warmup-ms") {
+        o.warmup_s = std::stod(value()) / 1e3;
       } else if (a == "--filter") {
         o.filter = value();
       } else if (a == "--json") {
@@ -285,8 +315,11 @@ inline void serve(const std::vector<Kernel>& kernels) {
 }
 
 /// The whole program: `kernels` are the workloads (the reference kernel is added here).
-inline int main(int argc, char** argv, std::vector<Kernel> kernels) {
+/// `default_pairs`: enough that a run lasts well beyond the machine's slow spells (tens of
+/// seconds), so that they touch a minority of every kernel's pairs.
+inline int main(int argc, char** argv, std::vector<Kernel> kernels, int default_pairs = 201) {
   Options o;
+  o.pairs = default_pairs;
   int status = 0;
   if (!parse(argc, argv, o, status)) return status;
   const Kernel reference = reference_kernel();
@@ -301,6 +334,7 @@ inline int main(int argc, char** argv, std::vector<Kernel> kernels) {
   }
   if (o.serve) {
     selected.push_back(reference);
+    for (const auto& k : selected) warm_up(k, o.warmup_s);
     serve(selected);
     return 0;
   }
@@ -309,8 +343,7 @@ inline int main(int argc, char** argv, std::vector<Kernel> kernels) {
     count_instructions(selected);
     return 0;
   }
-  std::vector<PairStats> rows;
-  for (const auto& k : selected) rows.push_back(interleave(reference, k, o.pairs, o.batch_s));
+  const auto rows = interleave(reference, selected, o.pairs, o.batch_s, o.warmup_s);
   print_table(rows, selected, o.pairs);
   if (!o.json.empty()) write_json(o.json, rows);
   return 0;

@@ -92,7 +92,7 @@ Kernel milp_small(int battery_j) {
               meter.stop();
             }
           },
-          2};
+          2, 10};  // a batch is the ten seeds: their solve times differ several-fold
 }
 
 }  // namespace

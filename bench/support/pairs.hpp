@@ -59,6 +59,8 @@ struct Kernel {
   std::string what;                         // one line for the table
   std::function<void(Meter&, int)> run;     // n iterations, measured part inside start/stop
   int callgrind_iterations = 1;             // how many iterations the instruction count covers
+  int min_batch = 1;  // iterations per timed batch at least: a kernel that cycles through
+                      // scenarios of very different cost sets its cycle, so every batch is alike
 };
 
 /// A kernel whose every iteration is measured whole.
@@ -145,7 +147,7 @@ inline std::vector<PairStats> interleave(const Kernel& reference,
   for (const auto& w : workloads) warm_up(w, warmup_s);
   const int n_ref = calibrate(reference, batch_s);
   std::vector<int> n_work;
-  for (const auto& w : workloads) n_work.push_back(calibrate(w, batch_s));
+  for (const auto& w : workloads) n_work.push_back(std::max(w.min_batch, calibrate(w, batch_s)));
   const std::size_t k = workloads.size();
   std::vector<std::vector<double>> ratios(k), ref_us(k), work_us(k);
   for (int p = 0; p < pairs; ++p) {

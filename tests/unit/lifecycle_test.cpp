@@ -1,0 +1,128 @@
+// The managed-node lifecycle of libs/service on its own: legal and illegal transitions, a hook
+// that throws leaves the state as it was, the exception -> gRPC status mapping, and the worker
+// thread started and stopped from different threads (as an RPC's thread and a signal's do).
+#include <gtest/gtest.h>
+
+#include <atomic>
+#include <stdexcept>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include "couav/service/lifecycle.hpp"
+
+namespace {
+
+using couav::service::Lifecycle;
+using couav::service::State;
+
+TEST(Lifecycle, FollowsTheManagedNodeStatesAndRefusesIllegalTransitionsNamingBoth) {
+  std::vector<std::string> calls;
+  Lifecycle node("test/0", "test", {.on_configure = [&](const couav::config::Config&) {
+                                      calls.emplace_back("configure");
+                                    },
+                                    .on_activate = [&] { calls.emplace_back("activate"); },
+                                    .on_deactivate = [&] { calls.emplace_back("deactivate"); },
+                                    .on_cleanup = [&] { calls.emplace_back("cleanup"); },
+                                    .on_shutdown = [&] { calls.emplace_back("shutdown"); }});
+  EXPECT_EQ(node.state(), State::kUnconfigured);
+  try {
+    node.activate();
+    FAIL() << "activate from unconfigured was accepted";
+  } catch (const std::logic_error& e) {
+    const std::string what = e.what();
+    EXPECT_NE(what.find("inactive"), std::string::npos) << what;
+    EXPECT_NE(what.find("unconfigured"), std::string::npos) << what;
+  }
+  node.configure(couav::config::Config{});
+  EXPECT_EQ(node.state(), State::kInactive);
+  EXPECT_THROW(node.configure(couav::config::Config{}), std::logic_error);
+  node.activate();
+  EXPECT_EQ(node.state(), State::kActive);
+  EXPECT_THROW(node.cleanup(), std::logic_error);
+  node.deactivate();
+  node.cleanup();
+  EXPECT_EQ(node.state(), State::kUnconfigured);
+  node.configure(couav::config::Config{});
+  node.activate();
+  node.shutdown();  // from active: deactivates first
+  EXPECT_EQ(node.state(), State::kFinalized);
+  node.shutdown();  // idempotent
+  EXPECT_EQ(calls, (std::vector<std::string>{"configure", "activate", "deactivate", "cleanup",
+                                             "configure", "activate", "deactivate", "shutdown"}));
+}
+
+TEST(Lifecycle, AHookThatThrowsLeavesTheStateAndTheConfigurationAsTheyWere) {
+  bool refuse = true;
+  Lifecycle node("test/0", "test",
+                 {.on_configure =
+                      [&](const couav::config::Config& cfg) {
+                        if (cfg.seed == 99) throw std::invalid_argument("seed: 99 is refused");
+                      },
+                  .on_activate =
+                      [&] {
+                        if (refuse) throw std::runtime_error("not ready");
+                      },
+                  .on_deactivate = {},
+                  .on_cleanup = {},
+                  .on_shutdown = {}});
+  couav::config::Config bad;
+  bad.seed = 99;
+  EXPECT_THROW(node.configure(bad), std::invalid_argument);
+  EXPECT_EQ(node.state(), State::kUnconfigured);
+  couav::config::Config good;
+  good.seed = 7;
+  node.configure(good);
+  EXPECT_THROW(node.activate(), std::runtime_error);
+  EXPECT_EQ(node.state(), State::kInactive);
+  EXPECT_EQ(node.config().seed, 7U);
+  refuse = false;
+  node.activate();
+  EXPECT_EQ(node.state(), State::kActive);
+}
+
+TEST(Lifecycle, ConfigureFromYamlNamesTheBadKeyAsInvalidArgument) {
+  Lifecycle node("test/0", "test", {});
+  try {
+    node.configure("world:\n  num_tasks: 110\n", {"world.no_such_key=1"});
+    FAIL() << "an unknown key was accepted";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find("no_such_key"), std::string::npos) << e.what();
+  }
+  EXPECT_EQ(node.state(), State::kUnconfigured);
+}
+
+TEST(Lifecycle, ExceptionsMapToTheirGrpcCodesKeepingTheMessage) {
+  const auto invalid = couav::service::status_of(std::invalid_argument("seed: bad"));
+  EXPECT_EQ(invalid.error_code(), grpc::StatusCode::INVALID_ARGUMENT);
+  EXPECT_EQ(invalid.error_message(), "seed: bad");
+  EXPECT_EQ(couav::service::status_of(std::logic_error("needs state active")).error_code(),
+            grpc::StatusCode::FAILED_PRECONDITION);
+  EXPECT_EQ(couav::service::status_of(std::runtime_error("disk full")).error_code(),
+            grpc::StatusCode::INTERNAL);
+}
+
+// An RPC's thread starts the loop while another thread (a signal's) stops it, at the same time,
+// over and over; then the owner stops it. Every loop started is joined and none runs after the
+// last stop() returns. Without the worker's own lock, the two threads race on its std::thread
+// (ThreadSanitizer reports it in CI; a join of the same thread twice can crash).
+TEST(WorkerThread, StartedAndStoppedFromDifferentThreadsAtOnce) {
+  couav::service::WorkerThread worker;
+  std::atomic<int> running{0};
+  for (int i = 0; i < 50; ++i) {
+    std::thread starter([&] {
+      worker.start([&] {
+        ++running;
+        while (worker.running()) std::this_thread::yield();
+        --running;
+      });
+    });
+    std::thread stopper([&] { worker.stop(); });
+    starter.join();
+    stopper.join();
+    worker.stop();
+    EXPECT_EQ(running.load(), 0) << "round " << i;
+  }
+}
+
+}  // namespace

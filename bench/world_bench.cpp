@@ -103,5 +103,6 @@ Kernel scenario_generation() {
 int main(int argc, char** argv) {
   return couav::bench::main(argc, argv,
                             {greedy_round(110), greedy_round(170), world_round(),
-                             feasibility_mask(), scenario_generation()});
+                             feasibility_mask(), scenario_generation()},
+                            601);  // a minute a run: the VM's slow spells last up to ~20 s
 }

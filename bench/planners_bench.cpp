@@ -31,8 +31,8 @@ couav::config::Config config_with(int tasks) {
 template <class PolicyType>
 Kernel plan_rounds(const std::string& name, int tasks, int counted) {
   const auto cfg = config_with(tasks);
-  auto world = std::make_shared<World>(cfg, couav::world::WorldOptions{
-                                                .information = InformationMode::kGlobal});
+  auto world = std::make_shared<World>(
+      cfg, couav::world::WorldOptions{.information = InformationMode::kGlobal});
   auto scenarios = std::make_shared<std::vector<couav::world::Scenario>>();
   for (std::uint64_t seed = 1; seed <= 8; ++seed) {
     scenarios->push_back(couav::world::generate_scenario(cfg, seed));
@@ -55,8 +55,8 @@ Kernel plan_rounds(const std::string& name, int tasks, int counted) {
 // One UAV's route of the ALNS plan followed from the depot (the evaluator's inner loop).
 Kernel route_evaluation() {
   const auto cfg = config_with(170);
-  auto world = std::make_shared<World>(cfg, couav::world::WorldOptions{
-                                                .information = InformationMode::kGlobal});
+  auto world = std::make_shared<World>(
+      cfg, couav::world::WorldOptions{.information = InformationMode::kGlobal});
   world->reset(std::uint64_t{3});
   auto ev = std::make_shared<couav::planners::RouteEvaluator>(*world);
   auto plan = std::make_shared<couav::planners::Plan>(
@@ -64,7 +64,8 @@ Kernel route_evaluation() {
   return {"RouteEvaluation", "one UAV's ALNS route (170 tasks, seed 3), UAVs 0..15 in turn",
           couav::bench::whole([world, ev, plan, uav = 0]() mutable {
             couav::planners::RouteState s = ev->start(uav);
-            for (int task : plan->routes[static_cast<std::size_t>(uav)]) ev->try_visit(uav, s, task);
+            for (int task : plan->routes[static_cast<std::size_t>(uav)])
+              ev->try_visit(uav, s, task);
             const double objective = ev->objective(uav, s);
             asm volatile("" : : "r"(&objective) : "memory");
             uav = (uav + 1) % ev->num_uavs();
@@ -77,22 +78,22 @@ Kernel milp_small(int battery_j) {
   auto cfg = config_with(12);
   cfg.world.uavs_per_station = 1;
   cfg.uav.battery_flight_j = battery_j;
-  auto world = std::make_shared<World>(cfg, couav::world::WorldOptions{
-                                                .information = InformationMode::kGlobal});
-  return {"MilpSmall/" + std::to_string(battery_j),
-          "exact MILP, 12 tasks, 4 UAVs, B_flight = " + std::to_string(battery_j) +
-              " J (seeds 1-10)",
-          [world, cfg, next = std::make_shared<std::uint64_t>(0)](Meter& meter, int n) {
-            for (int k = 0; k < n; ++k) {
-              world->reset((*next)++ % 10 + 1);
-              meter.start();
-              const couav::planners::RouteEvaluator ev(*world);
-              const double objective = couav::planners::MilpPlanner(cfg.planners).solve(ev).objective;
-              asm volatile("" : : "r"(&objective) : "memory");
-              meter.stop();
-            }
-          },
-          2, 10};  // a batch is the ten seeds: their solve times differ several-fold
+  auto world = std::make_shared<World>(
+      cfg, couav::world::WorldOptions{.information = InformationMode::kGlobal});
+  return {
+      "MilpSmall/" + std::to_string(battery_j),
+      "exact MILP, 12 tasks, 4 UAVs, B_flight = " + std::to_string(battery_j) + " J (seeds 1-10)",
+      [world, cfg, next = std::make_shared<std::uint64_t>(0)](Meter& meter, int n) {
+        for (int k = 0; k < n; ++k) {
+          world->reset((*next)++ % 10 + 1);
+          meter.start();
+          const couav::planners::RouteEvaluator ev(*world);
+          const double objective = couav::planners::MilpPlanner(cfg.planners).solve(ev).objective;
+          asm volatile("" : : "r"(&objective) : "memory");
+          meter.stop();
+        }
+      },
+      2, 10};  // a batch is the ten seeds: their solve times differ several-fold
 }
 
 }  // namespace

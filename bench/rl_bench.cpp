@@ -48,7 +48,7 @@ couav::rl::Batch make_batch(int obs_dim, int actions, int size) {
 Kernel sac_update() {
   const couav::agents::DecisionEncoder encoder(kConfig, kConfig.rl.candidates);
   auto sac = std::make_shared<couav::rl::DiscreteSac>(encoder.obs_dim(), 0, encoder.num_actions(),
-                                                       kConfig.rl, 1);
+                                                      kConfig.rl, 1);
   auto batch = std::make_shared<couav::rl::Batch>(
       make_batch(encoder.obs_dim(), encoder.num_actions(), kConfig.rl.batch_size));
   return {"SacUpdate", "one discrete-SAC update, batch 64, 202-256-256-13 networks",
@@ -65,8 +65,7 @@ Kernel dqn_update() {
       std::make_shared<couav::rl::Dqn>(encoder.obs_dim(), encoder.num_actions(), kConfig.rl, 1);
   auto batch = std::make_shared<couav::rl::Batch>(
       make_batch(encoder.obs_dim(), encoder.num_actions(), kConfig.rl.batch_size));
-  return {"DqnUpdate", "one DQN update, batch 64",
-          couav::bench::whole([dqn, batch] {
+  return {"DqnUpdate", "one DQN update, batch 64", couav::bench::whole([dqn, batch] {
             const double loss = dqn->update(*batch).loss;
             asm volatile("" : : "r"(&loss) : "memory");
           }),
@@ -91,9 +90,8 @@ Kernel decision(int steps) {
   auto s = std::make_shared<State>();
   s->world.reset(3);
   std::vector<couav::world::Action> actions;
-  for (int i = 0; (i < steps || s->world.observations()[0].deciding_uavs.empty()) &&
-                  !s->world.done();
-       ++i) {
+  for (int i = 0;
+       (i < steps || s->world.observations()[0].deciding_uavs.empty()) && !s->world.done(); ++i) {
     actions.clear();
     s->greedy.act(s->world, actions);
     s->world.step(actions);

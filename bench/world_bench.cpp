@@ -26,8 +26,8 @@ couav::config::Config config_with(int tasks) {
 // turn goes on from call to call, so every batch size covers them alike).
 Kernel greedy_round(int tasks) {
   auto greedy = std::make_shared<couav::planners::GreedyPolicy>();
-  auto world = std::make_shared<World>(config_with(tasks),
-                                       couav::world::WorldOptions{.information = greedy->information()});
+  auto world = std::make_shared<World>(
+      config_with(tasks), couav::world::WorldOptions{.information = greedy->information()});
   return {"GreedyRound/" + std::to_string(tasks),
           "one round, " + std::to_string(tasks) + " tasks: reset, greedy decisions, all steps",
           [greedy, world, next = std::make_shared<std::uint64_t>(0)](Meter& meter, int n) {
@@ -43,7 +43,8 @@ Kernel greedy_round(int tasks) {
 Kernel world_round() {
   const auto cfg = config_with(170);
   couav::planners::GreedyPolicy greedy;
-  auto world = std::make_shared<World>(cfg, couav::world::WorldOptions{.information = greedy.information()});
+  auto world =
+      std::make_shared<World>(cfg, couav::world::WorldOptions{.information = greedy.information()});
   const auto scenario = couav::world::generate_scenario(cfg, 3);
   world->reset(scenario);
   auto script = std::make_shared<std::vector<std::vector<Action>>>();
@@ -70,7 +71,8 @@ Kernel world_round() {
 Kernel feasibility_mask() {
   const auto cfg = config_with(170);
   couav::planners::GreedyPolicy greedy;
-  auto world = std::make_shared<World>(cfg, couav::world::WorldOptions{.information = greedy.information()});
+  auto world =
+      std::make_shared<World>(cfg, couav::world::WorldOptions{.information = greedy.information()});
   world->reset(couav::world::generate_scenario(cfg, 3));
   std::vector<Action> actions;
   for (int i = 0; i < 20 && !world->done(); ++i) {

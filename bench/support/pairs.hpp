@@ -56,9 +56,9 @@ class Meter {
 
 struct Kernel {
   std::string name;
-  std::string what;                         // one line for the table
-  std::function<void(Meter&, int)> run;     // n iterations, measured part inside start/stop
-  int callgrind_iterations = 1;             // how many iterations the instruction count covers
+  std::string what;                      // one line for the table
+  std::function<void(Meter&, int)> run;  // n iterations, measured part inside start/stop
+  int callgrind_iterations = 1;          // how many iterations the instruction count covers
   int min_batch = 1;  // iterations per timed batch at least: a kernel that cycles through
                       // scenarios of very different cost sets its cycle, so every batch is alike
 };
@@ -80,8 +80,7 @@ inline Kernel reference_kernel() {
   cfg.world.num_tasks = 170;
   auto scenario = std::make_shared<world::Scenario>(world::generate_scenario(cfg, 1));
   auto matrix = std::make_shared<std::vector<double>>(170 * 170);
-  return {"Reference", "170 x 170 distance matrix (fixed kernel)",
-          whole([scenario, matrix] {
+  return {"Reference", "170 x 170 distance matrix (fixed kernel)", whole([scenario, matrix] {
             for (std::size_t i = 0; i < 170; ++i) {
               for (std::size_t j = 0; j < 170; ++j) {
                 (*matrix)[i * 170 + j] =
@@ -97,9 +96,9 @@ struct PairStats {
   std::string name;
   double reference_us = 0.0;  // median per iteration over the pairs
   double workload_us = 0.0;
-  double ratio = 0.0;         // median of the per-pair ratios
+  double ratio = 0.0;  // median of the per-pair ratios
   double ratio_q1 = 0.0, ratio_q3 = 0.0, ratio_min = 0.0, ratio_max = 0.0;
-  int iterations = 0;         // per workload batch
+  int iterations = 0;  // per workload batch
 };
 
 inline double quantile(std::vector<double> v, double q) {
@@ -169,9 +168,8 @@ inline std::vector<PairStats> interleave(const Kernel& reference,
   std::vector<PairStats> rows;
   for (std::size_t i = 0; i < k; ++i) {
     rows.push_back({workloads[i].name, quantile(ref_us[i], 0.5), quantile(work_us[i], 0.5),
-                    quantile(ratios[i], 0.5), quantile(ratios[i], 0.25),
-                    quantile(ratios[i], 0.75), quantile(ratios[i], 0.0),
-                    quantile(ratios[i], 1.0), n_work[i]});
+                    quantile(ratios[i], 0.5), quantile(ratios[i], 0.25), quantile(ratios[i], 0.75),
+                    quantile(ratios[i], 0.0), quantile(ratios[i], 1.0), n_work[i]});
   }
   return rows;
 }
@@ -264,11 +262,11 @@ inline bool parse(int argc, char** argv, Options& o, int& status) {
 
 inline void print_table(const std::vector<PairStats>& rows, const std::vector<Kernel>& kernels,
                         int pairs) {
-  std::printf("%-28s %12s %12s %9s %17s %9s\n", "kernel", "time us", "ref us", "ratio",
-              "ratio IQR", "spread");
+  std::printf("%-28s %12s %12s %9s %17s %9s\n", "kernel", "time us", "ref us", "ratio", "ratio IQR",
+              "spread");
   for (const auto& r : rows) {
-    std::printf("%-28s %12.3f %12.3f %9.4f %8.4f-%-8.4f %8.1f%%\n", r.name.c_str(),
-                r.workload_us, r.reference_us, r.ratio, r.ratio_q1, r.ratio_q3,
+    std::printf("%-28s %12.3f %12.3f %9.4f %8.4f-%-8.4f %8.1f%%\n", r.name.c_str(), r.workload_us,
+                r.reference_us, r.ratio, r.ratio_q1, r.ratio_q3,
                 100.0 * (r.ratio_q3 - r.ratio_q1) / r.ratio);
   }
   std::printf("(%d pairs per kernel; time and ref: medians per iteration; spread: IQR / median)\n",

@@ -18,7 +18,9 @@ extern "C" int pthread_mutex_clocklock(pthread_mutex_t* mutex, clockid_t clock,
   long long left_ns = (static_cast<long long>(deadline->tv_sec) - now.tv_sec) * 1000000000LL +
                       (deadline->tv_nsec - now.tv_nsec);
   if (left_ns < 0) left_ns = 0;
-  const long long at_ns = static_cast<long long>(real.tv_sec) * 1000000000LL + real.tv_nsec + left_ns;
-  const timespec at{static_cast<time_t>(at_ns / 1000000000LL), static_cast<long>(at_ns % 1000000000LL)};
+  const long long at_ns =
+      static_cast<long long>(real.tv_sec) * 1000000000LL + real.tv_nsec + left_ns;
+  const timespec at{static_cast<time_t>(at_ns / 1000000000LL),
+                    static_cast<long>(at_ns % 1000000000LL)};
   return pthread_mutex_timedlock(mutex, &at);
 }

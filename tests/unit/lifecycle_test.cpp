@@ -1,6 +1,8 @@
 // The managed-node lifecycle of libs/service on its own: legal and illegal transitions, a hook
 // that throws leaves the state as it was, the exception -> gRPC status mapping, and the worker
 // thread started and stopped from different threads (as an RPC's thread and a signal's do).
+#include "couav/service/lifecycle.hpp"
+
 #include <gtest/gtest.h>
 
 #include <atomic>
@@ -9,8 +11,6 @@
 #include <thread>
 #include <vector>
 
-#include "couav/service/lifecycle.hpp"
-
 namespace {
 
 using couav::service::Lifecycle;
@@ -18,13 +18,13 @@ using couav::service::State;
 
 TEST(Lifecycle, FollowsTheManagedNodeStatesAndRefusesIllegalTransitionsNamingBoth) {
   std::vector<std::string> calls;
-  Lifecycle node("test/0", "test", {.on_configure = [&](const couav::config::Config&) {
-                                      calls.emplace_back("configure");
-                                    },
-                                    .on_activate = [&] { calls.emplace_back("activate"); },
-                                    .on_deactivate = [&] { calls.emplace_back("deactivate"); },
-                                    .on_cleanup = [&] { calls.emplace_back("cleanup"); },
-                                    .on_shutdown = [&] { calls.emplace_back("shutdown"); }});
+  Lifecycle node(
+      "test/0", "test",
+      {.on_configure = [&](const couav::config::Config&) { calls.emplace_back("configure"); },
+       .on_activate = [&] { calls.emplace_back("activate"); },
+       .on_deactivate = [&] { calls.emplace_back("deactivate"); },
+       .on_cleanup = [&] { calls.emplace_back("cleanup"); },
+       .on_shutdown = [&] { calls.emplace_back("shutdown"); }});
   EXPECT_EQ(node.state(), State::kUnconfigured);
   try {
     node.activate();

@@ -215,9 +215,8 @@ TEST(DiscreteSac, AgentsBuiltConcurrentlyGetTheWeightsOfTheirSeed) {
     std::vector<std::vector<float>> got(4);
     std::vector<std::thread> threads;
     for (std::size_t g = 0; g < 4; ++g) {
-      threads.emplace_back([&, g] {
-        got[g] = rl::DiscreteSac(40, 8, 9, params, g + 1).flat_parameters();
-      });
+      threads.emplace_back(
+          [&, g] { got[g] = rl::DiscreteSac(40, 8, 9, params, g + 1).flat_parameters(); });
     }
     for (auto& t : threads) t.join();
     for (std::size_t g = 0; g < 4; ++g) {

@@ -47,7 +47,6 @@ torch::Tensor one_row(std::span<const float> obs) {
                           {1, static_cast<std::int64_t>(obs.size())}, torch::kFloat32);
 }
 
-
 void copy_parameters(torch::nn::Module& target, const torch::nn::Module& source) {
   torch::NoGradGuard no_grad;
   const auto t = target.parameters();

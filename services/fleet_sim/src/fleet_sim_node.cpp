@@ -278,6 +278,12 @@ struct FleetSimNode::Impl {
     s.seed = request.seed() != 0 ? request.seed() : cfg.seed;
     cfg.seed = s.seed;
     {
+      // Refused before anything changes; the check after the join below closes the race with
+      // a stop() that begins in between.
+      const std::lock_guard lock(thread_mutex);
+      if (stopping) throw std::logic_error("fleet_sim is shutting down: no run starts");
+    }
+    {
       const std::lock_guard lock(mutex);
       if (run_state == control::RUN_STATE_RUNNING || run_state == control::RUN_STATE_STOPPING) {
         throw std::logic_error("a run is in progress: " + spec->run_id);

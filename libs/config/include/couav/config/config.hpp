@@ -54,7 +54,7 @@ struct UavParams {
   double thrust_coefficient = 0.0032;              // C_T
   double profile_drag_coefficient = 0.012;         // delta, Zeng 2019
   double induced_power_correction = 0.1;           // k, Zeng 2019
-  double flat_plate_area_parallel_m2 = 0.0038;       // S_FP||
+  double flat_plate_area_parallel_m2 = 0.0038;     // S_FP||
   double flat_plate_area_perpendicular_m2 = 0.05;  // S_FP_perp
   double cruise_speed_mps = 12.0;                  // V
   double cruise_low_speed_mps = 5.0;               // v_cruise,low
@@ -111,25 +111,25 @@ struct SharingParams {
 
 /// Learning agents: discrete SAC (Christodoulou 2019) and DQN.
 struct RlParams {
-  int hidden_units = 256;          // two hidden layers of this width
-  double actor_lr = 1e-3;          // Table I
-  double critic_lr = 1e-3;         // Table I
-  double alpha_lr = 1e-3;          // temperature learning rate
-  double tau = 0.005;              // Table I soft update
-  double gamma = 0.99;             // Table I discount
-  int batch_size = 64;             // Table I
+  int hidden_units = 256;   // two hidden layers of this width
+  double actor_lr = 1e-3;   // Table I
+  double critic_lr = 1e-3;  // Table I
+  double alpha_lr = 1e-3;   // temperature learning rate
+  double tau = 0.005;       // Table I soft update
+  double gamma = 0.99;      // Table I discount
+  int batch_size = 64;      // Table I
   int replay_capacity = 100000;
-  int warmup_transitions = 500;    // no update before the buffer holds this many
-  int updates_per_decision = 1;    // gradient updates per new transition
+  int warmup_transitions = 500;  // no update before the buffer holds this many
+  int updates_per_decision = 1;  // gradient updates per new transition
   double initial_alpha = 0.1;
   double target_entropy_ratio = 0.5;  // target entropy = ratio * log(feasible actions)
-  int candidates = 12;             // tasks offered to the network per decision
+  int candidates = 12;                // tasks offered to the network per decision
   double dqn_lr = 1e-3;
   double dqn_epsilon_start = 1.0;
   double dqn_epsilon_end = 0.05;
   int dqn_epsilon_decay_decisions = 20000;
-  int episodes = 400;              // paper §VI-B: models saved after 400 episodes
-  int threads = 1;                 // torch intra-op threads (fixed for determinism)
+  int episodes = 400;  // paper §VI-B: models saved after 400 episodes
+  int threads = 1;     // torch intra-op threads (fixed for determinism)
 };
 
 /// Classical planners (libs/planners, docs/PLANNERS.md): GA of paper §VI-A, the ALNS routing
@@ -153,7 +153,8 @@ struct PlannerParams {
 /// assumption: no latency, no loss, no cost.
 enum class SatelliteProfile { kIdeal, kGeo, kMeo, kLeo };
 inline constexpr std::array<SatelliteProfile, 4> kSatelliteProfiles = {
-    SatelliteProfile::kIdeal, SatelliteProfile::kGeo, SatelliteProfile::kMeo, SatelliteProfile::kLeo};
+    SatelliteProfile::kIdeal, SatelliteProfile::kGeo, SatelliteProfile::kMeo,
+    SatelliteProfile::kLeo};
 
 /// How the satellite link applies its delays: in simulated time (steps, deterministic) or
 /// against the wall clock (live deployments).

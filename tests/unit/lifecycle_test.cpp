@@ -6,6 +6,10 @@
 #include <gtest/gtest.h>
 
 #include <atomic>
+#include <chrono>
+#include <cstdio>
+#include <cstdlib>
+#include <future>
 #include <stdexcept>
 #include <string>
 #include <thread>
@@ -105,24 +109,36 @@ TEST(Lifecycle, ExceptionsMapToTheirGrpcCodesKeepingTheMessage) {
 // An RPC's thread starts the loop while another thread (a signal's) stops it, at the same time,
 // over and over; then the owner stops it. Every loop started is joined and none runs after the
 // last stop() returns. Without the worker's own lock, the two threads race on its std::thread
-// (ThreadSanitizer reports it in CI; a join of the same thread twice can crash).
+// (ThreadSanitizer reports it in CI; a join of the same thread twice can crash). With the flag
+// cleared before the lock, a start() between the two left the stop joining a loop told to run:
+// a deadlock seen in CI (this test then hung in 4 of its first 5 runs), so
+// the rounds run under a watchdog that fails the test instead of hanging.
 TEST(WorkerThread, StartedAndStoppedFromDifferentThreadsAtOnce) {
   couav::service::WorkerThread worker;
   std::atomic<int> running{0};
-  for (int i = 0; i < 50; ++i) {
-    std::thread starter([&] {
-      worker.start([&] {
-        ++running;
-        while (worker.running()) std::this_thread::yield();
-        --running;
+  std::atomic<int> bad_round{-1};
+  auto rounds = std::async(std::launch::async, [&] {
+    for (int i = 0; i < 2000; ++i) {
+      std::thread starter([&] {
+        worker.start([&] {
+          ++running;
+          while (worker.running()) std::this_thread::yield();
+          --running;
+        });
       });
-    });
-    std::thread stopper([&] { worker.stop(); });
-    starter.join();
-    stopper.join();
-    worker.stop();
-    EXPECT_EQ(running.load(), 0) << "round " << i;
+      std::thread stopper([&] { worker.stop(); });
+      starter.join();
+      stopper.join();
+      worker.stop();
+      if (running.load() != 0 && bad_round < 0) bad_round = i;
+    }
+  });
+  if (rounds.wait_for(std::chrono::seconds(120)) != std::future_status::ready) {
+    std::fprintf(stderr, "FAILED: a stop() racing a start() never returned (deadlock)\n");
+    std::fflush(stderr);
+    std::_Exit(1);  // the stuck threads cannot be joined; a return would hang in ~future
   }
+  EXPECT_EQ(bad_round.load(), -1) << "a loop still ran after stop() returned";
 }
 
 }  // namespace

@@ -104,10 +104,13 @@ void WorkerThread::start(std::function<void()> loop) {
 }
 
 void WorkerThread::stop() {
-  running_ = false;
   std::thread worker;
   {
+    // Cleared under the lock: a start() racing with this stop either comes before (its thread
+    // is taken here, already told to end) or after (it runs until the next stop). Cleared
+    // before the lock, a start in between would set it again and the join below never returns.
     const std::lock_guard lock(mutex_);
+    running_ = false;
     if (thread_.joinable() && thread_.get_id() == std::this_thread::get_id()) return;  // itself
     worker = std::move(thread_);
   }

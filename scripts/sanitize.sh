@@ -19,6 +19,9 @@ export ASAN_OPTIONS="detect_leaks=1:halt_on_error=1:abort_on_error=0:detect_stac
 export LSAN_OPTIONS="suppressions=${supp}/lsan.supp:print_suppressions=0"
 export UBSAN_OPTIONS="halt_on_error=1:print_stacktrace=1:suppressions=${supp}/ubsan.supp"
 export TSAN_OPTIONS="halt_on_error=1:second_deadlock_stack=1:suppressions=${supp}/tsan.supp:history_size=4"
+# Sanitized code runs 5-15x slower: a control RPC that takes milliseconds can pass the 5 s
+# default deadline when two experiment units start at once (seen under TSan).
+export COUAV_GRPC_TIMEOUT_MS=60000
 jobs="$(nproc)"
 if [ "${preset}" = tsan ]; then jobs=1; fi  # one at a time: TSan's shadow memory is 5-10x
 # The canaries (label canary) pass only when the sanitizer reports their deliberate bug.

@@ -101,6 +101,59 @@ TEST(Experiment, APlanOfOnesOwnRunsAndResumesFromItsCompletedUnits) {
   fs::remove_all(dir);
 }
 
+// Several training seeds on --jobs threads: each learner is trained once per seed (its own unit,
+// its own seed in the files), what does not train runs once, every seed is evaluated on the same
+// held-out scenarios, and the files are byte for byte those of the same plan run one unit at a
+// time (two units at once share the process, never their services or DDS domain).
+TEST(Experiment, SeedsRunInParallelGiveTheFilesOfOneAtATime) {
+  const fs::path dir = fresh_dir("seeds");
+  const fs::path plan = dir / "seeds.yaml";
+  std::ofstream(plan) << "name: seeds\n"
+                         "eval_episodes: 2\n"
+                         "train_episodes: 2\n"
+                         "seeds: [1, 2]\n"
+                         "units:\n"
+                         "  - {method: greedy, scale: 20}\n"
+                         "  - {method: masac, scale: 20}\n"
+                         "  - {method: dqn, scale: 20}\n";
+  auto args = [&](const std::string& results, const std::string& jobs) {
+    return std::vector<std::string>{"--plan",      plan.string(),
+                                    "--results",   results,
+                                    "--jobs",      jobs,
+                                    "--no-report", "--quiet",
+                                    "--set",       "rl.hidden_units=16",
+                                    "--set",       "rl.warmup_transitions=8",
+                                    "--set",       "rl.batch_size=8"};
+  };
+  std::string output;
+  ASSERT_EQ(run_experiment(args((dir / "one").string(), "1"), output), 0) << output;
+  ASSERT_EQ(run_experiment(args((dir / "two").string(), "2"), output), 0) << output;
+  EXPECT_NE(output.find("2 at a time"), std::string::npos) << output;
+  const std::string metrics = couav::util::read_file(dir / "one" / "seeds" / "metrics.csv");
+  EXPECT_EQ(couav::util::read_file(dir / "two" / "seeds" / "metrics.csv"), metrics);
+  EXPECT_EQ(couav::util::read_file(dir / "two" / "seeds" / "training_curves.csv"),
+            couav::util::read_file(dir / "one" / "seeds" / "training_curves.csv"));
+  // Units: greedy once, each learner once per seed.
+  const std::string units = couav::util::read_file(dir / "two" / "seeds" / "units.csv");
+  for (const char* id : {"greedy@20,greedy,20,default,0,", "masac@20/seed1,masac,20,default,1,",
+                         "masac@20/seed2,masac,20,default,2,", "dqn@20/seed1,dqn,20,default,1,",
+                         "dqn@20/seed2,dqn,20,default,2,"}) {
+    EXPECT_NE(units.find(id), std::string::npos) << id << " in\n" << units;
+  }
+  // The two seeds trained differently: the same first training round's reward in both would
+  // mean seed 2 replayed seed 1.
+  auto value_of = [&](const std::string& key) {
+    const auto at = metrics.find(key);
+    if (at == std::string::npos) return std::string("absent: ") + key;
+    return metrics.substr(at + key.size(), metrics.find('\n', at) - at - key.size());
+  };
+  EXPECT_NE(value_of(",masac@20/seed1,masac,20,default,1,0,train,average_reward,"),
+            value_of(",masac@20/seed2,masac,20,default,2,0,train,average_reward,"));
+  EXPECT_EQ(value_of(",dqn@20/seed2,dqn,20,default,2,1,eval,average_reward,").rfind("absent", 0),
+            std::string::npos);
+  fs::remove_all(dir);
+}
+
 TEST(Experiment, BadPlansAreRejectedWithTheFileLineAndKey) {
   const fs::path dir = fresh_dir("bad");
   const fs::path plan = dir / "bad.yaml";

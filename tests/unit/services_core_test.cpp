@@ -272,3 +272,23 @@ TEST(LockstepCores, EncountersGiveAPositiveContactProbability) {
   EXPECT_GT(m.at("decay_gap_measured"), std::exp(-0.01 * 5) - 1e-12);
   EXPECT_LE(m.at("decay_gap_measured"), 1.0);
 }
+
+namespace {
+
+// A run's evaluation scenarios follow its eval_seed, not its training seed: an experiment that
+// trains with seeds 1..N evaluates all of them on the same held-out scenarios. Played by a
+// deterministic planner, the scenario is all that sets a round's metrics.
+TEST(LockstepCores, EvaluationScenariosFollowTheEvalSeedNotTheTrainingSeed) {
+  const couav::config::Config cfg = small_config();  // seed 11
+  const Played own = play(cfg, RunSpec{"own", "greedy", 0, 3, cfg.seed});
+  const Played held_out = play(cfg, RunSpec{"held-out", "greedy", 0, 3, 5, cfg.seed});
+  const Played without = play(cfg, RunSpec{"without", "greedy", 0, 3, 5});
+  ASSERT_EQ(own.rounds.size(), 3U);
+  EXPECT_EQ(held_out.rounds, own.rounds) << "run seed 5 with eval_seed 11: seed 11's scenarios";
+  ASSERT_EQ(without.rounds.size(), 3U);
+  for (std::size_t r = 0; r < 3; ++r) {
+    EXPECT_NE(without.rounds[r], own.rounds[r]) << "eval_seed 0 is the run's seed 5, round " << r;
+  }
+}
+
+}  // namespace

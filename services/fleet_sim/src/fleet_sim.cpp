@@ -64,8 +64,10 @@ void FleetSim::begin_episode() {
   } else {
     ++episode_;
   }
-  scenario_seed_ = phase_ == Phase::kTrain ? agents::training_seed(spec_.seed, episode_)
-                                           : agents::evaluation_seed(spec_.seed, episode_);
+  scenario_seed_ =
+      phase_ == Phase::kTrain
+          ? agents::training_seed(spec_.seed, episode_)
+          : agents::evaluation_seed(spec_.eval_seed != 0 ? spec_.eval_seed : spec_.seed, episode_);
   world_.reset(scenario_seed_);
   last_rewards_.assign(static_cast<std::size_t>(world_.scenario().num_uavs()), 0.0);
   for (auto& s : submitted_) s.reset();

@@ -221,10 +221,12 @@ struct FleetSimNode::Impl {
   // Idempotent, and a second caller (a signal's thread and the destructor) waits for the first.
   void stop() {
     std::call_once(stop_once, [this] {
-      stop_run = true;
       std::thread last;
       {
+        // Both under the lock, as in service::WorkerThread::stop: a Start between a stop_run
+        // set outside it and the lock would clear it again, and the join would wait a run out.
         const std::lock_guard lock(thread_mutex);
+        stop_run = true;
         stopping = true;
         last = std::move(run_thread);
       }
@@ -276,6 +278,7 @@ struct FleetSimNode::Impl {
     s.train_episodes = static_cast<int>(request.episodes());
     s.eval_episodes = static_cast<int>(request.eval_episodes());
     s.seed = request.seed() != 0 ? request.seed() : cfg.seed;
+    s.eval_seed = request.eval_seed();
     cfg.seed = s.seed;
     {
       // Refused before anything changes; the check after the join below closes the race with

@@ -1,0 +1,219 @@
+// One unit of an experiment run through the embedded services, and the MILP gap table.
+#include "experiment_unit.hpp"
+
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <map>
+#include <memory>
+#include <set>
+#include <sstream>
+#include <stdexcept>
+#include <thread>
+
+#include "couav/agents/learner.hpp"
+#include "couav/config/loader.hpp"
+#include "couav/methods/methods.hpp"
+#include "couav/planners/milp.hpp"
+#include "couav/transport/dds.hpp"
+#include "couav/world/policy.hpp"
+#include "embedded.hpp"
+
+namespace couav::cli {
+namespace fs = std::filesystem;
+
+std::string csv_field(const std::string& s) {
+  if (s.find_first_of(",\"\n") == std::string::npos) return s;
+  std::string out = "\"";
+  for (char c : s) out += c == '"' ? std::string("\"\"") : std::string(1, c);
+  return out + "\"";
+}
+
+std::string number(double v) {
+  char buf[64];
+  std::snprintf(buf, sizeof buf, "%.17g", v);
+  return buf;
+}
+
+std::string safe_name(const std::string& id) {
+  std::string out;
+  for (char c : id)
+    out += (std::isalnum(static_cast<unsigned char>(c)) != 0 || c == '-' || c == '.') ? c : '_';
+  return out;
+}
+
+UnitCsv run_unit(const config::Config& base, const ExperimentUnit& u, const std::string& run_id,
+                 const fs::path& models, const UnitProgress& progress) {
+  config::Config cfg = base;
+  cfg.world.num_tasks = u.scale;
+  if (u.seed != 0) cfg.seed = u.seed;
+  for (const auto& o : u.overrides) config::apply_override(cfg, o);
+  config::validate(cfg);
+  // The unit's own domain, released when the unit ends, so plans of any length run.
+  const transport::DomainLease domain(100);
+  EmbeddedOptions e;
+  e.domain_id = domain.id();
+  e.method = u.method;
+  EmbeddedSystem system(cfg, e);
+  const std::string unit_run = run_id + "/" + u.id;
+  const control::StartRequest request =
+      start_request(unit_run, u.method, u.train_episodes, u.eval_episodes, cfg.seed);
+  // Every training seed is evaluated on the scenarios of the base configuration's seed: the
+  // same held-out scenarios for every method and seed, so results pair scenario by scenario.
+  control::StartRequest request_held_out = request;
+  request_held_out.set_eval_seed(base.seed);
+  system.run(request_held_out, [&](const control::StatusReply& s) {
+    if (progress) progress(s);
+  });
+  // Every round in the collector, exactly once, before the files are written.
+  control::CountRequest count;
+  count.set_run_id(unit_run);
+  const auto expected = static_cast<std::uint64_t>(u.train_episodes + u.eval_episodes);
+  for (int i = 0; system.metrics().count(count).episode_samples() < expected; ++i) {
+    if (i > 400) throw std::runtime_error(u.id + ": the collector did not get every round");
+    std::this_thread::sleep_for(std::chrono::milliseconds(25));
+  }
+  // Trained models, one checkpoint per station agent, written atomically by the agents.
+  if (methods::method_info(u.method).learns && u.train_episodes > 0) {
+    fs::create_directories(models);
+    for (std::size_t g = 0; g < system.stations().size(); ++g) {
+      const auto name = system.stations().size() == 1 ? std::string("central.ckpt")
+                                                      : "station_" + std::to_string(g) + ".ckpt";
+      system.stations()[g].checkpoint((models / name).string());
+    }
+  }
+  const std::string prefix = csv_field(run_id) + "," + csv_field(u.id) + "," + u.method + "," +
+                             std::to_string(u.scale) + "," + csv_field(u.variant) + ",";
+  const std::string curve_prefix = prefix + std::to_string(cfg.seed) + ",";
+  std::ostringstream metrics;
+  control::QueryRequest q;
+  q.set_run_id(unit_run);
+  q.set_source(control::METRIC_SOURCE_EPISODE);
+  const auto rows = system.metrics().query(q);
+  std::map<std::uint32_t, std::map<std::string, double>> train_values;
+  for (const auto& r : rows.rows()) {
+    metrics << prefix << r.seed() << "," << r.episode() << ","
+            << (r.phase() == control::PHASE_EVAL ? "eval" : "train") << "," << csv_field(r.metric())
+            << "," << number(r.value()) << "\n";
+    if (r.phase() == control::PHASE_TRAIN) train_values[r.episode()][r.metric()] = r.value();
+  }
+  // Training curves: the round's reward and rates, and the learners' statistics averaged over
+  // the station agents, by training episode (the step of every plot).
+  std::map<std::uint32_t, std::map<std::string, std::pair<double, int>>> learner_values;
+  q.set_source(control::METRIC_SOURCE_TRAINING);
+  q.set_phase(control::PHASE_TRAIN);
+  const auto training = system.metrics().query(q);
+  for (const auto& r : training.rows()) {
+    auto& [sum, n] = learner_values[r.episode()][r.metric()];
+    sum += r.value();
+    ++n;
+  }
+  std::ostringstream curves;
+  for (const auto& [episode, values] : train_values) {
+    for (const char* tag :
+         {"average_reward", "collection_rate", "completion_rate", "duplicate_visits"}) {
+      if (values.count(tag) != 0) {
+        curves << curve_prefix << episode << "," << tag << "," << number(values.at(tag)) << "\n";
+      }
+    }
+    for (const auto& [tag, sum_n] : learner_values[episode]) {
+      curves << curve_prefix << episode << "," << csv_field(tag) << ","
+             << number(sum_n.first / sum_n.second) << "\n";
+    }
+  }
+  return {metrics.str(), curves.str()};
+}
+
+namespace {
+
+// The trained learners of a unit, loaded from its checkpoints: four single-station learners
+// acting together (CoUAV-Pro, MASAC) or the central one (SAC, DQN), as one world::Policy.
+class TrainedTeam final : public world::Policy {
+ public:
+  TrainedTeam(const std::string& method, const config::Config& cfg, const fs::path& models) {
+    const auto& info = methods::method_info(method);
+    information_ = info.information;
+    name_ = info.name;
+    const auto m = agents::parse_method(info.name);
+    if (info.distributed) {
+      for (int g = 0; g < cfg.world.num_stations; ++g) {
+        learners_.push_back(std::make_unique<agents::Learner>(m, cfg, cfg.seed, g));
+        learners_.back()->load(models / ("station_" + std::to_string(g) + ".ckpt"));
+      }
+    } else {
+      learners_.push_back(std::make_unique<agents::Learner>(m, cfg, cfg.seed));
+      learners_.back()->load(models / "central.ckpt");
+    }
+    for (auto& l : learners_) l->set_training(false);
+  }
+  [[nodiscard]] std::string name() const override { return name_; }
+  [[nodiscard]] world::InformationMode information() const override { return information_; }
+  void begin_round(const world::World& world, std::uint64_t seed) override {
+    for (auto& l : learners_) l->begin_round(world, seed);
+  }
+  void act(const world::World& world, std::vector<world::Action>& actions) override {
+    for (auto& l : learners_)
+      l->act(world.scenario(), world.costs(), world.observations(), actions);
+  }
+  void after_step(const world::World& /*world*/, const world::StepResult& result) override {
+    for (auto& l : learners_) l->after_step(result);
+  }
+
+ private:
+  std::string name_;
+  world::InformationMode information_ = world::InformationMode::kGlobal;
+  std::vector<std::unique_ptr<agents::Learner>> learners_;
+};
+
+}  // namespace
+
+// The MILP gaps on small instances (12 tasks, one UAV per station, a tight flight battery):
+// every method's objective against the exact optimum, as in docs/PLANNERS.md. The learners are
+// the ones the plan trained at the smallest scale (the encoder's sizes do not depend on |Tk| or
+// on the number of UAVs, so the same networks act here).
+std::string run_gaps(const config::Config& base, const ExperimentPlan& plan, const fs::path& dir,
+                     std::ostream& out) {
+  config::Config cfg = base;
+  cfg.world.uavs_per_station = 1;
+  cfg.world.num_tasks = 12;
+  cfg.uav.battery_flight_j = 35e3;
+  world::World world(cfg, {.information = world::InformationMode::kGlobal});
+  planners::MilpPolicy milp;
+  std::vector<std::unique_ptr<world::Policy>> policies;
+  for (const std::string method : {"rnd", "greedy", "ga", "alns"}) {
+    policies.push_back(methods::make_policy(method, cfg, cfg.seed));
+  }
+  std::set<std::string> trained;
+  for (const auto& u : plan.units) {
+    const fs::path models = dir / "models" / safe_name(u.id);
+    if (!methods::method_info(u.method).learns || u.variant != "default" || !fs::exists(models) ||
+        trained.count(u.method) != 0) {
+      continue;
+    }
+    try {
+      policies.push_back(std::make_unique<TrainedTeam>(u.method, cfg, models));
+      trained.insert(u.method);
+    } catch (const std::exception& e) {
+      out << "  MILP gaps: " << u.id << "'s models not used: " << e.what() << "\n";
+    }
+  }
+  std::ostringstream csv;
+  for (int i = 1; i <= plan.gap_instances; ++i) {
+    const auto seed = static_cast<std::uint64_t>(i);
+    world::run_round(world, milp, seed);
+    const double optimum = milp.result().bound;
+    for (auto& policy : policies) {
+      world::World own(cfg, {.information = policy->information()});
+      const double value = world::run_round(own, *policy, seed).objective;
+      const double gap = optimum != 0.0 ? 100.0 * (optimum - value) / optimum : 0.0;
+      csv << "small-" << i << "," << seed << ",12,4," << methods::method_info(policy->name()).name
+          << "," << number(value) << "," << number(optimum) << ","
+          << number(std::abs(gap) < 1e-9 ? 0.0 : gap) << "\n";
+    }
+  }
+  out << "  MILP gaps: " << plan.gap_instances << " small instances, " << policies.size()
+      << " methods\n";
+  return csv.str();
+}
+
+}  // namespace couav::cli

@@ -383,8 +383,9 @@ int experiment_command(std::span<const std::string_view> args, std::ostream& out
     gather(plan, run_now, dir);
     if (plan.gap_instances > 0) {
       util::write_file_atomically(
-          dir / "gaps.csv", "instance,seed,tasks,uavs,method,objective,optimum,gap_percent\n" +
-                                run_gaps(base, plan, dir, out));
+          dir / "gaps.csv",
+          "instance,seed,tasks,uavs,method,objective,optimum,gap_percent,unit,training\n" +
+              run_gaps(base, plan, dir, out));
     }
     return o.report ? run_report(dir, out, err) : 0;
   } catch (const std::exception& e) {

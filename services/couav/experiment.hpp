@@ -31,7 +31,16 @@ struct ExperimentPlan {
   // Training seeds of every learning unit; empty: one run with the configuration's seed.
   // Evaluation uses the configuration's seed's held-out scenarios whatever the training seed.
   std::vector<std::uint64_t> seeds;
+  // Training episodes of the learners trained on the small instances' distribution (units of
+  // variant kSmallInstancesVariant), for gap tables in distribution; 0: none.
+  int gap_train_episodes = 0;
 };
+
+/// The variant of the units that train learners on the MILP gaps' small instances.
+inline constexpr const char* kSmallInstancesVariant = "small-instances";
+/// The small instances of the MILP gaps, as configuration overrides: 12 tasks, one UAV per
+/// station, a 35 kJ flight battery (docs/PLANNERS.md).
+std::vector<std::string> small_instance_overrides();
 
 /// One unit per seed for every unit that trains (ids gain "/seed<k>" when there are several
 /// seeds); units that do not train stay one. Call once, after the plan's seeds are final.

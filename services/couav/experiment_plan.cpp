@@ -119,7 +119,24 @@ ExperimentUnit unit_from_yaml(const YAML::Node& u, int train, int eval) {
   return unit(method, scale, unit_train, unit_eval, variant, sets);
 }
 
+// One unit per learning method of the plan, trained and evaluated on the small instances.
+void add_small_instance_units(ExperimentPlan& plan) {
+  if (plan.gap_train_episodes <= 0 || plan.gap_instances <= 0) return;
+  std::set<std::string> learners;
+  for (const auto& u : plan.units) {
+    if (methods::method_info(u.method).learns) learners.insert(u.method);
+  }
+  for (const auto& method : learners) {
+    plan.units.push_back(unit(method, 12, plan.gap_train_episodes, 10, kSmallInstancesVariant,
+                              small_instance_overrides()));
+  }
+}
+
 }  // namespace
+
+std::vector<std::string> small_instance_overrides() {
+  return {"world.num_tasks=12", "world.uavs_per_station=1", "uav.battery_flight_j=35000"};
+}
 
 void expand_seeds(ExperimentPlan& plan) {
   if (plan.seeds.empty()) return;
@@ -149,16 +166,19 @@ ExperimentPlan preset_plan(std::string_view name) {
     add_paper_units(plan, {110, 150, 170}, 400, 50);
     plan.seeds = first_seeds(5);
     plan.gap_instances = 10;
+    plan.gap_train_episodes = 400;
   } else if (name == "paper-quick") {
     add_paper_units(plan, {110}, 400, 50);
     plan.seeds = first_seeds(3);
     plan.gap_instances = 10;
+    plan.gap_train_episodes = 400;
   } else if (name == "latency-sweep") {
     add_latency_sweep_units(plan);
   } else {
     throw std::invalid_argument("--preset: unknown preset '" + std::string(name) +
                                 "' (quickstart, paper, paper-quick, latency-sweep)");
   }
+  add_small_instance_units(plan);
   return plan;
 }
 
@@ -187,12 +207,15 @@ ExperimentPlan load_plan(const std::string& path) {
         train = kv.second.as<int>();
       } else if (key == "eval_episodes") {
         eval = kv.second.as<int>();
+      } else if (key == "gap_train_episodes") {
+        plan.gap_train_episodes = kv.second.as<int>();
       } else if (key == "seeds") {
         plan.seeds = seeds_from_yaml(kv.second);
       } else if (key != "units") {
         throw std::invalid_argument(
             "unknown key '" + key +
-            "' (name, gap_instances, train_episodes, eval_episodes, seeds, units)");
+            "' (name, gap_instances, gap_train_episodes, train_episodes, eval_episodes, seeds, "
+            "units)");
       }
     } catch (const YAML::Exception& e) {
       throw std::invalid_argument(where(kv.second) + key + ": " + e.msg);
@@ -217,6 +240,7 @@ ExperimentPlan load_plan(const std::string& path) {
       throw std::invalid_argument(where(u) + e.what());
     }
   }
+  add_small_instance_units(plan);
   return plan;
 }
 

@@ -167,52 +167,80 @@ class TrainedTeam final : public world::Policy {
 
 }  // namespace
 
-// The MILP gaps on small instances (12 tasks, one UAV per station, a tight flight battery):
-// every method's objective against the exact optimum, as in docs/PLANNERS.md. The learners are
-// the ones the plan trained at the smallest scale (the encoder's sizes do not depend on |Tk| or
-// on the number of UAVs, so the same networks act here).
-std::string run_gaps(const config::Config& base, const ExperimentPlan& plan, const fs::path& dir,
-                     std::ostream& out) {
-  config::Config cfg = base;
-  cfg.world.uavs_per_station = 1;
-  cfg.world.num_tasks = 12;
-  cfg.uav.battery_flight_j = 35e3;
-  world::World world(cfg, {.information = world::InformationMode::kGlobal});
-  planners::MilpPolicy milp;
-  std::vector<std::unique_ptr<world::Policy>> policies;
-  for (const std::string method : {"rnd", "greedy", "ga", "alns"}) {
-    policies.push_back(methods::make_policy(method, cfg, cfg.seed));
+namespace {
+
+struct GapPolicy {
+  std::unique_ptr<world::Policy> policy;
+  std::string unit;      // the unit whose models act; empty for a planner
+  std::string training;  // "none" (planner), "in-distribution" or "transfer"
+};
+
+// The trained learners that act on the small instances: every seed of each learning method's
+// units trained on the small instances' distribution (in-distribution), and of its smallest
+// default-variant scale (transfer: trained elsewhere, evaluated here).
+std::vector<GapPolicy> trained_gap_policies(const config::Config& cfg, const ExperimentPlan& plan,
+                                            const fs::path& dir, std::ostream& out) {
+  std::map<std::string, int> smallest_scale;
+  for (const auto& u : plan.units) {
+    if (methods::method_info(u.method).learns && u.variant == "default") {
+      auto [it, fresh] = smallest_scale.emplace(u.method, u.scale);
+      if (!fresh) it->second = std::min(it->second, u.scale);
+    }
   }
-  std::set<std::string> trained;
+  std::vector<GapPolicy> policies;
   for (const auto& u : plan.units) {
     const fs::path models = dir / "models" / safe_name(u.id);
-    if (!methods::method_info(u.method).learns || u.variant != "default" || !fs::exists(models) ||
-        trained.count(u.method) != 0) {
+    if (!methods::method_info(u.method).learns || !fs::exists(models)) continue;
+    std::string training;
+    if (u.variant == kSmallInstancesVariant) {
+      training = "in-distribution";
+    } else if (u.variant == "default" && u.scale == smallest_scale[u.method]) {
+      training = "transfer";
+    } else {
       continue;
     }
     try {
-      policies.push_back(std::make_unique<TrainedTeam>(u.method, cfg, models));
-      trained.insert(u.method);
+      policies.push_back({std::make_unique<TrainedTeam>(u.method, cfg, models), u.id, training});
     } catch (const std::exception& e) {
       out << "  MILP gaps: " << u.id << "'s models not used: " << e.what() << "\n";
     }
   }
+  return policies;
+}
+
+}  // namespace
+
+// Every method's §IV objective against the exact optimum, as in docs/PLANNERS.md.
+std::string run_gaps(const config::Config& base, const ExperimentPlan& plan, const fs::path& dir,
+                     std::ostream& out) {
+  config::Config cfg = base;
+  for (const auto& o : small_instance_overrides()) config::apply_override(cfg, o);
+  config::validate(cfg);
+  world::World world(cfg, {.information = world::InformationMode::kGlobal});
+  planners::MilpPolicy milp;
+  std::vector<GapPolicy> policies;
+  for (const std::string method : {"rnd", "greedy", "ga", "alns"}) {
+    policies.push_back({methods::make_policy(method, cfg, cfg.seed), "", "none"});
+  }
+  for (auto& p : trained_gap_policies(cfg, plan, dir, out)) policies.push_back(std::move(p));
   std::ostringstream csv;
   for (int i = 1; i <= plan.gap_instances; ++i) {
     const auto seed = static_cast<std::uint64_t>(i);
     world::run_round(world, milp, seed);
     const double optimum = milp.result().bound;
-    for (auto& policy : policies) {
-      world::World own(cfg, {.information = policy->information()});
-      const double value = world::run_round(own, *policy, seed).objective;
+    for (auto& p : policies) {
+      world::World own(cfg, {.information = p.policy->information()});
+      const double value = world::run_round(own, *p.policy, seed).objective;
       const double gap = optimum != 0.0 ? 100.0 * (optimum - value) / optimum : 0.0;
-      csv << "small-" << i << "," << seed << ",12,4," << methods::method_info(policy->name()).name
-          << "," << number(value) << "," << number(optimum) << ","
-          << number(std::abs(gap) < 1e-9 ? 0.0 : gap) << "\n";
+      csv << "small-" << i << "," << seed << "," << cfg.world.num_tasks << ","
+          << cfg.world.num_stations * cfg.world.uavs_per_station << ","
+          << methods::method_info(p.policy->name()).name << "," << number(value) << ","
+          << number(optimum) << "," << number(std::abs(gap) < 1e-9 ? 0.0 : gap) << ","
+          << csv_field(p.unit) << "," << p.training << "\n";
     }
   }
   out << "  MILP gaps: " << plan.gap_instances << " small instances, " << policies.size()
-      << " methods\n";
+      << " policies\n";
   return csv.str();
 }
 

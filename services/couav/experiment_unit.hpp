@@ -36,8 +36,10 @@ using UnitProgress = std::function<void(const control::StatusReply&)>;
 UnitCsv run_unit(const config::Config& base, const ExperimentUnit& u, const std::string& run_id,
                  const std::filesystem::path& models, const UnitProgress& progress);
 
-/// Rows of gaps.csv: every method's objective and gap to the MILP optimum on the plan's small
-/// instances; learners are the plan's trained models (the first unit of each learning method).
+/// Rows of gaps.csv (instance,seed,tasks,uavs,method,objective,optimum,gap_percent,unit,
+/// training): every method's §IV objective and gap to the MILP optimum on the plan's small
+/// instances. Learners act with every seed's models of the units trained on the small instances
+/// (training "in-distribution") and of their smallest default scale ("transfer").
 std::string run_gaps(const config::Config& base, const ExperimentPlan& plan,
                      const std::filesystem::path& dir, std::ostream& out);
 

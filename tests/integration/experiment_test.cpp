@@ -45,6 +45,7 @@ TEST(Experiment, APlanOfOnesOwnRunsAndResumesFromItsCompletedUnits) {
   std::ofstream(plan) << "name: small\n"
                          "eval_episodes: 2\n"
                          "gap_instances: 2\n"
+                         "gap_train_episodes: 1\n"
                          "units:\n"
                          "  - {method: rnd, scale: 20}\n"
                          "  - {method: greedy, scale: 20}\n"
@@ -67,22 +68,26 @@ TEST(Experiment, APlanOfOnesOwnRunsAndResumesFromItsCompletedUnits) {
             std::string::npos);
   EXPECT_TRUE(fs::exists(run / "models" / "masac_20" / "station_3.ckpt"));
   EXPECT_TRUE(fs::exists(run / "versions.txt"));
-  // The MILP optimum bounds every method on the small instances, the trained MASAC included.
+  // The MILP optimum bounds every method on the small instances, the trained MASACs included:
+  // the one trained on the small instances (in distribution, a unit of its own) and the one
+  // trained at |Tk| = 20 (transfer), each row saying which.
+  EXPECT_TRUE(fs::exists(run / "models" / "masac_12_small-instances" / "station_3.ckpt"));
   std::istringstream gaps(couav::util::read_file(run / "gaps.csv"));
   std::string line;
   std::getline(gaps, line);
-  EXPECT_EQ(line, "instance,seed,tasks,uavs,method,objective,optimum,gap_percent");
-  std::set<std::string> methods;
+  EXPECT_EQ(line, "instance,seed,tasks,uavs,method,objective,optimum,gap_percent,unit,training");
+  std::set<std::string> rows;
   while (std::getline(gaps, line)) {
-    const auto last = line.rfind(',');
-    EXPECT_GE(std::stod(line.substr(last + 1)), -1e-6) << line;
     std::vector<std::string> fields;
     std::istringstream row(line);
     for (std::string f; std::getline(row, f, ',');) fields.push_back(f);
-    ASSERT_EQ(fields.size(), 8U) << line;
-    methods.insert(fields[4]);
+    ASSERT_EQ(fields.size(), 10U) << line;
+    EXPECT_GE(std::stod(fields[7]), -1e-6) << line;
+    rows.insert(fields[4] + " " + fields[8] + " " + fields[9]);
   }
-  EXPECT_EQ(methods, (std::set<std::string>{"alns", "ga", "greedy", "masac", "rnd"}));
+  EXPECT_EQ(rows, (std::set<std::string>{"alns  none", "ga  none", "greedy  none", "rnd  none",
+                                         "masac masac@20 transfer",
+                                         "masac masac@12:small-instances in-distribution"}));
 
   // Damage one unit's results, as a crash in the middle of writing would (a partial file): it
   // is detected and redone, the others are kept, and the results are the same.

@@ -22,6 +22,7 @@
 
 using couav::config::Config;
 using couav::config::PlannerParams;
+using couav::planners::AlnsGoal;
 using couav::planners::AlnsPlanner;
 using couav::planners::AlnsPolicy;
 using couav::planners::GeneticPlanner;
@@ -165,6 +166,12 @@ void check_plan_in_world(World& world, std::uint64_t seed, const Plan& plan) {
   }
   EXPECT_EQ(policy.skipped(), predicted_skips);
   EXPECT_NEAR(world.metrics().objective, planned, kObjectiveTolerance * std::abs(planned));
+  // The reward too, though it is not a sum over routes (each collection is paid the global
+  // collection rate at its end, in the world's (step, UAV) order).
+  const double reward = ev.reward(plan);
+  EXPECT_GT(std::abs(reward), 0.0);
+  EXPECT_NEAR(world.metrics().total_reward, reward, kObjectiveTolerance * std::abs(reward))
+      << "seed " << seed;
 }
 
 TEST(RouteEvaluator, ReproducesTheWorldsAccountingDecisionByDecision) {
@@ -175,9 +182,10 @@ TEST(RouteEvaluator, ReproducesTheWorldsAccountingDecisionByDecision) {
     for (std::uint64_t seed = 1; seed <= 4; ++seed) {
       world.reset(seed);
       const RouteEvaluator ev(world);
-      const std::vector<Plan> plans = {AlnsPlanner(quick_params()).plan(ev, seed),
-                                       GeneticPlanner(quick_params()).plan(ev, seed),
-                                       overfull_plan(ev, seed)};
+      const std::vector<Plan> plans = {
+          AlnsPlanner(quick_params()).plan(ev, seed),
+          AlnsPlanner(quick_params(), AlnsGoal::kReward).plan(ev, seed),
+          GeneticPlanner(quick_params()).plan(ev, seed), overfull_plan(ev, seed)};
       for (const Plan& plan : plans) {
         check_plan_in_world(world, seed, plan);
         if (::testing::Test::HasFatalFailure()) return;
@@ -352,6 +360,25 @@ TEST(Planners, HeuristicBeatsGreedyAndGaWhichBeatsRandomAtTheDefaultScale) {
   EXPECT_GT(sum_alns, sum_greedy);
   EXPECT_GT(sum_alns, sum_ga);
   EXPECT_GT(sum_ga, sum_rnd);
+}
+
+// The reward-optimising ALNS, with the same iteration budget, earns more reward than the §IV
+// ALNS, whose plans it starts from, and its reported value is the world's reward.
+TEST(Planners, RewardGoalAlnsEarnsMoreRewardThanTheObjectiveOne) {
+  Config cfg;  // 16 UAVs, 110 tasks
+  World world(cfg, {.information = InformationMode::kGlobal});
+  AlnsPolicy objective;
+  AlnsPolicy reward(AlnsGoal::kReward);
+  EXPECT_EQ(reward.name(), "ALNS-reward");
+  double sum_objective = 0.0;
+  double sum_reward = 0.0;
+  for (std::uint64_t seed = 1; seed <= 4; ++seed) {
+    sum_objective += couav::world::run_round(world, objective, seed).total_reward;
+    const double earned = couav::world::run_round(world, reward, seed).total_reward;
+    EXPECT_NEAR(reward.statistics().best_value, earned, 1e-9 * std::abs(earned));
+    sum_reward += earned;
+  }
+  EXPECT_GT(sum_reward, sum_objective);
 }
 
 TEST(Planners, SameSeedSamePlan) {

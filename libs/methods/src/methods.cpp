@@ -31,15 +31,17 @@ const std::vector<MethodInfo>& all_methods() {
       {"rnd", false, false, InformationMode::kGlobal},
       {"greedy", false, false, InformationMode::kGlobal},
       {"alns", false, false, InformationMode::kGlobal},
+      {"alns-reward", false, false, InformationMode::kGlobal},
   };
   return methods;
 }
 
 const MethodInfo& method_info(std::string_view name) {
   std::string key = lower(name);
+  std::replace(key.begin(), key.end(), '_', '-');  // the wire's couav_pro, alns_reward
   if (key == "random") key = "rnd";
   if (key == "heuristic") key = "alns";
-  if (key == "couavpro" || key == "couav_pro") key = "couav-pro";
+  if (key == "couavpro") key = "couav-pro";
   for (const MethodInfo& m : all_methods()) {
     if (m.name == key) return m;
   }
@@ -60,6 +62,9 @@ std::unique_ptr<world::Policy> make_policy(std::string_view name, const config::
   }
   if (info.name == "ga") return std::make_unique<planners::GeneticPolicy>();
   if (info.name == "alns") return std::make_unique<planners::AlnsPolicy>();
+  if (info.name == "alns-reward") {
+    return std::make_unique<planners::AlnsPolicy>(planners::AlnsGoal::kReward);
+  }
   if (info.name == "greedy") return std::make_unique<planners::GreedyPolicy>();
   return std::make_unique<planners::RandomPolicy>();
 }

@@ -601,7 +601,8 @@ std::size_t roulette(const std::array<double, N>& weights, util::Rng& rng) {
 
 }  // namespace
 
-AlnsPlanner::AlnsPlanner(const config::PlannerParams& params) : params_(params) {
+AlnsPlanner::AlnsPlanner(const config::PlannerParams& params, AlnsGoal goal)
+    : params_(params), goal_(goal) {
   if (params_.heuristic_destroy_min_fraction > params_.heuristic_destroy_max_fraction) {
     throw std::invalid_argument("planners.heuristic_destroy_min_fraction (" +
                                 std::to_string(params_.heuristic_destroy_min_fraction) +
@@ -624,9 +625,14 @@ Plan AlnsPlanner::plan(const RouteEvaluator& evaluator, std::uint64_t seed,
   stats.construction_objective = current.objective();
   search.run(current, inserter, rng);
   stats.local_search_objective = current.objective();
+  const auto value_of = [&](const Solution& s) {
+    return goal_ == AlnsGoal::kObjective ? s.objective() : evaluator.reward(s.plan());
+  };
   Solution best = current;
+  double best_value = value_of(best);
+  double current_value = best_value;
 
-  const double scale = std::max(1.0, std::abs(best.objective()));
+  const double scale = std::max(1.0, std::abs(best_value));
   const double start_temperature = kStartWorseShare * scale / std::log(2.0);
   const double end_temperature = kEndWorseShare * scale / std::log(2.0);
   std::array<double, kDestroys.size()> destroy_weight{};
@@ -660,24 +666,38 @@ Plan AlnsPlanner::plan(const RouteEvaluator& evaluator, std::uint64_t seed,
     for (int u = 0; u < candidate.num_uavs(); ++u) search.improve_route(candidate, u);
     inserter.run(candidate, Repair::kGreedy, rng);
 
-    const double value = candidate.objective();
+    double value = value_of(candidate);
     double score = 0.0;
-    if (value > best.objective() + kImprovement) {
-      search.run(candidate, inserter, rng);
+    if (value > best_value + kImprovement) {
+      if (goal_ == AlnsGoal::kObjective) {
+        search.run(candidate, inserter, rng);  // never lowers the objective
+        value = candidate.objective();
+      } else {
+        Solution searched = candidate;
+        search.run(searched, inserter, rng);  // on the §IV objective: kept if the reward agrees
+        if (const double v = value_of(searched); v >= value) {
+          candidate = std::move(searched);
+          value = v;
+        }
+      }
       best = candidate;
+      best_value = value;
       current = candidate;
+      current_value = value;
       score = kScoreBest;
       ++stats.improvements;
     } else {
       const double progress = iterations > 1 ? static_cast<double>(it) / (iterations - 1) : 1.0;
       const double temperature =
           start_temperature * std::pow(end_temperature / start_temperature, progress);
-      const double delta = value - current.objective();
+      const double delta = value - current_value;
       if (delta > kImprovement) {
         current = candidate;
+        current_value = value;
         score = kScoreBetter;
       } else if (rng.uniform() < std::exp(delta / temperature)) {
         current = candidate;
+        current_value = value;
         score = kScoreAccepted;
       }
     }
@@ -707,13 +727,14 @@ Plan AlnsPlanner::plan(const RouteEvaluator& evaluator, std::uint64_t seed,
     ++stats.iterations;
   }
   stats.best_objective = best.objective();
+  stats.best_value = best_value;
   stats.seconds = std::chrono::duration<double>(Clock::now() - started).count();
   if (statistics != nullptr) *statistics = stats;
   return best.plan();
 }
 
 Plan AlnsPolicy::make_plan(const RouteEvaluator& evaluator, std::uint64_t seed) {
-  return AlnsPlanner(params_.value_or(evaluator.config().planners))
+  return AlnsPlanner(params_.value_or(evaluator.config().planners), goal_)
       .plan(evaluator, seed, &statistics_);
 }
 

@@ -175,6 +175,42 @@ double RouteEvaluator::objective(const Plan& plan) const {
   return total;
 }
 
+double RouteEvaluator::reward(const Plan& plan) const {
+  // Eq. (reward) pays each collection C_t (the global collection rate just after it) times its
+  // own term, so the plan's reward depends on the order in which collections end across UAVs.
+  // The world steps UAV after UAV through each step, and a UAV ends at most one collection per
+  // step (it then hovers to the next boundary): collections are ordered by (step, UAV).
+  struct Collection {
+    int step = 0;
+    int uav = 0;
+    double term = 0.0;  // Eq. (reward) without its C_t factor
+  };
+  std::vector<Collection> collections;
+  const auto& r = config_->reward;
+  for (std::size_t u = 0; u < plan.routes.size(); ++u) {
+    const int uav = static_cast<int>(u);
+    RouteState s = start(uav);
+    for (int task : plan.routes[u]) {
+      if (!can_visit(uav, s, task)) continue;  // the world skips it
+      const double p = visit(uav, s, task);
+      const double energy = p * costs_->full_processing_energy_j(task, uav);  // as the world
+      const double priority = scenario_->tasks[static_cast<std::size_t>(task)].priority;
+      collections.push_back(
+          {s.step - 1, uav,
+           model::reward_term(1.0, p, priority, energy, r.mu, r.omega, r.epsilon, r.phi)});
+    }
+  }
+  std::sort(collections.begin(), collections.end(), [](const Collection& a, const Collection& b) {
+    return a.step != b.step ? a.step < b.step : a.uav < b.uav;
+  });
+  double total = 0.0;
+  for (std::size_t k = 0; k < collections.size(); ++k) {
+    const double collection_rate = static_cast<double>(k + 1) / num_tasks_;
+    total += collection_rate * collections[k].term;
+  }
+  return total;
+}
+
 Plan RouteEvaluator::repaired(const Plan& plan) const {
   Plan out;
   out.routes.resize(static_cast<std::size_t>(num_uavs_));

@@ -87,6 +87,10 @@ class RouteEvaluator {
   [[nodiscard]] RouteOutcome follow(int uav, std::span<const int> route) const;
   /// Sum of the routes' objectives: the world's RoundMetrics::objective after following the plan.
   [[nodiscard]] double objective(const Plan& plan) const;
+  /// The world's total reward (RoundMetrics::total_reward, Eq. (reward) summed over stations)
+  /// after following the plan. Not a sum over routes: each collection is paid the global
+  /// collection rate at its end.
+  [[nodiscard]] double reward(const Plan& plan) const;
   /// The plan with the tasks the world would skip removed (so every task in it is collected).
   [[nodiscard]] Plan repaired(const Plan& plan) const;
 

@@ -8,6 +8,7 @@ optional gaps.csv, plan.txt, config.yaml, versions.txt, units.csv) and writes, a
 (temporary file in the same folder, then os.replace):
 
   figures/convergence.png      reward vs training episode, CoUAV-Pro, SAC, MASAC, DQN, per scale
+                               (with seeds: mean over seeds and the min-max band)
   figures/overall.png          the paper's six criteria, grouped bars with 95 % CIs
   figures/communication.png    duplicate visits, satellite messages, bytes, cost (when present)
   figures/link_tradeoff.png    performance vs link use: CoUAV-Pro per T0, MASAC, SAC (when present)
@@ -16,7 +17,10 @@ optional gaps.csv, plan.txt, config.yaml, versions.txt, units.csv) and writes, a
 
 Every statistic is over evaluation episodes (phase "eval") of the "default" variant unless
 stated; the 95 % confidence interval of a mean is Student's t: mean +- t(0.975, n-1) s / sqrt(n)
-with s the sample standard deviation (n - 1 in the denominator).
+with s the sample standard deviation (n - 1 in the denominator). With several training seeds
+of a method (one unit per seed), n is the seeds and the values are the per-seed means over the
+shared held-out scenarios; with one run, n is the scenarios (report.seeds). Such folders also
+get paired differences between methods and the episode where each seed's curve flattens.
 
 A missing or malformed input (bad header, wrong field count, non-numeric value, a last line
 without its line break) is reported with file and line, and the bad rows or files are ignored.

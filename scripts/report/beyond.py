@@ -7,6 +7,7 @@ from collections import defaultdict
 from report.figures import PROFILE_ORDER, reference_variant
 from report.methods import REFERENCE, method_sort_key, name_of, norm_method
 from report.output import fmt_ci, md_table
+from report.seeds import SEEDS, count_text, paired_difference, seed_summary
 from report.stats import Summary
 
 
@@ -119,8 +120,9 @@ def decay_gap_lines(data):
             mm = data.summary("couav-pro", sc, "decay_gap_measured", v)
             p = data.summary("couav-pro", sc, "contact_probability", v)
             if e or mm:
+                n = str(mm.n if mm else 0)
                 rows.append([sc, v, fmt_ci(p), fmt_ci(e), fmt_ci(mm),
-                             str(mm.n if mm else 0)])
+                             f"{n} seeds" if mm and mm.kind == SEEDS else n])
     if rows:
         out += md_table(["|Tk|", "CoUAV-Pro variant", "contact probability p", "expected E(ΔV)",
                          "measured", "n"], rows)
@@ -147,26 +149,17 @@ def alns_gap_lines(data):
             continue
         cells = []
         for sc in scales:
-            ref = data.series(REFERENCE, sc, "objective")
-            mine = data.series(m, sc, "objective")
-            if not ref or not mine:
-                cells.append("not run")
-                continue
-            ref_by = {(k[1], k[2]): v for k, v in ref.items()}
-            pairs = [(v, ref_by[(k[1], k[2])]) for k, v in mine.items()
-                     if (k[1], k[2]) in ref_by and ref_by[(k[1], k[2])] != 0]
-            if len(pairs) >= 2:
-                s = Summary([100.0 * (r - v) / abs(r) for v, r in pairs])
-                cells.append(f"{fmt_ci(s)} % (paired, n={s.n})")
-            else:
-                a, b = Summary(list(mine.values())), Summary(list(ref.values()))
-                cells.append(f"{100.0 * (b.mean - a.mean) / abs(b.mean):.2f} % (of means)"
-                             if b.mean else "n/a")
+            cells.append(alns_gap_cell(data.series(m, sc, "objective"),
+                                       data.series(REFERENCE, sc, "objective")))
         if any(c != "not run" for c in cells):
             rows.append([name_of(m)] + cells)
     if rows:
+        pairing = ("paired by evaluation episode, the same held-out scenario; with several "
+                   "training seeds the mean over the seeds of each seed's mean gap ± the 95 % t "
+                   "interval across the seeds" if data.multi_seed else
+                   "paired by seed and episode")
         out.append("Gap = 100 (objective_ALNS − objective) / |objective_ALNS| per evaluation "
-                   "scenario (paired by seed and episode), mean ± 95 % CI; positive = worse than "
+                   f"scenario ({pairing}), mean ± 95 % CI; positive = worse than "
                    "ALNS. The objective is §IV's Σ v_m − α ΣE_flight − β ΣE_process.")
         out.append("")
         out += md_table(["method"] + [f"|Tk|={s}" for s in scales], rows)
@@ -174,6 +167,25 @@ def alns_gap_lines(data):
         out.append("ALNS not run (or no objective metric): no gaps to the reference.")
     out.append("")
     return out
+
+
+def gap_percent(objective, reference):
+    return 100.0 * (reference - objective) / abs(reference) if reference != 0 else math.nan
+
+
+def alns_gap_cell(mine, ref):
+    """One method's gap to ALNS at one scale: paired per scenario (report.seeds), or the gap of
+    the means when fewer than two scenarios (or seeds) pair."""
+    if not ref or not mine:
+        return "not run"
+    d = paired_difference(mine, ref, gap_percent)
+    if d is not None and d.n >= 2:
+        if d.kind == SEEDS:
+            return (f"{fmt_ci(d.summary)} % (paired, {d.n} seeds, {count_text(d.scenarios)} "
+                    "scenarios)")
+        return f"{fmt_ci(d.summary)} % (paired, n={d.n})"
+    a, b = seed_summary(mine), seed_summary(ref)
+    return f"{100.0 * (b.mean - a.mean) / abs(b.mean):.2f} % (of means)" if b.mean else "n/a"
 
 
 def milp_gap_lines(data):

@@ -8,9 +8,10 @@ from report.methods import (CENTRAL_METHODS, CLAIM_LABEL, CRITERIA, DRL_METHODS,
                             PAPER_METHODS, PAPER_ORDER, PAPER_SCALES, name_of)
 from report.output import fmt_ci
 from report.stats import (APPROX, HOLDS, MEANS, NOT_REPRODUCED, NOT_RUN, NOTRUN, PARTLY,
-                          REPRODUCED, REV, REV_MEANS, STATUS_MARK, STATUS_TEXT, TIE, Summary,
+                          REPRODUCED, REV, REV_MEANS, STATUS_MARK, STATUS_TEXT, TIE,
                           combine, compare, compare_approx, final_training_summary, mean_curve,
                           plateau_episode, ratio_ci, verdict_of)
+from report.seeds import SEEDS, median, n_label, seed_summary
 
 # The paper's numbers and how its words are read
 PAPER_REWARD_170 = {"couav-pro": 2.05, "sac": 2.11, "masac": 1.69, "dqn": 1.60}
@@ -81,12 +82,10 @@ def ordering_at(ctx, metric, hb, scale):
         if groups[st]:
             parts.append(f"{STATUS_TEXT[st]}: {', '.join(groups[st])}")
     direction = "higher is better" if hb else "lower is better"
-    ns = sorted({data.summary(m, scale, metric).n for m in PAPER_ORDER
-                 if data.summary(m, scale, metric)})
+    ns = n_label([(m, data.summary(m, scale, metric)) for m in PAPER_ORDER])
     ctx.claims.add(v, f"ordering/{metric}/{scale}",
                    f"SAC ≳ CoUAV-Pro > MASAC > DQN > GA > RND on {CLAIM_LABEL[metric]} "
-                   f"({direction}) at |Tk| = {scale}: {chain} (n = "
-                   f"{', '.join(map(str, ns)) or '0'} eval episodes). " + "; ".join(parts) +
+                   f"({direction}) at |Tk| = {scale}: {chain} ({ns}). " + "; ".join(parts) +
                    ".")
     if v in (NOT_REPRODUCED, PARTLY):
         ctx.reasons.add("ordering")
@@ -172,9 +171,14 @@ def ratio170_from(ctx, source):
         summ = {m: final_training_summary(data, m, 170)[0] for m in DRL_METHODS}
         what = ("final training window (last max(10, 10 %) episodes of the training curve; "
                 "successive episodes are autocorrelated, so this CI is optimistic)")
+        if data.multi_seed:
+            what = ("final training window (last max(10, 10 %) episodes of each training run; "
+                    "with several runs the mean over them and the CI across them, with one the "
+                    "CI over its autocorrelated episodes, which is optimistic)")
     else:
         summ = {m: data.summary(m, 170, "average_reward") for m in DRL_METHODS}
-        what = "evaluation episodes"
+        what = "evaluation episodes" + (", CIs across training seeds where several"
+                                        if data.multi_seed else "")
     if not summ["sac"] or summ["sac"].n == 0:
         ctx.claims.add(NOTRUN, f"ratio170/{source}",
                        f"|Tk| = 170 average rewards relative to SAC ({what}): SAC not run at "
@@ -342,6 +346,9 @@ def energy_text(ctx):
 # 8. DQN 'quickly reaches stability'
 
 def dqn_stabilises_first(ctx):
+    if ctx.data.multi_seed:
+        dqn_stabilises_first_seeds(ctx)
+        return
     statuses, parts = [], []
     for scale in ctx.data.scales():
         eps = {}
@@ -364,6 +371,46 @@ def dqn_stabilises_first(ctx):
                    ". One curve per method, no CI: at best PARTLY (means only).")
 
 
+def stability_status(dqn, other):
+    """DQN earlier than another learner? Lists of per-seed plateau episodes; separate ranges
+    (every DQN seed before every seed of the other) count only with two seeds or more each."""
+    both = len(dqn) >= 2 and len(other) >= 2
+    if both and max(dqn) < min(other):
+        return HOLDS
+    if both and max(other) < min(dqn):
+        return REV
+    md, mo = median(dqn), median(other)
+    return MEANS if md < mo else TIE if md == mo else REV_MEANS
+
+
+def dqn_stabilises_first_seeds(ctx):
+    """The stability claim with several training seeds: each seed's plateau episode."""
+    statuses, parts = [], []
+    for scale in ctx.data.scales():
+        eps = {}
+        for m in DRL_METHODS:
+            e = [plateau_episode(c) for c in ctx.data.reward_curve(m, scale)]
+            e = [x for x in e if x is not None]
+            if e:
+                eps[m] = e
+        if "dqn" not in eps or len(eps) < 2:
+            statuses.append(NOT_RUN)
+            continue
+        sts = [stability_status(eps["dqn"], e) for m, e in eps.items() if m != "dqn"]
+        statuses.extend(sts)
+        parts.append(f"|Tk|={scale}: " + ", ".join(
+            f"{name_of(m)} {median(e):g} ({min(e)}–{max(e)}, {len(e)} seed(s))"
+            for m, e in eps.items()) + " (DQN first: " +
+            ", ".join(STATUS_MARK[x] for x in sts) + ")")
+    ctx.claims.add(verdict_of(statuses), "dqn-stabilises-first",
+                   "DQN 'quickly reaches stability': per training seed, the training episode at "
+                   "which the smoothed reward has covered 95 % of its rise to the final window; "
+                   "median (range, seeds): " + ("; ".join(parts) or "no training curves") +
+                   ". DQN first with separate ranges when every DQN seed is earlier than every "
+                   "seed of the other learner (two seeds or more each), in the medians "
+                   "otherwise.")
+
+
 # ----------------------------------------------------------------------------------------------
 # 9. Duplicate visits: none for centralised methods; CoUAV-Pro fewer than MASAC
 
@@ -379,8 +426,8 @@ def duplicates(ctx):
                     continue
                 statuses.append(HOLDS if max(vals) == 0 else REV)
                 if max(vals) != 0:
-                    parts.append(f"|Tk|={scale}: {name_of(m)} has duplicate visits "
-                                 f"{fmt_ci(Summary(vals))}")
+                    s = seed_summary(data.series(m, scale, "duplicate_visits"))
+                    parts.append(f"|Tk|={scale}: {name_of(m)} has duplicate visits {fmt_ci(s)}")
             a = data.summary("couav-pro", scale, "duplicate_visits")
             b = data.summary("masac", scale, "duplicate_visits")
             st = compare(a, b, False)
@@ -425,13 +472,17 @@ def decay_gap(ctx):
             keys = sorted(set(meas) & set(exp_))
             if len(keys) < 2:
                 continue
-            d = Summary([meas[k] - exp_[k] for k in keys])
+            # Keys are (unit, seed, episode): seed_summary takes the interval across seeds
+            # where the variant has several, over the rounds otherwise.
+            d = seed_summary({k: meas[k] - exp_[k] for k in keys})
             # Equal to rounding (a zero-width interval around 1e-16) counts as agreement.
             inside = d.has_ci and d.lo - 1e-9 <= 0.0 <= d.hi + 1e-9
             statuses.append(REPRODUCED if inside else NOT_REPRODUCED)
-            parts.append(f"|Tk|={scale} {v}: measured {fmt_ci(Summary([meas[k] for k in keys]))}"
-                         f", expected {fmt_ci(Summary([exp_[k] for k in keys]))}, difference "
-                         f"{fmt_ci(d)} ({'agrees' if inside else 'differs'})")
+            seeds = f", {d.n} seeds" if d.kind == SEEDS else ""
+            parts.append(f"|Tk|={scale} {v}: measured "
+                         f"{fmt_ci(seed_summary({k: meas[k] for k in keys}))}, expected "
+                         f"{fmt_ci(seed_summary({k: exp_[k] for k in keys}))}, difference "
+                         f"{fmt_ci(d)}{seeds} ({'agrees' if inside else 'differs'})")
     ctx.claims.add(combine(statuses), "decay-gap",
                    "§V-C's expected decay gap E(ΔV) predicts the measured one, per CoUAV-Pro "
                    "variant (agrees where the 95 % CI of the per-round difference measured − "

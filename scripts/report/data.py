@@ -1,15 +1,17 @@
 """The results folder in memory: every input read, metrics.csv indexed by (phase, method,
-scale, variant), and the queries the figures, sections and claims ask of it."""
+scale, variant), and the queries the figures, sections and claims ask of it. Summaries are
+seed-aware (report.seeds): across training seeds where a group has several, over the
+evaluation scenarios of its one run otherwise."""
 import math
 import re
 from collections import defaultdict
 
-from report.inputs import (CURVES_COLUMNS, GAPS_COLUMNS, METRICS_COLUMNS, UNITS_COLUMNS,
-                           flatten_yaml, read_table, read_text, validate_curve_row,
-                           validate_metric_row)
+from report.inputs import (CURVES_COLUMNS, GAPS_COLUMNS, METRICS_COLUMNS, OPTIONAL_COLUMNS,
+                           UNITS_COLUMNS, flatten_yaml, read_table, read_text,
+                           validate_curve_row, validate_metric_row)
 from report.methods import METRIC_ORDER, method_sort_key, norm_method
 from report.output import fmt_ci
-from report.stats import Summary
+from report.seeds import run_sort_key, seed_summary
 
 
 class Data:
@@ -17,26 +19,30 @@ class Data:
         self.folder = folder
         self.metrics = read_table(folder, "metrics.csv", METRICS_COLUMNS, validate_metric_row)
         self.curves_table = read_table(folder, "training_curves.csv", CURVES_COLUMNS,
-                                       validate_curve_row)
+                                       validate_curve_row, OPTIONAL_COLUMNS)
         self.gaps = read_table(folder, "gaps.csv", GAPS_COLUMNS)
-        self.units = read_table(folder, "units.csv", UNITS_COLUMNS)
+        self.units = read_table(folder, "units.csv", UNITS_COLUMNS, optional=OPTIONAL_COLUMNS)
         self.plan = read_text(folder, "plan.txt")
         self.versions = read_text(folder, "versions.txt")
         config_text = read_text(folder, "config.yaml")
         self.config_present = config_text is not None
         self.config = flatten_yaml(config_text) if config_text else {}
-        # group -> metric -> {(seed, episode): value}; group = (phase, method, scale, variant)
+        # group -> metric -> {(unit, seed, episode): value}; group = (phase, method, scale,
+        # variant); a (unit, seed) is one training run
         self.values = defaultdict(lambda: defaultdict(dict))
+        self.unit_seeds = defaultdict(set)  # unit -> seeds of its metrics.csv rows
         self.run_ids = set()
         self.duplicates = 0
         if self.metrics.status == "ok":
             self._index_metrics()
             if not self.values:
                 self.metrics.unusable(0, "no usable rows")
-        self.curves = defaultdict(dict)  # (method, scale, variant, unit) -> tag -> {step: v}
+        # (method, scale, variant, unit, seed) -> tag -> {step: v}; seed None in old folders
+        self.curves = defaultdict(dict)
         if self.curves_table.status == "ok":
             self._index_curves()
         self._summaries = {}
+        self._multi_seed = None
 
     def _index_metrics(self):
         seen = {}
@@ -56,6 +62,7 @@ class Data:
                 continue
             seen[key] = (r["_line"], r["value"])
             self.run_ids.add(r["run_id"])
+            self.unit_seeds[r["unit"]].add(r["seed"])
             group = (r["phase"], method, r["scale"], variant)
             self.values[group][r["metric"]][(r["unit"], r["seed"], r["episode"])] = r["value"]
         self.metrics.rows = []  # indexed; free the memory
@@ -63,7 +70,7 @@ class Data:
     def _index_curves(self):
         seen = {}
         for r in self.curves_table.rows:
-            key = (r["unit"], r["tag"], r["step"])
+            key = (r["unit"], r["seed"], r["tag"], r["step"])
             if key in seen:
                 if seen[key][1] != r["value"]:
                     self.curves_table.problem(r["_line"], f"repeats line {seen[key][0]} (unit "
@@ -72,7 +79,8 @@ class Data:
                                                           "ignored")
                 continue
             seen[key] = (r["_line"], r["value"])
-            g = (norm_method(r["method"]), r["scale"], r["variant"] or "default", r["unit"])
+            g = (norm_method(r["method"]), r["scale"], r["variant"] or "default", r["unit"],
+                 r["seed"])
             self.curves[g].setdefault(r["tag"], {})[r["step"]] = r["value"]
         self.curves_table.rows = []
 
@@ -92,11 +100,28 @@ class Data:
         return fmt_ci(s) if s else "no data"
 
     def summary(self, method, scale, metric, variant="default", phase="eval"):
+        """SeedSummary (report.seeds) of the group's metric, or None without data."""
         key = (method, scale, metric, variant, phase)
         if key not in self._summaries:
-            vals = list(self.series(method, scale, metric, variant, phase).values())
-            self._summaries[key] = Summary(vals) if vals else None
+            series = self.series(method, scale, metric, variant, phase)
+            self._summaries[key] = seed_summary(series)
         return self._summaries[key]
+
+    @property
+    def multi_seed(self):
+        """Does any (method, scale, variant) have several training runs (evaluation rows or
+        training curves)? The report's seed sections and texts depend on it; a folder of one
+        run per group reads as it always did."""
+        if self._multi_seed is None:
+            runs = defaultdict(set)
+            for (ph, m, s, v), by_metric in self.values.items():
+                if ph == "eval":
+                    for series in by_metric.values():
+                        runs[(m, s, v)].update((u, seed) for (u, seed, _) in series)
+            for (m, s, v, unit, seed) in self.curves:
+                runs[("curve", m, s, v)].add((unit, seed))
+            self._multi_seed = any(len(r) >= 2 for r in runs.values())
+        return self._multi_seed
 
     def groups(self, phase="eval"):
         return [g[1:] for g in self.values if g[0] == phase]
@@ -134,26 +159,38 @@ class Data:
         except ValueError:
             return v
 
-    def reward_curve(self, method, scale, variant="default"):
-        """List of per-unit curves {step: reward}: training_curves.csv's average_reward, or
-        metrics.csv's train phase for units without one."""
+    def seed_of(self, unit, seed):
+        """A run's seed: the curve's own, else the unit's only seed in metrics.csv, else None."""
+        if seed is not None:
+            return seed
+        found = self.unit_seeds.get(unit, set())
+        return next(iter(found)) if len(found) == 1 else None
+
+    def reward_curves_by_seed(self, method, scale, variant="default"):
+        """[((unit, seed), {step: reward})] in sorted seed order, one per training run:
+        training_curves.csv's average_reward, or metrics.csv's train phase for units without
+        one."""
         out = []
         units_with_curve = set()
-        for (m, s, v, unit), tags in sorted(self.curves.items()):
+        for (m, s, v, unit, seed), tags in self.curves.items():
             if m == method and s == scale and v == variant and "average_reward" in tags:
-                out.append(dict(tags["average_reward"]))
+                out.append(((unit, self.seed_of(unit, seed)), dict(tags["average_reward"])))
                 units_with_curve.add(unit)
-        by_unit = defaultdict(dict)
+        by_run = defaultdict(dict)
         for (unit, seed, ep), val in self.series(method, scale, "average_reward", variant,
                                                  "train").items():
             if unit not in units_with_curve:
-                by_unit[unit][ep] = val
-        out.extend(by_unit[u] for u in sorted(by_unit))
-        return out
+                by_run[(unit, seed)][ep] = val
+        out.extend(by_run.items())
+        return sorted(out, key=lambda x: run_sort_key(x[0]))
+
+    def reward_curve(self, method, scale, variant="default"):
+        """List of per-run curves {step: reward} (reward_curves_by_seed without the keys)."""
+        return [c for _, c in self.reward_curves_by_seed(method, scale, variant)]
 
     def curve_tag_last(self, method, scale, tag, variant="default"):
         vals = []
-        for (m, s, v, unit), tags in self.curves.items():
+        for (m, s, v, unit, seed), tags in self.curves.items():
             if m == method and s == scale and v == variant and tag in tags and tags[tag]:
                 vals.append(tags[tag][max(tags[tag])])
         return vals

@@ -14,6 +14,7 @@ from report.inputs import parse_variant  # noqa: E402
 from report.methods import (COLOURS, COMM_METRICS, CRITERIA, DRL_METHODS,  # noqa: E402
                             KNOWN_METHODS, PAPER_METHODS, PAPER_SCALES, name_of)
 from report.output import write_atomically  # noqa: E402
+from report.seeds import seed_band  # noqa: E402
 from report.stats import mean_curve, moving_average, smoothing_window  # noqa: E402
 
 
@@ -24,24 +25,43 @@ def save_figure(fig, path):
     write_atomically(path, buf.getvalue())
 
 
+def plot_one_run(ax, m, curves):
+    """A learner with one run (or a folder without seeds): raw curve faint, moving average."""
+    for c in curves:
+        st = sorted(c)
+        ax.plot(st, [c[s] for s in st], color=COLOURS[m], alpha=0.18, linewidth=0.7)
+    steps, ys = mean_curve(curves)
+    w = smoothing_window(len(steps))
+    ax.plot(steps, moving_average(ys, w), color=COLOURS[m], linewidth=1.8,
+            label=f"{name_of(m)} (MA {w})")
+
+
+def plot_seeds(ax, m, curves):
+    """A learner with several seeds: the mean over seeds of each seed's moving average, and
+    the min-max band of those moving averages."""
+    w = smoothing_window(len(mean_curve(curves)[0]))
+    steps, mean, lo, hi = seed_band(curves, w)
+    ax.fill_between(steps, lo, hi, color=COLOURS[m], alpha=0.2, linewidth=0)
+    ax.plot(steps, mean, color=COLOURS[m], linewidth=1.8,
+            label=f"{name_of(m)} ({len(curves)} seeds, MA {w})")
+
+
 def figure_convergence(data, path):
     scales = data.scales() or PAPER_SCALES
     fig, axes = plt.subplots(1, len(scales), figsize=(5.2 * len(scales), 4.0), squeeze=False)
-    drawn = False
+    drawn, banded = False, False
     for ax, scale in zip(axes[0], scales):
         missing = []
         for m in DRL_METHODS:
-            curves = data.reward_curve(m, scale)
+            curves = [c for c in data.reward_curve(m, scale) if c]
             if not curves:
                 missing.append(name_of(m))
                 continue
-            for c in curves:
-                st = sorted(c)
-                ax.plot(st, [c[s] for s in st], color=COLOURS[m], alpha=0.18, linewidth=0.7)
-            steps, ys = mean_curve(curves)
-            w = smoothing_window(len(steps))
-            ax.plot(steps, moving_average(ys, w), color=COLOURS[m], linewidth=1.8,
-                    label=f"{name_of(m)} (MA {w})")
+            if len(curves) >= 2 and data.multi_seed:
+                plot_seeds(ax, m, curves)
+                banded = True
+            else:
+                plot_one_run(ax, m, curves)
             drawn = True
         ax.set_title(f"|Tk| = {scale}")
         ax.set_xlabel("training episode")
@@ -52,7 +72,11 @@ def figure_convergence(data, path):
                     fontsize=8, color="dimgray")
         if ax.get_legend_handles_labels()[0]:
             ax.legend(fontsize=8, loc="lower right")
-    fig.suptitle("Convergence of the DRL methods (raw: faint; moving average: solid)")
+    if banded:
+        fig.suptitle("Convergence of the DRL methods (solid: mean over training seeds of the "
+                     "moving average; band: min–max over seeds; one run: raw faint)")
+    else:
+        fig.suptitle("Convergence of the DRL methods (raw: faint; moving average: solid)")
     save_figure(fig, path)
     return drawn
 
@@ -89,7 +113,9 @@ def figure_overall(data, path):
         ax.set_title(label + ("" if hb else " (lower is better)"), fontsize=10)
     fig.legend(handles=legend_handles(PAPER_METHODS), loc="upper center", ncol=6,
                bbox_to_anchor=(0.5, 1.02))
-    fig.suptitle("Overall performance, evaluation episodes (bars: mean; whiskers: 95 % CI; "
+    whiskers = ("95 % CI across training seeds, or over the scenarios of a single run"
+                if data.multi_seed else "95 % CI")
+    fig.suptitle(f"Overall performance, evaluation episodes (bars: mean; whiskers: {whiskers}; "
                  "n/r: not run)", y=1.05)
     fig.tight_layout()
     save_figure(fig, path)

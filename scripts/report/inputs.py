@@ -1,6 +1,6 @@
 """Reading the results folder's files robustly: CSVs with a known header (each problem reported
-with file and line, bad rows ignored), plain text files, config.yaml's flattened keys and the
-variant names."""
+with file and line, bad rows ignored; a column may be optional so that older folders still
+read), plain text files, config.yaml's flattened keys and the variant names."""
 import csv
 import io
 import os
@@ -10,13 +10,24 @@ import re
 METRICS_COLUMNS = [("run_id", str), ("unit", str), ("method", str), ("scale", int),
                    ("variant", str), ("seed", int), ("episode", int), ("phase", str),
                    ("metric", str), ("value", float)]
+
+
+def opt_int(cell):
+    """An integer, or None for an empty cell (a seed a runner may leave blank)."""
+    return int(cell) if cell != "" else None
+
+
+# training_curves.csv and units.csv gained a seed column after variant; folders written before
+# it have no such column, and their rows read with seed None (one run per unit, seed unknown).
 CURVES_COLUMNS = [("run_id", str), ("unit", str), ("method", str), ("scale", int),
-                  ("variant", str), ("step", int), ("tag", str), ("value", float)]
+                  ("variant", str), ("seed", opt_int), ("step", int), ("tag", str),
+                  ("value", float)]
 GAPS_COLUMNS = [("instance", str), ("seed", int), ("tasks", int), ("uavs", int),
                 ("method", str), ("objective", float), ("optimum", float),
                 ("gap_percent", float)]
 UNITS_COLUMNS = [("unit", str), ("method", str), ("scale", int), ("variant", str),
-                 ("status", str), ("wall_s", float)]
+                 ("seed", opt_int), ("status", str), ("wall_s", float)]
+OPTIONAL_COLUMNS = ("seed",)  # of CURVES_COLUMNS and UNITS_COLUMNS
 
 
 def printable(text, limit=60):
@@ -44,6 +55,7 @@ class Table:
         self.problems = []
         self.ignored_rows = 0
         self.reason = ""
+        self.absent = []  # optional columns the header does not have
 
     def problem(self, line, message, row_ignored=True):
         self.problems.append(Problem(self.name, line, message))
@@ -57,7 +69,9 @@ class Table:
         self.problems.append(Problem(self.name, line, message))
 
 
-def read_table(folder, name, columns, validate=None):
+def read_table(folder, name, columns, validate=None, optional=()):
+    """The table of folder/name; columns named in optional may be absent from the header (their
+    value is then None in every row, and t.absent lists them)."""
     t = Table(name)
     path = os.path.join(folder, name)
     if not os.path.exists(path):
@@ -86,7 +100,7 @@ def read_table(folder, name, columns, validate=None):
                          f"'{printable(','.join(row))}' ignored")
     header_line, _, header = records[0]
     header = [h.strip() for h in header]
-    index = _column_index(t, header_line, header, columns)
+    index = _column_index(t, header_line, header, columns, optional)
     if index is None:
         return t
     t.status = "ok"
@@ -138,9 +152,11 @@ def _records(t, text):
     return records
 
 
-def _column_index(t, header_line, header, columns):
-    """Column name -> field index, or None (and the table unusable) if a column is missing."""
-    expected = [c for c, _ in columns]
+def _column_index(t, header_line, header, columns, optional=()):
+    """Column name -> field index (None for an absent optional column), or None (and the table
+    unusable) if a required column is missing."""
+    t.absent = [c for c, _ in columns if c in optional and c not in header]
+    expected = [c for c, _ in columns if c not in t.absent]
     if header != expected:
         missing = [c for c in expected if c not in header]
         if missing:
@@ -152,7 +168,7 @@ def _column_index(t, header_line, header, columns):
         t.problem(header_line, f"header '{got}' differs from the expected "
                                f"'{','.join(expected)}'; columns matched by name",
                   row_ignored=False)
-    return {c: header.index(c) for c in expected}
+    return {c: (header.index(c) if c in expected else None) for c, _ in columns}
 
 
 def _typed_row(t, start, end, row, header, columns, index, bad_lines):
@@ -168,19 +184,22 @@ def _typed_row(t, start, end, row, header, columns, index, bad_lines):
         return None
     rec = {"_line": start}
     for c, typ in columns:
+        if index[c] is None:
+            rec[c] = None  # an optional column this file does not have
+            continue
         cell = row[index[c]].strip()
         if typ is str:
             rec[c] = cell
             continue
         try:
-            if typ is int:
-                rec[c] = int(cell)
+            if typ in (int, opt_int):
+                rec[c] = typ(cell)
             else:
                 if cell == "":
                     raise ValueError
                 rec[c] = float(cell)
         except ValueError:
-            kind = "an integer" if typ is int else "a number"
+            kind = "an integer" if typ in (int, opt_int) else "a number"
             t.problem(start, f"column '{c}': '{printable(cell, 40)}' is not {kind}; row ignored")
             return None
     return rec

@@ -32,6 +32,10 @@ REASON_TEXT = {
     "seeds": "**Few training runs.** {runs} The CIs cover the variation over evaluation "
              "scenarios, not over training seeds, so a lucky or unlucky training run shifts a "
              "whole row.",
+    "seeds-several": "**Few training seeds.** {runs} Where a learner has several, its interval "
+                     "is across them (t with n − 1 d.o.f., wide for a handful of seeds: "
+                     "t(0.975, 2) = 4.30 for three); with one run it covers the evaluation scenarios "
+                     "only, so a lucky or unlucky training run shifts a whole row.",
     "link": "**The link.** The default variant's satellite link profile is '{profile}'"
             "{ideal}; the paper's link is unspecified.",
 }
@@ -77,7 +81,8 @@ def section_reasons(data, reasons):
           else "budget not in config.yaml")
     profile = str(data.config_value("satellite.profile", "ideal"))
     ideal = " (no latency, loss or cost)" if profile == "ideal" else ""
-    keys = ["budget", "warmup", "reward", "encoder", "critic", "eval", "seeds", "link"]
+    keys = ["budget", "warmup", "reward", "encoder", "critic", "eval",
+            "seeds-several" if data.multi_seed else "seeds", "link"]
     if "ordering" in reasons:
         keys.insert(5, "ga")
     for k in keys:
@@ -89,6 +94,24 @@ def section_reasons(data, reasons):
     out.append("")
     return out
 
+
+DQN_STABILITY = (
+    "**'DQN quickly reaches stability'.** Measured as the episode at which the smoothed "
+    "reward has covered 95 % of its rise from the first to the last window; one curve each, "
+    "so never better than PARTLY.")
+DQN_STABILITY_SEEDS = (
+    "**'DQN quickly reaches stability'.** Measured per training seed as the episode at which "
+    "the smoothed reward has covered 95 % of its rise from the first to the last window; DQN "
+    "is first with separate ranges when every DQN seed gets there before every seed of each "
+    "other learner (both with two seeds or more), in the medians only otherwise. The flatten "
+    "episodes under the convergence figure are a second, fixed-threshold measure.")
+SEED_AMBIGUITIES = [
+    "**Intervals of two kinds.** A learner with several training seeds carries an interval "
+    "across its seeds (how much the result depends on the training run); a method run once "
+    "(one seed, or a method that does not train) carries the interval over the evaluation "
+    "scenarios. The claims compare them as they are, which mixes the two; the paired "
+    "differences, on the same scenarios, are the like-for-like comparison.",
+]
 
 AMBIGUITIES = [
     "**'≳' between SAC and CoUAV-Pro.** Read as 'SAC better or indistinguishable': it fails "
@@ -113,9 +136,7 @@ AMBIGUITIES = [
     "hyperparameters). The ratio's CI is the delta method with Welch–Satterthwaite degrees "
     "of freedom.",
     "**'Around 60 %'.** Read as 50–70 % for MASAC's and DQN's collection rate at every scale.",
-    "**'DQN quickly reaches stability'.** Measured as the episode at which the smoothed "
-    "reward has covered 95 % of its rise from the first to the last window; one curve each, "
-    "so never better than PARTLY.",
+    DQN_STABILITY,
     "**'Completion rates remain relatively consistent at 150 and 170' and 'minimal variation in "
     "energy among the RL methods'.** Too vague to test; the numbers are in the tables (the energy "
     "spread is printed in `energy-text`).",
@@ -126,3 +147,12 @@ AMBIGUITIES = [
     "**Significance.** 'Holds' means non-overlapping 95 % CIs, which is stricter than a "
     "two-sample test at 5 %; no correction for the many comparisons is made.",
 ]
+
+
+def ambiguities(multi_seed):
+    """AMBIGUITIES as report.md lists them; with several training seeds, the stability line
+    says how seeds are compared, and the kinds of interval are explained."""
+    if not multi_seed:
+        return AMBIGUITIES
+    return [DQN_STABILITY_SEEDS if a == DQN_STABILITY else a for a in AMBIGUITIES] + \
+        SEED_AMBIGUITIES

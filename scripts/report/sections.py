@@ -10,7 +10,9 @@ from report.data import variant_sort_key
 from report.methods import (CRITERIA, CRITERION_LABEL, DRL_METHODS, METRIC_LABEL,
                             PAPER_METHODS, REFERENCE, method_sort_key, name_of, norm_method)
 from report.output import fmt_ci, md_table, write_atomically
-from report.reasons import AMBIGUITIES, section_reasons
+from report.reasons import ambiguities, section_reasons
+from report.seed_sections import convergence_lines, section_paired
+from report.seeds import SEEDS, count_text, interval_label, row_interval_text
 from report.stats import NOT_REPRODUCED, NOTRUN, PARTLY, REPRODUCED, STATUS_MARK, \
     final_training_summary
 
@@ -37,18 +39,24 @@ def section_pairs(data, pair_tables):
 
 
 def metric_table(data, metric, methods, scales, variant="default", phase="eval"):
-    ns = set()
-    rows = []
+    """(rows, the n of the cells, each row's [(scale, interval label)], the kinds of interval,
+    the scenario counts per run)."""
+    ns, kinds, scenarios = set(), set(), set()
+    rows, labels = [], []
     for m in methods:
-        cells = []
+        cells, row_labels = [], []
         for sc in scales:
             s = data.summary(m, sc, metric, variant, phase)
             cells.append(data.cell(m, sc, metric, variant, phase))
             if s:
                 ns.add(s.n)
+                kinds.add(s.kind)
+                scenarios.update(s.scenarios)
+                row_labels.append((sc, interval_label(s)))
         if any(c not in ("not run", "no data") for c in cells):
             rows.append([name_of(m)] + cells)
-    return rows, ns
+            labels.append(row_labels)
+    return rows, ns, labels, kinds, sorted(scenarios)
 
 
 def section_results(data):
@@ -57,14 +65,26 @@ def section_results(data):
     missing = [m for m in PAPER_METHODS + [REFERENCE] if m not in methods]
     for m in missing:
         out.append(f"- {name_of(m)}: not run (no evaluation rows).")
-    out += ([""] if missing else []) + [
-            "Each cell is the mean over the evaluation episodes of the method's default variant "
-            "± the half-width of the 95 % Student-t confidence interval, t(0.975, n−1)·s/√n; "
-            "'not run' means no data. n is given per table.", ""]
+    out += ([""] if missing else []) + [RESULTS_SEEDS if data.multi_seed else RESULTS_ONE, ""]
     out += metric_tables(data)
     out += training_table(data)
     out += variants_table(data)
     return out
+
+
+RESULTS_ONE = (
+    "Each cell is the mean over the evaluation episodes of the method's default variant "
+    "± the half-width of the 95 % Student-t confidence interval, t(0.975, n−1)·s/√n; "
+    "'not run' means no data. n is given per table.")
+RESULTS_SEEDS = (
+    "Every method and every training seed is evaluated on the same held-out scenarios. For a "
+    "method with several training seeds a cell is the mean over the seeds of each seed's mean "
+    "over the evaluation scenarios of the default variant ± the half-width of the 95 % "
+    "Student-t interval across the seeds, t(0.975, n−1)·s/√n with n the seeds and s the "
+    "standard deviation of the per-seed means; for a method run once (one seed, or a method "
+    "that does not train) it is the mean over the scenarios ± the t interval over the "
+    "scenarios, as for a single-seed run. The last column of each table says which interval "
+    "the row carries; 'not run' means no data.")
 
 
 def metric_tables(data):
@@ -74,7 +94,7 @@ def metric_tables(data):
     methods = data.methods("eval")
     excluded = 0
     for metric in data.metrics_present("eval"):
-        rows, ns = metric_table(data, metric, methods, scales)
+        rows, ns, labels, kinds, scenarios = metric_table(data, metric, methods, scales)
         if not rows:
             continue
         for m in methods:
@@ -83,10 +103,18 @@ def metric_tables(data):
                 if s:
                     excluded += s.excluded
         label = CRITERION_LABEL.get(metric, METRIC_LABEL.get(metric, metric))
-        n_text = ", ".join(str(n) for n in sorted(ns))
-        out.append(f"**{label}** (`{metric}`; n = {n_text} episodes per cell)")
+        header = ["method"] + [f"|Tk|={s}" for s in scales]
+        if SEEDS in kinds:
+            out.append(f"**{label}** (`{metric}`; {count_text(scenarios)} evaluation scenarios "
+                       "per run; 95 % interval of each row in its last column)")
+            rows = [r + [row_interval_text(lab)] for r, lab in zip(rows, labels)]
+            header.append("95 % interval")
+        else:
+            n_text = ", ".join(str(n) for n in sorted(ns))
+            out.append(f"**{label}** (`{metric}`; n = {n_text} episodes per cell; 95 % CI over "
+                       "the evaluation scenarios of one training run)")
         out.append("")
-        out += md_table(["method"] + [f"|Tk|={s}" for s in scales], rows)
+        out += md_table(header, rows)
         out.append("")
     if excluded:
         out.append(f"{excluded} non-finite values (inf/nan) were left out of these statistics.")
@@ -104,16 +132,23 @@ def training_table(data):
             s, windows, lengths = final_training_summary(data, m, sc)
             if s:
                 any_ = True
-                cells.append(f"{fmt_ci(s)} ({len(lengths)} run(s), {max(lengths)} episodes, "
-                             f"last {max(windows)})")
+                across = ", CI across runs" if len(lengths) >= 2 else ""
+                cells.append(f"{fmt_ci(s)} ({len(lengths)} run(s){across}, {max(lengths)} "
+                             f"episodes, last {max(windows)})")
             else:
                 cells.append("not run")
         if any_:
             rows.append([name_of(m)] + cells)
     if rows:
-        out += ["**Average reward at the end of training** (last max(10, 10 %) training "
-                "episodes; consecutive episodes are autocorrelated, so the interval is "
-                "optimistic)", ""]
+        if data.multi_seed:
+            out += ["**Average reward at the end of training** (per training run the mean of "
+                    "its last max(10, 10 %) training episodes; with several runs the mean over "
+                    "them ± the 95 % t interval across the runs; with one, the interval is over "
+                    "its final episodes, which are autocorrelated, so it is optimistic)", ""]
+        else:
+            out += ["**Average reward at the end of training** (last max(10, 10 %) training "
+                    "episodes; consecutive episodes are autocorrelated, so the interval is "
+                    "optimistic)", ""]
         out += md_table(["method"] + [f"|Tk|={s}" for s in data.scales()], rows)
         out.append("")
     return out
@@ -132,9 +167,14 @@ def variants_table(data):
             continue
         variant_rows.append([name_of(m), sc, v] +
                             [data.cell(m, sc, k, v) for k in key_metrics])
+        if data.multi_seed:
+            s = next((data.summary(m, sc, k, v) for k in key_metrics if data.summary(m, sc, k, v)),
+                     None)
+            variant_rows[-1].append(interval_label(s))
     if variant_rows:
         out += ["**Variants** (evaluation episodes, mean ± 95 % CI)", ""]
-        out += md_table(["method", "|Tk|", "variant"] + key_metrics, variant_rows)
+        out += md_table(["method", "|Tk|", "variant"] + key_metrics +
+                        (["95 % interval"] if data.multi_seed else []), variant_rows)
         out.append("")
     return out
 
@@ -179,14 +219,18 @@ def units_lines(data):
         rows, total = [], 0.0
         by_method = defaultdict(float)
         status_count = defaultdict(int)
+        with_seed = "seed" not in u.absent  # units.csv written since units have a seed
         for r in u.rows:
             rows.append([r["unit"], name_of(norm_method(r["method"])), r["scale"],
-                         r["variant"] or "default", r["status"], f"{r['wall_s']:.1f}"])
+                         r["variant"] or "default"] +
+                        ([r["seed"] if r["seed"] is not None else ""] if with_seed else []) +
+                        [r["status"], f"{r['wall_s']:.1f}"])
             if math.isfinite(r["wall_s"]):
                 total += r["wall_s"]
                 by_method[norm_method(r["method"])] += r["wall_s"]
             status_count[r["status"]] += 1
-        out += md_table(["unit", "method", "|Tk|", "variant", "status", "wall s"], rows)
+        out += md_table(["unit", "method", "|Tk|", "variant"] + (["seed"] if with_seed else []) +
+                        ["status", "wall s"], rows)
         out.append("")
         out.append(f"Total wall time of the units: {total:.1f} s ({total / 3600:.2f} h); "
                    "by method: " + ", ".join(f"{name_of(m)} {t:.1f} s" for m, t in
@@ -284,20 +328,22 @@ def write_report(data, figs, claims, pair_tables, reasons, notes, ignored, out_p
     lines += section_run(data)
     lines += section_inputs(data, ignored)
     lines += section_results(data)
+    lines += section_paired(data)
     lines += ["## Figures", "",
               "### Convergence (paper Fig. convergence)", "",
               "![convergence](figures/convergence.png)" if figs.get("convergence_drawn") else
-              "No training curves: figures/convergence.png shows empty panels.", "",
-              "### Overall performance (paper Fig. overall performance)", "",
+              "No training curves: figures/convergence.png shows empty panels.", ""]
+    lines += convergence_lines(data)
+    lines += ["### Overall performance (paper Fig. overall performance)", "",
               "![overall](figures/overall.png)", ""]
     lines += section_beyond(data, figs)
-    lines += ["## Claims", "", CLAIMS_INTRO, ""]
+    lines += ["## Claims", "", CLAIMS_INTRO + (CLAIMS_SEEDS if data.multi_seed else ""), ""]
     lines += claims.markdown()
     lines.append("")
     lines += section_pairs(data, pair_tables)
     lines += section_reasons(data, reasons)
     lines += ["## Ambiguities in the paper and how they are treated", ""]
-    lines += [f"- {a}" for a in AMBIGUITIES]
+    lines += [f"- {a}" for a in ambiguities(data.multi_seed)]
     lines.append("")
     write_atomically(out_path, ("\n".join(lines) + "\n").encode("utf-8"))
 
@@ -313,6 +359,14 @@ CLAIMS_INTRO = (
     "'lower task processing times' and SAC's 'lowest energy consumption' merits, so "
     "'A > B' there means A's value is smaller (but see `processing-time-text` and "
     "Ambiguities).")
+
+
+CLAIMS_SEEDS = (
+    " With several training seeds, a learner's number is the mean over its seeds ± the 95 % "
+    "t interval across the seeds (n = seeds, given in each ordering line); a method run once "
+    "keeps the interval over the evaluation scenarios. 'CIs overlap' then compares these "
+    "intervals as they are; the paired differences (section above) compare the methods on the "
+    "same scenarios.")
 
 
 def write_failure_report(data, out_path):

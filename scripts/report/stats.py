@@ -1,6 +1,7 @@
 """Statistics: Student's t quantile without scipy, means with 95 % confidence intervals, the
 ratio of two means, comparisons of two summaries and the verdicts built from them, and the
-smoothing and plateau of training curves."""
+smoothing and plateau of training curves. Everything about training seeds (intervals across
+seeds, paired differences, where curves flatten) is in report.seeds."""
 import math
 
 import numpy as np
@@ -225,7 +226,11 @@ def final_window(curve):
 
 
 def final_training_summary(data, method, scale):
-    vals, windows, lengths = [], [], []
+    """(Summary, windows, lengths) of the reward at the end of training: with several training
+    runs, over each run's mean of its final window (the interval is across runs, as every
+    interval over seeds); with one, over its final-window episodes (autocorrelated, so that
+    interval is optimistic). (None, [], []) without curves."""
+    vals, windows, lengths, run_means = [], [], [], []
     for c in data.reward_curve(method, scale):
         if not c:
             continue
@@ -233,9 +238,10 @@ def final_training_summary(data, method, scale):
         vals.extend(v)
         windows.append(w)
         lengths.append(max(c) + 1)
+        run_means.append(math.fsum(v) / len(v))
     if not vals:
         return None, [], []
-    return Summary(vals), windows, lengths
+    return Summary(run_means if len(run_means) >= 2 else vals), windows, lengths
 
 
 def plateau_episode(curve):

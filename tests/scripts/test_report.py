@@ -14,6 +14,9 @@ The synthetic data are made so that the right answers are known by hand:
 - RND is not run at |Tk| = 170: the report says "not run" instead of failing.
 - every cell has the five deviations -2, -1, 0, 1, 2 (times a step) around its mean, so the 95 %
   CI half-width is t(0.975, 4) * step * sqrt(2.5) / sqrt(5), computed by hand below.
+SeedsTest (below) has three training seeds of SAC and CoUAV-Pro and one ALNS run, and checks the
+intervals across seeds, the paired differences and the flatten rule against computations of its
+own.
 """
 import importlib
 import math
@@ -32,16 +35,17 @@ os.environ.setdefault("MPLBACKEND", "Agg")
 sys.dont_write_bytecode = True  # importing scripts/report must leave no __pycache__ behind
 
 
-def load_report_module():
-    """The report's statistics module, report.stats, imported from scripts/."""
+def load_report_module(name="stats"):
+    """A module of the report package (report.stats by default), imported from scripts/."""
     if SCRIPTS not in sys.path:
         sys.path.insert(0, SCRIPTS)
-    return importlib.import_module("report.stats")
+    return importlib.import_module("report." + name)
 
 
 DEV = [-2, -1, 0, 1, 2]
 # Student's t, 0.975 quantile, from printed tables.
-T975 = {1: 12.706204736, 4: 2.776445105, 9: 2.262157163, 19: 2.093024054, 30: 2.042272456}
+T975 = {1: 12.706204736, 2: 4.302652730, 4: 2.776445105, 9: 2.262157163, 19: 2.093024054,
+        30: 2.042272456, 59: 2.000995378}
 
 # method -> scale -> (mean, step of the deviations), per metric
 MEANS = {
@@ -305,6 +309,15 @@ class ReportTest(unittest.TestCase):
         self.assertIn("synthetic plan for test_report.py", self.report)
         self.assertIn("Total wall time of the units: 13.0 s", self.report)
 
+    def test_old_headers_read_as_one_run_each(self):
+        # training_curves.csv and units.csv without the seed column are a known format: no
+        # header complaint, and a single-seed folder gets none of the seed sections.
+        self.assertNotRegex(self.report, r"(training_curves|units)\.csv:1: header")
+        self.assertNotIn("## Paired differences", self.report)
+        self.assertNotIn("Where the training curves flatten", self.report)
+        self.assertIn("n = 5 eval episodes", self.claims["ordering/average_reward/110"][1])
+        self.assertIn("95 % CI over the evaluation scenarios of one training run", self.report)
+
 
 class SweepOnlyTest(unittest.TestCase):
     """A sweep's results: every unit a named variant, none the default (the latency-sweep preset)."""
@@ -339,6 +352,231 @@ class SweepOnlyTest(unittest.TestCase):
             self.assertIn("MASAC no-link", by_method)
             self.assertTrue(by_method["MASAC no-link"][5].startswith("2.5"), by_method)
             self.assertTrue(by_method["SAC every-step"][5].startswith("3.5"), by_method)
+
+
+# ----------------------------------------------------------------------------------------------
+# Several training seeds: SAC and CoUAV-Pro with seeds 1-3, ALNS run once (seed 7), 20 shared
+# held-out scenarios at |Tk| = 110 and 150. At 110 the seeds differ by tenths (intervals across
+# seeds overlap although the 60 pooled rounds would separate them); at 150 by hundredths.
+SEEDS = [1, 2, 3]
+EVAL_EPISODES = 20
+BASE = {"sac": {110: 3.0, 150: 3.2}, "couav-pro": {110: 2.85, 150: 2.6},
+        "alns": {110: 4.0, 150: 4.1}}
+SEED_OFFSET = {"sac": {1: -0.3, 2: 0.1, 3: 0.35}, "couav-pro": {1: 0.25, 2: -0.2, 3: 0.05},
+               "alns": {7: 0.0}}
+NAMES = {"sac": "SAC", "couav-pro": "CoUAV-Pro", "alns": "ALNS"}
+STEP_AT = {"couav-pro": {1: 20, 2: 50, 3: 80}, "sac": {1: 30, 2: 60, 3: None}}  # None: a ramp
+
+
+def seed_reward(method, scale, seed, ep):
+    offset = SEED_OFFSET[method][seed] * (1.0 if scale == 110 else 0.1)
+    scenario = 0.2 * (((ep * 7) % 20) / 19.0 - 0.5)  # the same for every method and seed
+    noise = 0.01 * (((ep * 3 + seed * 5 + len(method)) % 7) - 3)
+    return BASE[method][scale] + offset + scenario + noise
+
+
+def seed_collection(method, scale, seed, ep):
+    return 0.6 + (seed_reward(method, scale, seed, ep) - 3.0) / 10.0
+
+
+def seed_curve(method, seed):
+    """A step from 0.5 to 1.0 at episode T: by hand it flattens at T + 148 (MA(E - 100) has one
+    0.5 left at E = T + 148: 0.99 vs 1.0 is under 2 %; at T + 147, 0.98 vs 1.0 is not); the
+    ramp 1 + e/100 never flattens (its MA gains 1.0 per 100 episodes, over 25 % of MA < 4)."""
+    t = STEP_AT[method][seed]
+    return [1.0 + e / 100.0 if t is None else (0.5 if e < t else 1.0) for e in range(300)]
+
+
+def seeds_of(method):
+    return SEEDS if method != "alns" else [7]  # ALNS does not train: one run, the base seed
+
+
+def write_seed_results(folder):
+    with open(os.path.join(folder, "metrics.csv"), "w") as f:
+        f.write(METRICS_HEADER)
+        for method, scale in ((m, sc) for m in ("sac", "couav-pro", "alns") for sc in (110, 150)):
+            for seed, ep in ((sd, ep) for sd in seeds_of(method) for ep in range(EVAL_EPISODES)):
+                unit = f"{method}@{scale}" + (f"/seed{seed}" if method != "alns" else "")
+                for metric, fn in (("average_reward", seed_reward),
+                                   ("collection_rate", seed_collection)):
+                    f.write(f"r2,{unit},{method},{scale},default,{seed},{ep},eval,{metric},"
+                            f"{fn(method, scale, seed, ep)!r}\n")
+    with open(os.path.join(folder, "training_curves.csv"), "w") as f:
+        f.write("run_id,unit,method,scale,variant,seed,step,tag,value\n")
+        for method, scale, seed in ((m, sc, sd) for m in ("sac", "couav-pro") for sc in (110, 150)
+                                    for sd in SEEDS):
+            for step, v in enumerate(seed_curve(method, seed)):
+                f.write(f"r2,{method}@{scale}/seed{seed},{method},{scale},default,{seed},{step},"
+                        f"average_reward,{v!r}\n")
+    with open(os.path.join(folder, "units.csv"), "w") as f:
+        f.write("unit,method,scale,variant,seed,status,wall_s\n")
+        f.write("sac@110/seed1,sac,110,default,1,run,10.5\nalns@110,alns,110,default,7,run,2\n")
+
+
+def by_seed(method, scale, fn=seed_reward):
+    return {s: [fn(method, scale, s, ep) for ep in range(EVAL_EPISODES)] for s in seeds_of(method)}
+
+
+def t_interval(values):
+    """(mean, half-width) of the 95 % Student-t interval, from the printed t table."""
+    n = len(values)
+    mean = sum(values) / n
+    sd = math.sqrt(sum((v - mean) ** 2 for v in values) / (n - 1))
+    return mean, T975[n - 1] * sd / math.sqrt(n)
+
+
+def across_seeds(per_seed):
+    return t_interval([sum(v) / len(v) for v in per_seed.values()])
+
+
+def cell_matches(test, cell, mean, half):
+    """A report cell 'm ± h' equals (mean, half) to its printed decimals."""
+    m = re.match(r"(-?[0-9.]+) ± ([0-9.]+)", cell)
+    test.assertIsNotNone(m, cell)
+    decimals = len(m.group(1).split(".")[1]) if "." in m.group(1) else 0
+    test.assertAlmostEqual(float(m.group(1)), mean, delta=0.51 * 10 ** -decimals, msg=cell)
+    test.assertAlmostEqual(float(m.group(2)), half, delta=0.51 * 10 ** -decimals, msg=cell)
+
+
+class SeedStatisticsTest(unittest.TestCase):
+    @classmethod
+    def setUpClass(cls):
+        cls.seeds = load_report_module("seeds")
+
+    def series(self, method, scale):
+        return {(f"{method}/seed{s}", s, ep): v for s, vals in by_seed(method, scale).items()
+                for ep, v in enumerate(vals)}
+
+    def test_mean_and_interval_across_seeds(self):
+        s = self.seeds.seed_summary(self.series("sac", 110))
+        mean, half = across_seeds(by_seed("sac", 110))
+        self.assertEqual((s.kind, s.n, s.scenarios), ("seeds", 3, [20]))
+        self.assertAlmostEqual(s.mean, mean, places=10)
+        self.assertAlmostEqual(s.half, half, places=7)
+        one = self.seeds.seed_summary(self.series("alns", 110))  # one run: over the scenarios
+        mean, half = t_interval(by_seed("alns", 110)[7])
+        self.assertEqual((one.kind, one.n), ("scenarios", 20))
+        self.assertAlmostEqual(one.half, half, places=7)
+
+    def test_paired_differences(self):
+        a, b = by_seed("couav-pro", 110), by_seed("sac", 110)
+        two = {k: v for k, v in self.series("sac", 110).items() if k[1] != 3}  # seeds 1, 2
+        cases = [(self.series("sac", 110), lambda k: b[k], "seed by seed"),
+                 (self.series("alns", 110), lambda k: by_seed("alns", 110)[7], "only run"),
+                 (two, lambda k: [(b[1][e] + b[2][e]) / 2 for e in range(20)],
+                  "seed-mean per scenario")]  # 2 seeds of b for 3 of a: b's mean per scenario
+        for series_b, partner, pairing in cases:
+            d = self.seeds.paired_difference(self.series("couav-pro", 110), series_b)
+            mean, half = t_interval([sum(x - y for x, y in zip(a[k], partner(k))) / 20
+                                     for k in SEEDS])
+            self.assertEqual((d.kind, d.n, d.scenarios), ("seeds", 3, [20]))
+            self.assertIn(pairing, d.pairing)
+            self.assertAlmostEqual(d.mean, mean, places=10)
+            self.assertAlmostEqual(d.half, half, places=7)
+
+    def test_flatten_rule(self):
+        def brute(y):  # the rule written out directly
+            for e in range(100, len(y)):
+                ma = sum(y[max(0, e - 49):e + 1]) / len(y[max(0, e - 49):e + 1])
+                old = y[max(0, e - 149):e - 99]
+                prev = sum(old) / len(old)
+                if abs(ma - prev) < 0.02 * abs(prev):
+                    return e
+            return None
+        for method, seed, expected in (("couav-pro", 1, 168), ("couav-pro", 2, 198),
+                                       ("couav-pro", 3, 228), ("sac", 3, None)):
+            y = seed_curve(method, seed)
+            self.assertEqual(brute(y), expected)
+            self.assertEqual(self.seeds.flatten_episode(dict(enumerate(y))), expected)
+        self.assertEqual(self.seeds.flatten_episode({e: 2.0 for e in range(150)}), 100)
+        self.assertEqual(self.seeds.flatten_summary([178, 208, None]),
+                         ("208", "178 – not flat by the last episode", 2))
+
+    def test_old_and_new_headers(self):
+        inputs = load_report_module("inputs")
+        cases = [(inputs.CURVES_COLUMNS, "run_id,unit,method,scale,variant,{}step,tag,value",
+                  "r,u,sac,110,default,{}0,average_reward,1"),
+                 (inputs.UNITS_COLUMNS, "unit,method,scale,variant,{}status,wall_s",
+                  "u,sac,110,default,{}run,1")]
+        with tempfile.TemporaryDirectory() as folder:
+            for columns, header, row in cases:
+                for seed in (None, 4):  # old header without the seed column, new one with it
+                    extra = ("seed,", "4,") if seed else ("", "")
+                    with open(os.path.join(folder, "t.csv"), "w") as f:
+                        f.write(header.format(extra[0]) + "\n" + row.format(extra[1]) + "\n")
+                    t = inputs.read_table(folder, "t.csv", columns,
+                                          optional=inputs.OPTIONAL_COLUMNS)
+                    self.assertEqual((t.status, t.problems, t.rows[0]["seed"]), ("ok", [], seed))
+
+
+class SeedsReportTest(unittest.TestCase):
+    @classmethod
+    def setUpClass(cls):
+        cls.tmp = tempfile.TemporaryDirectory()
+        write_seed_results(cls.tmp.name)
+        cls.proc = run_report(cls.tmp.name)
+        with open(os.path.join(cls.tmp.name, "report.md"), encoding="utf-8") as f:
+            cls.report = f.read()
+        cls.claims = claims_of(cls.report)
+
+    @classmethod
+    def tearDownClass(cls):
+        cls.tmp.cleanup()
+
+    def test_tables_carry_the_interval_across_seeds(self):
+        self.assertEqual(self.proc.returncode, 0, self.proc.stderr)
+        for metric, fn in (("average_reward", seed_reward), ("collection_rate", seed_collection)):
+            rows = {r[0]: r for r in table_after(self.report, f"(`{metric}`;")}
+            self.assertEqual(rows["method"][-1], "95 % interval")
+            for col, scale in ((1, 110), (2, 150)):
+                cell_matches(self, rows["SAC"][col], *across_seeds(by_seed("sac", scale, fn)))
+                cell_matches(self, rows["CoUAV-Pro"][col],
+                             *across_seeds(by_seed("couav-pro", scale, fn)))
+                cell_matches(self, rows["ALNS"][col], *t_interval(by_seed("alns", scale, fn)[7]))
+            self.assertEqual(rows["SAC"][-1], "across 3 seeds")
+            self.assertEqual(rows["ALNS"][-1], "over 20 scenarios (1 run)")
+
+    def test_paired_differences_section(self):
+        rows = table_after(self.report, "**average_reward** (a − b;")
+        got = {(r[0], r[1]): r for r in rows}
+        for a, b, scale in (("couav-pro", "sac", 110), ("couav-pro", "alns", 150),
+                            ("sac", "alns", 110)):
+            da, db = by_seed(a, scale), by_seed(b, scale)
+            diffs = [sum(x - y for x, y in zip(da[k], db[k] if b != "alns" else db[7])) / 20
+                     for k in SEEDS]
+            row = got[(f"{NAMES[a]} − {NAMES[b]}", str(scale))]
+            cell_matches(self, row[3], *t_interval(diffs))
+            self.assertEqual(row[4:7], ["across 3 seeds", "3", "20"])
+        self.assertIn("seed by seed", got[("CoUAV-Pro − SAC", "110")][7])
+        self.assertEqual(got[("CoUAV-Pro − ALNS", "110")][7], "ALNS's only run")
+
+    def test_flatten_table(self):
+        rows = {(r[0], r[1]): r for r in table_after(self.report, "Where the training curves")}
+        cp, sac = rows[("CoUAV-Pro", "110")], rows[("SAC", "150")]
+        self.assertEqual(cp[3:7], ["3 of 3", "seed 1: 168 · seed 2: 198 · seed 3: 228", "198",
+                                   "168 – 228"])
+        self.assertEqual(sac[3:7], ["2 of 3", "seed 1: 178 · seed 2: 208 · seed 3: not flat",
+                                    "208", "178 – not flat by the last episode"])
+        self.assertIn("min–max over seeds", self.report)
+        self.assertTrue(os.path.exists(os.path.join(self.tmp.name, "figures", "convergence.png")))
+
+    def test_claims_use_the_intervals_across_seeds(self):
+        verdict, text = self.claims["ordering/average_reward/110"]
+        self.assertIn("n = 3 seeds (SAC, CoUAV-Pro)", text)
+        # Across seeds the intervals overlap: SAC ≳ CoUAV-Pro holds only as ≈ ...
+        self.assertRegex(text, r"holds as ≈ \(CIs overlap or n < 2\): SAC ≳ CoUAV-Pro")
+        # ... although the 60 pooled rounds of each would give separate intervals.
+        pooled = [t_interval(sum(by_seed(m, 110).values(), [])) for m in ("sac", "couav-pro")]
+        self.assertGreater(pooled[0][0] - pooled[0][1], pooled[1][0] + pooled[1][1])
+        self.assertRegex(self.claims["ordering/average_reward/150"][1],
+                         r"holds \(CIs separate\): SAC ≳ CoUAV-Pro")
+        self.assertIn("3 run(s), CI across runs, 300 episodes", self.report)
+
+    def test_new_units_header(self):
+        rows = table_after(self.report, "### Units and wall times")
+        self.assertEqual(rows[0][:5], ["unit", "method", r"\|Tk\|", "variant", "seed"])
+        self.assertEqual(rows[2][:5], ["sac@110/seed1", "SAC", "110", "default", "1"])
+        self.assertIn("Total wall time of the units: 12.5 s", self.report)
 
 
 class UnusableMetricsTest(unittest.TestCase):

@@ -27,6 +27,9 @@ couav_add_test(experiment_test LABEL integration SOURCES integration/experiment_
 # The experiment report (figures, CIs, claim lines) on synthetic results: Debian's python3.
 add_test(NAME report_script COMMAND /usr/bin/python3 -B ${PROJECT_SOURCE_DIR}/tests/scripts/test_report.py)
 set_tests_properties(report_script PROPERTIES LABELS unit TIMEOUT 120)
+add_test(NAME report_gaps_script
+         COMMAND /usr/bin/python3 -B ${PROJECT_SOURCE_DIR}/tests/scripts/test_report_gaps.py)
+set_tests_properties(report_gaps_script PROPERTIES LABELS unit TIMEOUT 60)
 # The benchmark regression gate's verdicts (bench/callgrind_gate.py) on synthetic counts.
 add_test(NAME callgrind_gate_script
          COMMAND /usr/bin/python3 -B ${PROJECT_SOURCE_DIR}/tests/scripts/test_callgrind_gate.py)

@@ -5,7 +5,7 @@ import math
 from collections import defaultdict
 
 from report.figures import PROFILE_ORDER, reference_variant
-from report.methods import REFERENCE, method_sort_key, name_of, norm_method
+from report.methods import DRL_METHODS, REFERENCE, method_sort_key, name_of, norm_method
 from report.output import fmt_ci, md_table
 from report.seeds import SEEDS, count_text, paired_difference, seed_summary
 from report.stats import Summary
@@ -188,6 +188,10 @@ def alns_gap_cell(mine, ref):
     return f"{100.0 * (b.mean - a.mean) / abs(b.mean):.2f} % (of means)" if b.mean else "n/a"
 
 
+GAP_TRAINING_LABEL = {"none": "— (planner)", "in-distribution": "small instances",
+                      "transfer": "a larger scale (transfer)"}
+
+
 def milp_gap_lines(data):
     out = []
     out.append("### Gap to the MILP optimum on small instances (gaps.csv)")
@@ -200,20 +204,34 @@ def milp_gap_lines(data):
         groups = defaultdict(list)
         inconsistent = 0
         for r in g.rows:
-            groups[(r["tasks"], r["uavs"], norm_method(r["method"]))].append(r)
+            # Before the training column, learners in gaps.csv were always the ones trained at
+            # the plan's smallest scale: transfer.
+            training = r.get("training") or (
+                "transfer" if norm_method(r["method"]) in DRL_METHODS else "none")
+            groups[(r["tasks"], r["uavs"], norm_method(r["method"]), training)].append(r)
             if r["optimum"] and math.isfinite(r["gap_percent"]):
                 expect = 100.0 * (r["optimum"] - r["objective"]) / abs(r["optimum"])
                 if abs(expect - r["gap_percent"]) > 1e-6 * max(1.0, abs(expect)) + 1e-6:
                     inconsistent += 1
         rows = []
-        for (tasks, uavs, m), rs in sorted(groups.items(),
-                                           key=lambda x: (x[0][0], x[0][1],
-                                                          method_sort_key(x[0][2]))):
+        order = {"none": 0, "in-distribution": 1, "transfer": 2}
+        for (tasks, uavs, m, training), rs in sorted(
+                groups.items(), key=lambda x: (x[0][0], x[0][1], order.get(x[0][3], 3),
+                                               method_sort_key(x[0][2]))):
             s = Summary([r["gap_percent"] for r in rs])
             at_opt = sum(1 for r in rs if abs(r["gap_percent"]) <= 1e-6)
-            rows.append([tasks, uavs, name_of(m), f"{fmt_ci(s)} %", s.n, at_opt])
-        out += md_table(["tasks", "UAVs", "method", "gap to optimum", "instances",
-                         "at optimum"], rows)
+            runs = len({r.get("unit") or "" for r in rs})
+            rows.append([tasks, uavs, name_of(m), GAP_TRAINING_LABEL.get(training, training),
+                         f"{fmt_ci(s)} %", s.n, runs, at_opt])
+        out += md_table(["tasks", "UAVs", "method", "trained on", "gap to optimum",
+                         "rows (instances × runs)", "training runs", "at optimum"], rows)
+        if any(k[3] == "transfer" for k in groups):
+            out.append("")
+            out.append("Rows *trained on* a larger scale measure **transfer**: networks trained "
+                       "at |Tk| ≥ 110 with 16 UAVs and a 55 kJ battery act on 12-task, 4-UAV, "
+                       "35 kJ instances whose features lie outside anything seen in training. "
+                       "The in-distribution rows, trained on the small instances' own "
+                       "distribution, measure the learners' quality against the optimum.")
         if inconsistent:
             out.append("")
             out.append(f"{inconsistent} row(s) of gaps.csv have gap_percent different from "

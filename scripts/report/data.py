@@ -6,7 +6,8 @@ import math
 import re
 from collections import defaultdict
 
-from report.inputs import (CURVES_COLUMNS, GAPS_COLUMNS, METRICS_COLUMNS, OPTIONAL_COLUMNS,
+from report.inputs import (CURVES_COLUMNS, GAPS_COLUMNS, GAPS_OPTIONAL_COLUMNS, METRICS_COLUMNS,
+                           OPTIONAL_COLUMNS,
                            UNITS_COLUMNS, flatten_yaml, read_table, read_text,
                            validate_curve_row, validate_metric_row)
 from report.methods import METRIC_ORDER, method_sort_key, norm_method
@@ -20,7 +21,7 @@ class Data:
         self.metrics = read_table(folder, "metrics.csv", METRICS_COLUMNS, validate_metric_row)
         self.curves_table = read_table(folder, "training_curves.csv", CURVES_COLUMNS,
                                        validate_curve_row, OPTIONAL_COLUMNS)
-        self.gaps = read_table(folder, "gaps.csv", GAPS_COLUMNS)
+        self.gaps = read_table(folder, "gaps.csv", GAPS_COLUMNS, optional=GAPS_OPTIONAL_COLUMNS)
         self.units = read_table(folder, "units.csv", UNITS_COLUMNS, optional=OPTIONAL_COLUMNS)
         self.plan = read_text(folder, "plan.txt")
         self.versions = read_text(folder, "versions.txt")

@@ -24,10 +24,11 @@ CURVES_COLUMNS = [("run_id", str), ("unit", str), ("method", str), ("scale", int
                   ("value", float)]
 GAPS_COLUMNS = [("instance", str), ("seed", int), ("tasks", int), ("uavs", int),
                 ("method", str), ("objective", float), ("optimum", float),
-                ("gap_percent", float)]
+                ("gap_percent", float), ("unit", str), ("training", str)]
 UNITS_COLUMNS = [("unit", str), ("method", str), ("scale", int), ("variant", str),
                  ("seed", opt_int), ("status", str), ("wall_s", float)]
 OPTIONAL_COLUMNS = ("seed",)  # of CURVES_COLUMNS and UNITS_COLUMNS
+GAPS_OPTIONAL_COLUMNS = ("unit", "training")  # absent before training seeds
 
 
 def printable(text, limit=60):

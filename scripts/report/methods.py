@@ -8,12 +8,13 @@ PAPER_METHODS = ["couav-pro", "sac", "masac", "dqn", "ga", "rnd"]  # plotting or
 DRL_METHODS = ["couav-pro", "sac", "masac", "dqn"]
 CENTRAL_METHODS = ["sac", "dqn", "ga", "rnd"]
 REFERENCE = "alns"
-KNOWN_METHODS = PAPER_METHODS + ["alns", "greedy"]
+KNOWN_METHODS = PAPER_METHODS + ["alns", "alns-reward", "greedy"]
 PAPER_SCALES = [110, 150, 170]
 NAMES = {"couav-pro": "CoUAV-Pro", "sac": "SAC", "masac": "MASAC", "dqn": "DQN", "ga": "GA",
-         "rnd": "RND", "alns": "ALNS", "greedy": "Greedy"}
+         "rnd": "RND", "alns": "ALNS", "alns-reward": "ALNS (reward)", "greedy": "Greedy"}
 COLOURS = {"couav-pro": "tab:red", "sac": "tab:blue", "masac": "tab:orange", "dqn": "tab:green",
-           "ga": "tab:purple", "rnd": "tab:gray", "alns": "black", "greedy": "tab:brown"}
+           "ga": "tab:purple", "rnd": "tab:gray", "alns": "black", "alns-reward": "tab:olive",
+           "greedy": "tab:brown"}
 
 # (metric, label, higher is better). Direction from the paper's text (§VI-B): it calls lower
 # processing time ("not only achieves lower task processing times") and lower energy ("SAC

@@ -45,13 +45,28 @@ couav::rl::Batch make_batch(int obs_dim, int actions, int size) {
   return batch;
 }
 
-Kernel sac_update() {
-  const couav::agents::DecisionEncoder encoder(kConfig, kConfig.rl.candidates);
+couav::config::Config with_network(couav::config::Network network) {
+  couav::config::Config c = kConfig;
+  c.rl.network = network;
+  return c;
+}
+
+// rl.network = mlp keeps the kernels' names of before; slots prefixes them with "Slots".
+std::string kernel_name(couav::config::Network network, const std::string& name) {
+  return network == couav::config::Network::kMlp ? name : "Slots" + name;
+}
+
+Kernel sac_update(couav::config::Network network) {
+  const couav::config::Config cfg = with_network(network);
+  const couav::agents::DecisionEncoder encoder(cfg, cfg.rl.candidates);
   auto sac = std::make_shared<couav::rl::DiscreteSac>(encoder.obs_dim(), 0, encoder.num_actions(),
-                                                      kConfig.rl, 1);
+                                                      cfg.rl, 1, couav::agents::kSlotFeatures);
   auto batch = std::make_shared<couav::rl::Batch>(
-      make_batch(encoder.obs_dim(), encoder.num_actions(), kConfig.rl.batch_size));
-  return {"SacUpdate", "one discrete-SAC update, batch 64, 202-256-256-13 networks",
+      make_batch(encoder.obs_dim(), encoder.num_actions(), cfg.rl.batch_size));
+  return {kernel_name(network, "SacUpdate"),
+          network == couav::config::Network::kMlp
+              ? "one discrete-SAC update, batch 64, 202-256-256-13 networks"
+              : "one discrete-SAC update, batch 64, the shared slot scorer (128 units)",
           couav::bench::whole([sac, batch] {
             const double loss = sac->update(*batch).critic_loss;
             asm volatile("" : : "r"(&loss) : "memory");
@@ -75,19 +90,22 @@ Kernel dqn_update() {
 // One decision of station 0's first deciding UAV: encode its observation (candidate ranking,
 // features) and draw a masked action from the actor. `steps` greedy steps are played first
 // (0: every UAV at its depot; 20: mid-round, UAVs spread over the area, some tasks collected).
-Kernel decision(int steps) {
+Kernel decision(int steps, couav::config::Network network) {
   struct State {
+    explicit State(const couav::config::Config& c) : cfg(c) {}
+    couav::config::Config cfg;
     couav::planners::GreedyPolicy greedy;
-    couav::world::World world{kConfig, {.information = greedy.information()}};
-    couav::agents::DecisionEncoder encoder{kConfig, kConfig.rl.candidates};
-    couav::rl::DiscreteSac sac{encoder.obs_dim(), 0, encoder.num_actions(), kConfig.rl, 1};
+    couav::world::World world{cfg, {.information = greedy.information()}};
+    couav::agents::DecisionEncoder encoder{cfg, cfg.rl.candidates};
+    couav::rl::DiscreteSac sac{encoder.obs_dim(),           0, encoder.num_actions(), cfg.rl, 1,
+                               couav::agents::kSlotFeatures};
     couav::util::Rng rng{2};
     std::vector<float> features = std::vector<float>(static_cast<std::size_t>(encoder.obs_dim()));
     std::vector<std::uint8_t> mask =
         std::vector<std::uint8_t>(static_cast<std::size_t>(encoder.num_actions()));
     std::vector<int> slots = std::vector<int>(static_cast<std::size_t>(encoder.candidates()));
   };
-  auto s = std::make_shared<State>();
+  auto s = std::make_shared<State>(with_network(network));
   s->world.reset(3);
   std::vector<couav::world::Action> actions;
   for (int i = 0;
@@ -97,7 +115,7 @@ Kernel decision(int steps) {
     s->world.step(actions);
   }
   const int at = s->world.observations()[0].step;
-  return {"Decision/step" + std::to_string(steps),
+  return {kernel_name(network, "Decision/step" + std::to_string(steps)),
           "encode + masked action, station 0's first deciding UAV at step " + std::to_string(at) +
               " of a 110-task round",
           couav::bench::whole([s] {
@@ -122,6 +140,10 @@ int main(int argc, char** argv) {
               << "), which is ten times slower; install libopenblas0-pthread (scripts/setup.sh)\n";
     return 3;
   }
-  return couav::bench::main(argc, argv, {decision(0), decision(20), sac_update(), dqn_update()},
-                            401);  // the updates' memory traffic makes them the noisiest kernels
+  using couav::config::Network;
+  return couav::bench::main(
+      argc, argv,
+      {decision(0, Network::kMlp), decision(20, Network::kMlp), sac_update(Network::kMlp),
+       dqn_update(), decision(20, Network::kSlots), sac_update(Network::kSlots)},
+      401);  // the updates' memory traffic makes them the noisiest kernels
 }

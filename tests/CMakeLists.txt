@@ -11,6 +11,7 @@ couav_add_test(config_test LABEL unit SOURCES unit/config_test.cpp DEPS couav::c
 couav_add_test(world_test LABEL unit SOURCES unit/world_test.cpp DEPS couav::planners)
 couav_add_test(invariants_test LABEL unit SOURCES unit/invariants_test.cpp DEPS couav::planners)
 couav_add_test(rl_test LABEL unit SOURCES unit/rl_test.cpp DEPS couav::rl_torch)
+couav_add_test(networks_test LABEL unit SOURCES unit/networks_test.cpp DEPS couav::rl_torch)
 couav_add_test(agents_test LABEL unit SOURCES unit/agents_test.cpp DEPS couav::agents couav::knowledge couav::util)
 couav_add_test(learning_test LABEL integration SOURCES integration/learning_test.cpp DEPS couav::agents couav::planners)
 couav_add_test(planners_test LABEL unit SOURCES unit/planners_test.cpp DEPS couav::planners)

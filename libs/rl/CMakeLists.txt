@@ -2,7 +2,7 @@
 # PRIVATE dependency of couav_rl's sources; its public header agents.hpp has no torch types.
 # losses.hpp (torch) is for the rl sources and their tests only.
 couav_add_library(rl
-  SOURCES src/replay_buffer.cpp src/agents.cpp src/losses.cpp src/adam.cpp
+  SOURCES src/replay_buffer.cpp src/agents.cpp src/losses.cpp src/adam.cpp src/networks.cpp
   PUBLIC_DEPS couav::config couav::util
   PRIVATE_DEPS ${TORCH_LIBRARIES} ${CMAKE_DL_LIBS})
 # torch's headers trip -Wshadow and friends: treat them as system headers.

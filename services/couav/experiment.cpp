@@ -35,13 +35,13 @@ constexpr std::string_view kUsage =
     R"(usage: couav experiment (--preset NAME | --plan FILE) [options]
 
 presets:
-  quickstart     CoUAV-Pro, SAC, MASAC, DQN (60 training episodes), GA, RND and the ALNS reference
-                 at |Tk| = 110, 10 evaluation episodes each, and the MILP gaps on 5 small
-                 instances (about two minutes on 2 cores)
-  paper          the six methods and the ALNS reference at |Tk| = 110, 150, 170; learners trained
-                 for 400 episodes with 5 seeds each (models saved); 50 held-out evaluation
-                 scenarios per scale, the same for every method and seed; MILP gaps on 10 small
-                 instances
+  quickstart     CoUAV-Pro, SAC, MASAC, DQN (60 training episodes), GA, RND and the ALNS
+                 references (the §IV objective's and the reward's) at |Tk| = 110, 10 evaluation
+                 episodes each, and the MILP gaps on 5 small instances (about two minutes)
+  paper          the six methods and the two ALNS references at |Tk| = 110, 150, 170; learners
+                 trained for 400 episodes with 5 seeds each (models saved); 50 held-out
+                 evaluation scenarios per scale, the same for every method and seed; MILP gaps
+                 on 10 small instances, with learners trained there too (in distribution)
   paper-quick    the paper preset at |Tk| = 110 only, with 3 seeds
   latency-sweep  CoUAV-Pro under the GEO, MEO and LEO link profiles, loss 0 / 10 / 30 % (GEO) and
                  T0 in {1, 5, 10, 20, 50} (GEO), with MASAC (no link) and SAC (every step)

@@ -35,7 +35,7 @@ std::vector<std::uint64_t> first_seeds(int n) {
 
 void add_paper_units(ExperimentPlan& plan, const std::vector<int>& scales, int train, int eval) {
   for (int scale : scales) {
-    for (const char* m : {"couav-pro", "sac", "masac", "dqn", "ga", "rnd", "alns"}) {
+    for (const char* m : {"couav-pro", "sac", "masac", "dqn", "ga", "rnd", "alns", "alns-reward"}) {
       plan.units.push_back(unit(m, scale, train, eval));
     }
   }

@@ -128,9 +128,10 @@ struct Learner::Impl {
       const std::uint64_t agent_seed = util::stream_seed(seed, 100U + agent_station);
       rngs.emplace_back(seed, 0x4C524EU + agent_station);
       if (method == Method::kDqn) {
-        dqn.emplace_back(encoder.obs_dim(), encoder.num_actions(), c.rl, agent_seed);
+        dqn.emplace_back(encoder.obs_dim(), encoder.num_actions(), c.rl, agent_seed, kSlotFeatures);
       } else {
-        sac.emplace_back(encoder.obs_dim(), extra_dim, encoder.num_actions(), c.rl, agent_seed);
+        sac.emplace_back(encoder.obs_dim(), extra_dim, encoder.num_actions(), c.rl, agent_seed,
+                         kSlotFeatures);
       }
       buffers.emplace_back(static_cast<std::size_t>(c.rl.replay_capacity), encoder.obs_dim(),
                            extra_dim, encoder.num_actions());

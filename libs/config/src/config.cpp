@@ -29,6 +29,14 @@ std::string to_string(LinkMode mode) {
   return "unknown";
 }
 
+std::string to_string(Network network) {
+  switch (network) {
+    case Network::kMlp: return "mlp";
+    case Network::kSlots: return "slots";
+  }
+  return "unknown";
+}
+
 std::string to_string(LossModel model) {
   switch (model) {
     case LossModel::kNone: return "none";

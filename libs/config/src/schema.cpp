@@ -304,6 +304,9 @@ constexpr Field kFields[] = {
    "paper §VI-B (models saved after 400 episodes)", "training episodes (rounds)"},
   {"rl.threads", &in<&Config::rl, &Rl::threads>, 1, 256, "count",
    "design decision (fixed for determinism)", "torch intra-op threads"},
+  {"rl.network", EnumChoice<&in<&Config::rl, &Rl::network>, kNetworks>::kRef, 0, 0, "-",
+   "design decision (docs/LEARNING.md; mlp reproduces the paper)",
+   "the learners' networks: mlp over the flat observation, or slots (one scorer shared by every candidate)"},
 
   {"planners.ga_population", &in<&Config::planners, &Pl::ga_population>, 2, 100000, "count",
    "design decision (docs/PLANNERS.md)", "GA: individuals, each a per-round allocation plan"},

@@ -15,16 +15,16 @@
 
 #include "adam.hpp"
 #include "couav/rl/losses.hpp"
+#include "networks.hpp"
 
 namespace couav::rl {
 namespace {
 
-torch::nn::Sequential make_mlp(int in, int hidden, int out) {
-  // In-place ReLU: addmm's backward does not need its output, so it may be overwritten.
-  const auto relu = torch::nn::ReLUOptions().inplace(true);
-  return torch::nn::Sequential(torch::nn::Linear(in, hidden), torch::nn::ReLU(relu),
-                               torch::nn::Linear(hidden, hidden), torch::nn::ReLU(relu),
-                               torch::nn::Linear(hidden, out));
+// The rows an agent sees: with slot_features > 0, obs = context + (actions - 1) slots.
+InputLayout layout_of(int obs, int extra, int actions, int slot_features) {
+  const int slots = actions - 1;
+  if (slot_features <= 0) return {obs, slots, 0, extra};
+  return {obs - slots * slot_features, slots, slot_features, extra};
 }
 
 torch::Tensor rows(const std::vector<float>& data, int batch, int width) {
@@ -157,15 +157,18 @@ struct DiscreteSac::Impl {
   std::unique_ptr<MultiTensorAdam> optimiser;
   std::vector<torch::Tensor> critic_params, critic_target_params;
 
-  Impl(int obs, int extra, int actions, const config::RlParams& p, std::uint64_t seed)
+  Impl(int obs, int extra, int actions, const config::RlParams& p, std::uint64_t seed,
+       int slot_features)
       : obs_dim(obs), extra_dim(extra), num_actions(actions), params(p) {
+    const InputLayout actor_in = layout_of(obs, 0, actions, slot_features);
+    const InputLayout critic_in = layout_of(obs, extra, actions, slot_features);
     const std::lock_guard seeded(torch_shared_state_mutex());
     torch::manual_seed(seed);
-    actor = make_mlp(obs, p.hidden_units, actions);
-    q1 = make_mlp(obs + extra, p.hidden_units, actions);
-    q2 = make_mlp(obs + extra, p.hidden_units, actions);
-    q1_target = make_mlp(obs + extra, p.hidden_units, actions);
-    q2_target = make_mlp(obs + extra, p.hidden_units, actions);
+    actor = make_network(p.network, actor_in, p.hidden_units);
+    q1 = make_network(p.network, critic_in, p.hidden_units);
+    q2 = make_network(p.network, critic_in, p.hidden_units);
+    q1_target = make_network(p.network, critic_in, p.hidden_units);
+    q2_target = make_network(p.network, critic_in, p.hidden_units);
     copy_parameters(*q1_target, *q1);
     copy_parameters(*q2_target, *q2);
     for (auto& t : q1_target->parameters()) t.set_requires_grad(false);
@@ -191,8 +194,8 @@ struct DiscreteSac::Impl {
 };
 
 DiscreteSac::DiscreteSac(int obs_dim, int extra_dim, int num_actions,
-                         const config::RlParams& params, std::uint64_t seed)
-    : impl_(std::make_unique<Impl>(obs_dim, extra_dim, num_actions, params, seed)) {}
+                         const config::RlParams& params, std::uint64_t seed, int slot_features)
+    : impl_(std::make_unique<Impl>(obs_dim, extra_dim, num_actions, params, seed, slot_features)) {}
 DiscreteSac::~DiscreteSac() = default;
 DiscreteSac::DiscreteSac(DiscreteSac&&) noexcept = default;
 DiscreteSac& DiscreteSac::operator=(DiscreteSac&&) noexcept = default;
@@ -366,20 +369,22 @@ struct Dqn::Impl {
   torch::nn::Sequential q, q_target;
   std::unique_ptr<MultiTensorAdam> opt;
 
-  Impl(int obs, int actions, const config::RlParams& p, std::uint64_t seed)
+  Impl(int obs, int actions, const config::RlParams& p, std::uint64_t seed, int slot_features)
       : obs_dim(obs), num_actions(actions), params(p) {
+    const InputLayout in = layout_of(obs, 0, actions, slot_features);
     const std::lock_guard seeded(torch_shared_state_mutex());
     torch::manual_seed(seed);
-    q = make_mlp(obs, p.hidden_units, actions);
-    q_target = make_mlp(obs, p.hidden_units, actions);
+    q = make_network(p.network, in, p.hidden_units);
+    q_target = make_network(p.network, in, p.hidden_units);
     copy_parameters(*q_target, *q);
     for (auto& t : q_target->parameters()) t.set_requires_grad(false);
     opt = std::make_unique<MultiTensorAdam>(q->parameters(), p.dqn_lr);
   }
 };
 
-Dqn::Dqn(int obs_dim, int num_actions, const config::RlParams& params, std::uint64_t seed)
-    : impl_(std::make_unique<Impl>(obs_dim, num_actions, params, seed)) {}
+Dqn::Dqn(int obs_dim, int num_actions, const config::RlParams& params, std::uint64_t seed,
+         int slot_features)
+    : impl_(std::make_unique<Impl>(obs_dim, num_actions, params, seed, slot_features)) {}
 Dqn::~Dqn() = default;
 Dqn::Dqn(Dqn&&) noexcept = default;
 Dqn& Dqn::operator=(Dqn&&) noexcept = default;

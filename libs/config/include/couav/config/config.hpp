@@ -110,6 +110,12 @@ struct SharingParams {
 };
 
 /// Learning agents: discrete SAC (Christodoulou 2019) and DQN.
+/// The learners' networks (docs/LEARNING.md). kMlp: the paper's reproduction, two hidden layers
+/// over the flat observation. kSlots: one scorer shared by every candidate slot (DeepSets style),
+/// with a context of the UAV's features and the mean over the filled slots.
+enum class Network { kMlp, kSlots };
+inline constexpr std::array<Network, 2> kNetworks = {Network::kMlp, Network::kSlots};
+
 struct RlParams {
   int hidden_units = 256;   // two hidden layers of this width
   double actor_lr = 1e-3;   // Table I
@@ -130,6 +136,7 @@ struct RlParams {
   int dqn_epsilon_decay_decisions = 20000;
   int episodes = 400;  // paper §VI-B: models saved after 400 episodes
   int threads = 1;     // torch intra-op threads (fixed for determinism)
+  Network network = Network::kMlp;
 };
 
 /// Classical planners (libs/planners, docs/PLANNERS.md): GA of paper §VI-A, the ALNS routing
@@ -219,6 +226,7 @@ std::string to_string(Density density);
 std::string to_string(SatelliteProfile profile);
 std::string to_string(LinkMode mode);
 std::string to_string(LossModel model);
+std::string to_string(Network network);
 /// The value named `name` ("geo", "wall_clock", "gilbert_elliott"), or nullopt.
 std::optional<SatelliteProfile> satellite_profile_from_string(std::string_view name);
 std::optional<LinkMode> link_mode_from_string(std::string_view name);

@@ -30,8 +30,11 @@ class DiscreteSac {
  public:
   /// obs_dim: actor and critic input; extra_dim: additional critic-only input (CoUAV-Pro's
   /// other-agent information, zero when absent); the last action index is "return".
+  /// slot_features > 0: the observation is context features, then num_actions - 1 candidate
+  /// slots of slot_features each (the first 1 for a filled slot), which params.network = slots
+  /// needs (std::invalid_argument without it).
   DiscreteSac(int obs_dim, int extra_dim, int num_actions, const config::RlParams& params,
-              std::uint64_t seed);
+              std::uint64_t seed, int slot_features = 0);
   ~DiscreteSac();
   DiscreteSac(DiscreteSac&&) noexcept;
   DiscreteSac& operator=(DiscreteSac&&) noexcept;
@@ -70,7 +73,9 @@ struct DqnStats {
 
 class Dqn {
  public:
-  Dqn(int obs_dim, int num_actions, const config::RlParams& params, std::uint64_t seed);
+  /// slot_features: as for DiscreteSac.
+  Dqn(int obs_dim, int num_actions, const config::RlParams& params, std::uint64_t seed,
+      int slot_features = 0);
   ~Dqn();
   Dqn(Dqn&&) noexcept;
   Dqn& operator=(Dqn&&) noexcept;

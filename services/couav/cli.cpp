@@ -1,6 +1,6 @@
 #include "cli.hpp"
 
-#include <charconv>
+#include <limits>
 #include <memory>
 #include <ostream>
 #include <stdexcept>
@@ -14,6 +14,7 @@
 #include "couav/util/table.hpp"
 #include "couav/world/policy.hpp"
 #include "experiment.hpp"
+#include "service_options.hpp"
 #include "services_cli.hpp"
 
 namespace couav::cli {
@@ -66,19 +67,8 @@ struct Options {
   int rounds = 0;  // 0: the command's default
 };
 
-class UsageError : public std::runtime_error {
- public:
-  using std::runtime_error::runtime_error;
-};
-
 int parse_positive(std::string_view text, std::string_view flag) {
-  int value = 0;
-  const auto [end, ec] = std::from_chars(text.data(), text.data() + text.size(), value);
-  if (ec != std::errc{} || end != text.data() + text.size() || value <= 0) {
-    throw UsageError(std::string(flag) + ": expected a positive integer, got '" +
-                     std::string(text) + "'");
-  }
-  return value;
+  return parse_number<int>(text, flag, 1, std::numeric_limits<int>::max());
 }
 
 Options parse(std::span<const std::string_view> args) {

@@ -11,6 +11,7 @@
 #include <exception>
 #include <filesystem>
 #include <iostream>
+#include <limits>
 #include <mutex>
 #include <set>
 #include <sstream>
@@ -22,6 +23,7 @@
 #include "couav/util/files.hpp"
 #include "couav/util/table.hpp"
 #include "experiment_unit.hpp"
+#include "service_options.hpp"
 
 #ifndef COUAV_SOURCE_DIR
 #define COUAV_SOURCE_DIR "."
@@ -59,11 +61,6 @@ options:
   --quiet              no progress line
 )";
 
-class UsageError : public std::runtime_error {
- public:
-  using std::runtime_error::runtime_error;
-};
-
 struct Options {
   std::string preset;
   std::string plan_file;
@@ -80,16 +77,7 @@ struct Options {
 };
 
 int parse_count(std::string_view text, std::string_view flag, int min = 0) {
-  try {
-    std::size_t used = 0;
-    const int v = std::stoi(std::string(text), &used);
-    if (used != text.size() || v < min) throw std::invalid_argument("");
-    return v;
-  } catch (const std::exception&) {
-    throw UsageError(std::string(flag) + ": expected a count" +
-                     (min > 0 ? " of at least " + std::to_string(min) : std::string()) + ", got '" +
-                     std::string(text) + "'");
-  }
+  return parse_number<int>(text, flag, min, std::numeric_limits<int>::max());
 }
 
 Options parse(std::span<const std::string_view> args) {

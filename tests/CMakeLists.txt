@@ -19,6 +19,7 @@ couav_add_test(metrics_collector_test LABEL unit SOURCES unit/metrics_collector_
 couav_add_test(services_core_test LABEL unit SOURCES unit/services_core_test.cpp DEPS couav::fleet_sim_core
   couav::station_agent_core couav::fleet_sim_lockstep couav::methods couav::agents)
 couav_add_test(lifecycle_test LABEL unit SOURCES unit/lifecycle_test.cpp DEPS couav::service)
+couav_add_test(managed_node_test LABEL unit SOURCES unit/managed_node_test.cpp DEPS couav::service couav::transport)
 couav_add_test(transport_test LABEL unit SOURCES unit/transport_test.cpp DEPS couav::transport couav::msgs couav::control_proto)
 couav_add_test(satellite_link_test LABEL unit SOURCES unit/satellite_link_test.cpp DEPS couav::satellite_link_core)
 couav_add_test(services_test LABEL integration SOURCES integration/services_test.cpp DEPS couav::cli couav::agents couav::methods couav::transport)

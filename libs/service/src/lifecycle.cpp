@@ -117,12 +117,6 @@ void WorkerThread::stop() {
   if (worker.joinable()) worker.join();
 }
 
-void wait_until_done(const Lifecycle& lifecycle, const std::atomic<bool>& finished) {
-  while (!finished && lifecycle.state() != State::kFinalized) {
-    std::this_thread::sleep_for(std::chrono::milliseconds(100));
-  }
-}
-
 grpc::Status status_of(const std::exception& error) {
   if (dynamic_cast<const std::invalid_argument*>(&error) != nullptr) {
     return {grpc::StatusCode::INVALID_ARGUMENT, error.what()};

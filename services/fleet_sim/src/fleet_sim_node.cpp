@@ -16,7 +16,7 @@
 #include "couav/config/loader.hpp"
 #include "couav/fleet_sim/fleet_sim.hpp"
 #include "couav/methods/methods.hpp"
-#include "couav/service/lifecycle.hpp"
+#include "couav/service/managed_node.hpp"
 #include "couav/transport/dds.hpp"
 #include "couav/transport/grpc.hpp"
 
@@ -175,10 +175,8 @@ struct StepTimings {
 
 }  // namespace
 
-struct FleetSimNode::Impl {
+struct FleetSimNode::Impl final : service::ManagedNode {
   NodeOptions options;
-  service::Lifecycle lifecycle;
-  transport::Participant participant;
   transport::Writer<msg::Clock> clock_writer;
   std::vector<std::unique_ptr<transport::Writer<msg::Observation>>> observation_writers;
   transport::Writer<msg::GlobalObservation> global_writer;
@@ -206,21 +204,20 @@ struct FleetSimNode::Impl {
   std::mutex thread_mutex;
   std::thread run_thread;
   bool stopping = false;
-  bool shut_down = false;
-  std::once_flag stop_once;
   int run_counter = 0;
 
   class RunControlService;
   std::unique_ptr<RunControlService> run_control;
-  std::unique_ptr<service::LifecycleService> lifecycle_service;
-  std::optional<transport::GrpcServer> server;
 
   explicit Impl(NodeOptions o);
-  ~Impl() { stop(); }
+  ~Impl() override { stop(); }
 
-  // Idempotent, and a second caller (a signal's thread and the destructor) waits for the first.
-  void stop() {
-    std::call_once(stop_once, [this] {
+  void on_deactivate() override { stop_run = true; }
+  void on_shutdown() override { stop_run = true; }
+
+  // Ends a run in progress and joins its thread; no run starts after it (ManagedNode::stop).
+  void on_stop() override {
+    {
       std::thread last;
       {
         // Both under the lock, as in service::WorkerThread::stop: a Start between a stop_run
@@ -231,11 +228,9 @@ struct FleetSimNode::Impl {
         last = std::move(run_thread);
       }
       if (last.joinable()) last.join();
-      if (server) server->shutdown();
-      const std::lock_guard lock(mutex);
-      shut_down = true;
-      changed.notify_all();
-    });
+    }
+    const std::lock_guard lock(mutex);
+    changed.notify_all();
   }
 
   void set_state(control::RunState s, std::string message = {}) {
@@ -246,11 +241,11 @@ struct FleetSimNode::Impl {
   }
 
   std::string start(const control::StartRequest& request) {
-    if (lifecycle.state() != service::State::kActive) {
+    if (lifecycle().state() != service::State::kActive) {
       throw std::logic_error("Start needs the fleet_sim active (it is " +
-                             service::to_string(lifecycle.state()) + ")");
+                             service::to_string(lifecycle().state()) + ")");
     }
-    config::Config cfg = lifecycle.config();
+    config::Config cfg = lifecycle().config();
     RunSpec s;
     try {
       s.method = methods::method_info(request.method()).name;
@@ -644,27 +639,23 @@ class FleetSimNode::Impl::RunControlService final : public control::RunControl::
 
   grpc::Status Configure(grpc::ServerContext* /*context*/, const control::ConfigureRequest* request,
                          control::ConfigureReply* reply) override {
-    try {
-      if (impl_.lifecycle.state() == service::State::kActive) impl_.lifecycle.deactivate();
-      if (impl_.lifecycle.state() == service::State::kInactive) impl_.lifecycle.cleanup();
-      impl_.lifecycle.configure(request->config_yaml(),
-                                {request->overrides().begin(), request->overrides().end()});
-      impl_.lifecycle.activate();
-      reply->set_effective_config_yaml(config::dump_yaml(impl_.lifecycle.config()));
+    return service::guarded([&] {
+      if (impl_.lifecycle().state() == service::State::kActive) impl_.lifecycle().deactivate();
+      if (impl_.lifecycle().state() == service::State::kInactive) impl_.lifecycle().cleanup();
+      impl_.lifecycle().configure(request->config_yaml(),
+                                  {request->overrides().begin(), request->overrides().end()});
+      impl_.lifecycle().activate();
+      reply->set_effective_config_yaml(config::dump_yaml(impl_.lifecycle().config()));
       return grpc::Status::OK;
-    } catch (const std::exception& e) {
-      return service::status_of(e);
-    }
+    });
   }
 
   grpc::Status Start(grpc::ServerContext* /*context*/, const control::StartRequest* request,
                      control::StartReply* reply) override {
-    try {
+    return service::guarded([&] {
       reply->set_run_id(impl_.start(*request));
       return grpc::Status::OK;
-    } catch (const std::exception& e) {
-      return service::status_of(e);
-    }
+    });
   }
 
   grpc::Status Stop(grpc::ServerContext* /*context*/, const control::StopRequest* request,
@@ -698,45 +689,27 @@ class FleetSimNode::Impl::RunControlService final : public control::RunControl::
 };
 
 FleetSimNode::Impl::Impl(NodeOptions o)
-    : options(std::move(o)),
-      lifecycle(
-          "fleet_sim", "fleet_sim",
-          {.on_configure =
-               [](const config::Config& cfg) { service::log_effective_config("fleet_sim", cfg); },
-           .on_activate = {},
-           .on_deactivate = [this] { stop_run = true; },
-           .on_cleanup = {},
-           .on_shutdown = [this] { stop_run = true; }}),
-      participant(options.domain_id,
-                  options.participant_profile.empty() ? transport::default_participant_profile()
-                                                      : options.participant_profile,
-                  transport::default_profiles_file(), "fleet_sim"),
-      clock_writer(participant, tp::kClock, options.lockstep_profile),
-      global_writer(participant, tp::kGlobalObservation, options.lockstep_profile),
-      actions_reader(participant, tp::kActions, options.lockstep_profile),
-      link_writer(participant, tp::kLinkRequest, options.lockstep_profile),
-      link_reader(participant, tp::kLinkResponse, options.lockstep_profile),
-      metrics_writer(participant, tp::kEpisodeMetrics, pr::kMetrics) {
+    : ManagedNode("fleet_sim", "fleet_sim", {o.domain_id, o.grpc_address, o.participant_profile}),
+      options(std::move(o)),
+      clock_writer(participant(), tp::kClock, options.lockstep_profile),
+      global_writer(participant(), tp::kGlobalObservation, options.lockstep_profile),
+      actions_reader(participant(), tp::kActions, options.lockstep_profile),
+      link_writer(participant(), tp::kLinkRequest, options.lockstep_profile),
+      link_reader(participant(), tp::kLinkResponse, options.lockstep_profile),
+      metrics_writer(participant(), tp::kEpisodeMetrics, pr::kMetrics) {
   for (int g = 0; g < 4; ++g) {
     observation_writers.push_back(std::make_unique<transport::Writer<msg::Observation>>(
-        participant, observation_topic(g), options.lockstep_profile));
+        participant(), observation_topic(g), options.lockstep_profile));
   }
   run_control = std::make_unique<RunControlService>(*this);
-  lifecycle_service = std::make_unique<service::LifecycleService>(lifecycle);
-  server.emplace(transport::start_server(options.grpc_address, *run_control, *lifecycle_service));
+  start_serving({run_control.get()});
 }
 
 FleetSimNode::FleetSimNode(NodeOptions options)
     : impl_(std::make_unique<Impl>(std::move(options))) {}
 FleetSimNode::~FleetSimNode() = default;
-int FleetSimNode::grpc_port() const { return impl_->server->port(); }
+int FleetSimNode::grpc_port() const { return impl_->grpc_port(); }
 void FleetSimNode::stop() { impl_->stop(); }
-void FleetSimNode::wait() {
-  std::unique_lock lock(impl_->mutex);
-  // Polled as well as notified: a Lifecycle shutdown arrives on a gRPC thread.
-  while (!impl_->shut_down && impl_->lifecycle.state() != service::State::kFinalized) {
-    impl_->changed.wait_for(lock, std::chrono::milliseconds(100));
-  }
-}
+void FleetSimNode::wait() { impl_->wait(); }
 
 }  // namespace couav::fleet_sim

@@ -10,7 +10,7 @@
 #include "couav/metrics_collector/export.hpp"
 #include "couav/metrics_collector/http_server.hpp"
 #include "couav/metrics_collector/store.hpp"
-#include "couav/service/lifecycle.hpp"
+#include "couav/service/managed_node.hpp"
 #include "couav/transport/dds.hpp"
 #include "couav/transport/grpc.hpp"
 
@@ -80,27 +80,21 @@ control::Phase phase_of(const std::string& phase) {
 
 }  // namespace
 
-struct MetricsCollectorNode::Impl {
+struct MetricsCollectorNode::Impl final : service::ManagedNode {
   NodeOptions options;
-  service::Lifecycle lifecycle;
   MetricsStore store;
   HttpServer http;
-  transport::Participant participant;
   transport::Reader<msg::EpisodeMetrics> episode_reader;
   transport::Reader<msg::TrainingMetrics> training_reader;
   transport::Reader<msg::LinkMetrics> link_reader;
-  std::once_flag stop_once;
   std::atomic<bool> draining{true};
-  std::atomic<bool> finished{false};
   std::thread worker;
 
   class QueryService;
   std::unique_ptr<QueryService> query_service;
-  std::unique_ptr<service::LifecycleService> lifecycle_service;
-  std::optional<transport::GrpcServer> server;
 
   explicit Impl(NodeOptions o);
-  ~Impl() { stop(); }
+  ~Impl() override { stop(); }
 
   static HttpServerOptions http_options(const std::string& address) {
     HttpServerOptions h;
@@ -154,15 +148,11 @@ struct MetricsCollectorNode::Impl {
     for (const auto& e : result.errors) std::cerr << "metrics_collector: " << e << "\n";
   }
 
-  // Idempotent, and a second caller (a signal's thread and the destructor) waits for the first.
-  void stop() {
-    std::call_once(stop_once, [this] {
-      draining = false;
-      if (worker.joinable()) worker.join();
-      http.stop();
-      if (server) server->shutdown();
-      finished = true;
-    });
+  // The samples still queued are stored before the thread ends.
+  void on_stop() override {
+    draining = false;
+    if (worker.joinable()) worker.join();
+    http.stop();
   }
 };
 
@@ -350,38 +340,31 @@ class MetricsCollectorNode::Impl::QueryService final : public control::MetricsQu
 };
 
 MetricsCollectorNode::Impl::Impl(NodeOptions o)
-    : options(std::move(o)),
-      lifecycle("metrics_collector", "metrics_collector",
-                {.on_configure =
-                     [](const config::Config& cfg) {
-                       service::log_effective_config("metrics_collector", cfg);
-                     },
-                 .on_activate = {},
-                 .on_deactivate = {},
-                 .on_cleanup = {},
-                 .on_shutdown = {}}),
+    : ManagedNode("metrics_collector", "metrics_collector",
+                  {o.domain_id, o.grpc_address, o.participant_profile}),
+      options(std::move(o)),
       store(StoreOptions{.path = options.database_path}),
       http(http_options(options.http_address), [this] { return render_prometheus(store); }),
-      participant(options.domain_id,
-                  options.participant_profile.empty() ? transport::default_participant_profile()
-                                                      : options.participant_profile,
-                  transport::default_profiles_file(), "metrics_collector"),
-      episode_reader(participant, tp::kEpisodeMetrics, pr::kMetrics),
-      training_reader(participant, tp::kTrainingMetrics, pr::kMetrics),
-      link_reader(participant, tp::kLinkMetrics, pr::kMetrics) {
+      episode_reader(participant(), tp::kEpisodeMetrics, pr::kMetrics),
+      training_reader(participant(), tp::kTrainingMetrics, pr::kMetrics),
+      link_reader(participant(), tp::kLinkMetrics, pr::kMetrics) {
   http.start();
   worker = std::thread([this] { serve(); });
   query_service = std::make_unique<QueryService>(*this);
-  lifecycle_service = std::make_unique<service::LifecycleService>(lifecycle);
-  server.emplace(transport::start_server(options.grpc_address, *query_service, *lifecycle_service));
+  try {
+    start_serving({query_service.get()});
+  } catch (...) {
+    on_stop();  // a busy port: the drain thread must not outlive a node never built
+    throw;
+  }
 }
 
 MetricsCollectorNode::MetricsCollectorNode(NodeOptions options)
     : impl_(std::make_unique<Impl>(std::move(options))) {}
 MetricsCollectorNode::~MetricsCollectorNode() = default;
-int MetricsCollectorNode::grpc_port() const { return impl_->server->port(); }
+int MetricsCollectorNode::grpc_port() const { return impl_->grpc_port(); }
 int MetricsCollectorNode::http_port() const { return impl_->http.port(); }
 void MetricsCollectorNode::stop() { impl_->stop(); }
-void MetricsCollectorNode::wait() { service::wait_until_done(impl_->lifecycle, impl_->finished); }
+void MetricsCollectorNode::wait() { impl_->wait(); }
 
 }  // namespace couav::metrics_collector

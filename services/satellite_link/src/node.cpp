@@ -8,7 +8,7 @@
 #include <tuple>
 
 #include "couav/satellite_link/satellite_link.hpp"
-#include "couav/service/lifecycle.hpp"
+#include "couav/service/managed_node.hpp"
 #include "couav/transport/dds.hpp"
 #include "couav/transport/grpc.hpp"
 #include "couav/util/rng.hpp"
@@ -34,10 +34,8 @@ void fill_fields(const std::vector<ImpairmentInfo>& infos,
 
 }  // namespace
 
-struct SatelliteLinkNode::Impl {
+struct SatelliteLinkNode::Impl final : service::ManagedNode {
   NodeOptions options;
-  service::Lifecycle lifecycle;
-  transport::Participant participant;
   transport::Reader<msg::LinkRequest> request_reader;
   transport::Writer<msg::LinkResponse> response_writer;
   transport::Writer<msg::LinkMetrics> metrics_writer;
@@ -47,41 +45,29 @@ struct SatelliteLinkNode::Impl {
   std::unique_ptr<SatelliteLink> link;
   std::tuple<std::string, int, std::uint32_t> round{"", -1, 0};  // (run, phase, episode)
   int last_step = -1;
-  std::once_flag stop_once;
-  std::atomic<bool> finished{false};
   service::WorkerThread worker;
 
   class ControlService;
   std::unique_ptr<ControlService> control_service;
-  std::unique_ptr<service::LifecycleService> lifecycle_service;
-  std::optional<transport::GrpcServer> server;
 
   explicit Impl(NodeOptions o);
-  ~Impl() { stop(); }
+  ~Impl() override { stop(); }
 
-  void configure(const config::Config& c) {
+  void on_configure(const config::Config& c) override {
     auto fresh = std::make_unique<SatelliteLink>(c);
-    service::log_effective_config("satellite_link", c);
+    ManagedNode::on_configure(c);
     const std::lock_guard lock(mutex);
     cfg = c;
     link = std::move(fresh);
     round = {"", -1, 0};
   }
 
-  void activate() {
+  void on_activate() override {
     worker.start([this] { serve(); });
   }
-
-  void deactivate() { worker.stop(); }
-
-  // Idempotent, and a second caller (a signal's thread and the destructor) waits for the first.
-  void stop() {
-    std::call_once(stop_once, [this] {
-      deactivate();
-      if (server) server->shutdown();
-      finished = true;
-    });
-  }
+  void on_deactivate() override { worker.stop(); }
+  void on_shutdown() override { worker.request_stop(); }
+  void on_stop() override { worker.stop(); }
 
   msg::LinkResponse handle(const msg::LinkRequest& request) {
     const std::lock_guard lock(mutex);
@@ -274,35 +260,25 @@ class SatelliteLinkNode::Impl::ControlService final : public control::SatelliteC
 };
 
 SatelliteLinkNode::Impl::Impl(NodeOptions o)
-    : options(std::move(o)),
-      lifecycle("satellite_link", "satellite_link",
-                {.on_configure = [this](const config::Config& c) { configure(c); },
-                 .on_activate = [this] { activate(); },
-                 .on_deactivate = [this] { deactivate(); },
-                 .on_cleanup = {},
-                 .on_shutdown = [this] { worker.request_stop(); }}),
-      participant(options.domain_id,
-                  options.participant_profile.empty() ? transport::default_participant_profile()
-                                                      : options.participant_profile,
-                  transport::default_profiles_file(), "satellite_link"),
-      request_reader(participant, tp::kLinkRequest, options.lockstep_profile),
-      response_writer(participant, tp::kLinkResponse, options.lockstep_profile),
-      metrics_writer(participant, tp::kLinkMetrics, pr::kMetrics) {
+    : ManagedNode("satellite_link", "satellite_link",
+                  {o.domain_id, o.grpc_address, o.participant_profile}),
+      options(std::move(o)),
+      request_reader(participant(), tp::kLinkRequest, options.lockstep_profile),
+      response_writer(participant(), tp::kLinkResponse, options.lockstep_profile),
+      metrics_writer(participant(), tp::kLinkMetrics, pr::kMetrics) {
   control_service = std::make_unique<ControlService>(*this);
-  lifecycle_service = std::make_unique<service::LifecycleService>(lifecycle);
-  server.emplace(
-      transport::start_server(options.grpc_address, *control_service, *lifecycle_service));
+  start_serving({control_service.get()});
 }
 
 SatelliteLinkNode::SatelliteLinkNode(NodeOptions options)
     : impl_(std::make_unique<Impl>(std::move(options))) {}
 SatelliteLinkNode::~SatelliteLinkNode() = default;
-int SatelliteLinkNode::grpc_port() const { return impl_->server->port(); }
+int SatelliteLinkNode::grpc_port() const { return impl_->grpc_port(); }
 bool SatelliteLinkNode::wait_for_peers(std::chrono::milliseconds timeout) const {
   return impl_->request_reader.wait_for_matched(1, timeout) &&
          impl_->response_writer.wait_for_matched(1, timeout);
 }
 void SatelliteLinkNode::stop() { impl_->stop(); }
-void SatelliteLinkNode::wait() { service::wait_until_done(impl_->lifecycle, impl_->finished); }
+void SatelliteLinkNode::wait() { impl_->wait(); }
 
 }  // namespace couav::satellite_link

@@ -11,7 +11,7 @@
 #include <stdexcept>
 #include <thread>
 
-#include "couav/service/lifecycle.hpp"
+#include "couav/service/managed_node.hpp"
 #include "couav/station_agent/station_agent.hpp"
 #include "couav/transport/dds.hpp"
 #include "couav/transport/grpc.hpp"
@@ -93,11 +93,8 @@ GlobalObservationData from_msg(const msg::GlobalObservation& m) {
 
 }  // namespace
 
-struct StationAgentNode::Impl {
+struct StationAgentNode::Impl final : service::ManagedNode {
   NodeOptions options;
-  std::string name;
-  service::Lifecycle lifecycle;
-  transport::Participant participant;
   std::optional<transport::Reader<msg::Observation>> observation_reader;
   std::optional<transport::Reader<msg::GlobalObservation>> global_reader;
   transport::Writer<msg::Actions> actions_writer;
@@ -111,43 +108,31 @@ struct StationAgentNode::Impl {
   std::uint64_t decisions = 0;
   double compute_us_sum = 0.0;
   std::uint64_t observations = 0;
-  std::once_flag stop_once;
-  std::atomic<bool> finished{false};
   service::WorkerThread worker;
 
   class ControlService;
   std::unique_ptr<ControlService> control_service;
-  std::unique_ptr<service::LifecycleService> lifecycle_service;
-  std::optional<transport::GrpcServer> server;
 
   explicit Impl(NodeOptions o);
-  ~Impl() { stop(); }
+  ~Impl() override { stop(); }
 
   static std::string participant_name_of(const NodeOptions& o) {
     return o.station < 0 ? "station_agent/central" : "station_agent/" + std::to_string(o.station);
   }
 
-  void configure(const config::Config& cfg) {
+  void on_configure(const config::Config& cfg) override {
     auto fresh = std::make_unique<StationAgent>(cfg, options.method, options.station, cfg.seed);
-    service::log_effective_config(name, cfg);
+    ManagedNode::on_configure(cfg);
     const std::lock_guard lock(mutex);
     agent = std::move(fresh);
   }
 
-  void activate() {
+  void on_activate() override {
     worker.start([this] { serve(); });
   }
-
-  void deactivate() { worker.stop(); }
-
-  // Idempotent, and a second caller (a signal's thread and the destructor) waits for the first.
-  void stop() {
-    std::call_once(stop_once, [this] {
-      deactivate();
-      if (server) server->shutdown();
-      finished = true;
-    });
-  }
+  void on_deactivate() override { worker.stop(); }
+  void on_shutdown() override { worker.request_stop(); }
+  void on_stop() override { worker.stop(); }
 
   template <class T>
   void answer(const T& m, const std::function<std::vector<world::Action>(StationAgent&)>& act) {
@@ -161,7 +146,7 @@ struct StationAgentNode::Impl {
     try {
       actions = act(*agent);
     } catch (const std::invalid_argument& e) {
-      std::cerr << name << ": rejected an observation of step " << m.step() << ": " << e.what()
+      std::cerr << name() << ": rejected an observation of step " << m.step() << ": " << e.what()
                 << "\n";
       return;
     }
@@ -235,7 +220,7 @@ struct StationAgentNode::Impl {
           try {
             data = from_msg(m);
           } catch (const std::invalid_argument& e) {
-            std::cerr << name << ": " << e.what() << "\n";
+            std::cerr << name() << ": " << e.what() << "\n";
             continue;
           }
           answer(m, [&data](StationAgent& a) { return a.on_observation(data); });
@@ -314,7 +299,7 @@ class StationAgentNode::Impl::ControlService final : public control::StationCont
                          const control::GetStatusRequest* /*request*/,
                          control::StationStatus* reply) override {
     // The lifecycle's lock is taken before ours in its hooks: read its state first.
-    const auto state = impl_.lifecycle.state();
+    const auto state = impl_.lifecycle().state();
     const std::lock_guard lock(impl_.mutex);
     reply->set_station(impl_.options.station);
     reply->set_method(impl_.agent ? impl_.agent->method() : impl_.options.method);
@@ -337,38 +322,27 @@ class StationAgentNode::Impl::ControlService final : public control::StationCont
 };
 
 StationAgentNode::Impl::Impl(NodeOptions o)
-    : options(std::move(o)),
-      name(participant_name_of(options)),
-      lifecycle(name, "station_agent",
-                {.on_configure = [this](const config::Config& cfg) { configure(cfg); },
-                 .on_activate = [this] { activate(); },
-                 .on_deactivate = [this] { deactivate(); },
-                 .on_cleanup = {},
-                 .on_shutdown = [this] { worker.request_stop(); }}),
-      participant(options.domain_id,
-                  options.participant_profile.empty() ? transport::default_participant_profile()
-                                                      : options.participant_profile,
-                  transport::default_profiles_file(), name),
-      actions_writer(participant, tp::kActions, options.lockstep_profile),
-      training_writer(participant, tp::kTrainingMetrics, pr::kMetrics) {
+    : ManagedNode(participant_name_of(o), "station_agent",
+                  {o.domain_id, o.grpc_address, o.participant_profile}),
+      options(std::move(o)),
+      actions_writer(participant(), tp::kActions, options.lockstep_profile),
+      training_writer(participant(), tp::kTrainingMetrics, pr::kMetrics) {
   if (options.station >= 0) {
     observation_reader.emplace(
-        participant, std::string(tp::kObservation) + "/" + std::to_string(options.station),
+        participant(), std::string(tp::kObservation) + "/" + std::to_string(options.station),
         options.lockstep_profile);
   } else {
-    global_reader.emplace(participant, tp::kGlobalObservation, options.lockstep_profile);
+    global_reader.emplace(participant(), tp::kGlobalObservation, options.lockstep_profile);
   }
   control_service = std::make_unique<ControlService>(*this);
-  lifecycle_service = std::make_unique<service::LifecycleService>(lifecycle);
-  server.emplace(
-      transport::start_server(options.grpc_address, *control_service, *lifecycle_service));
+  start_serving({control_service.get()});
 }
 
 StationAgentNode::StationAgentNode(NodeOptions options)
     : impl_(std::make_unique<Impl>(std::move(options))) {}
 StationAgentNode::~StationAgentNode() = default;
-int StationAgentNode::grpc_port() const { return impl_->server->port(); }
-std::string StationAgentNode::participant_name() const { return impl_->name; }
+int StationAgentNode::grpc_port() const { return impl_->grpc_port(); }
+std::string StationAgentNode::participant_name() const { return impl_->name(); }
 bool StationAgentNode::wait_for_peers(std::chrono::milliseconds timeout) const {
   const bool observations = impl_->observation_reader
                                 ? impl_->observation_reader->wait_for_matched(1, timeout)
@@ -376,6 +350,6 @@ bool StationAgentNode::wait_for_peers(std::chrono::milliseconds timeout) const {
   return observations && impl_->actions_writer.wait_for_matched(1, timeout);
 }
 void StationAgentNode::stop() { impl_->stop(); }
-void StationAgentNode::wait() { service::wait_until_done(impl_->lifecycle, impl_->finished); }
+void StationAgentNode::wait() { impl_->wait(); }
 
 }  // namespace couav::station_agent

@@ -97,10 +97,6 @@ class WorkerThread {
   std::thread thread_;
 };
 
-/// Blocks until `finished` is set or the lifecycle is finalized. Polled as well: a Lifecycle
-/// shutdown arrives on a gRPC thread.
-void wait_until_done(const Lifecycle& lifecycle, const std::atomic<bool>& finished);
-
 /// Maps an exception to a gRPC status: std::invalid_argument -> INVALID_ARGUMENT,
 /// std::logic_error -> FAILED_PRECONDITION, others -> INTERNAL; the message is kept.
 grpc::Status status_of(const std::exception& error);

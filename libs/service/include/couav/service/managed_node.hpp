@@ -1,0 +1,98 @@
+// The one base of every service node (ROS 2 rclcpp_lifecycle style): a DDS participant, the
+// managed-node lifecycle served over gRPC with the node's own services, an idempotent stop and
+// a wait. A node overrides the lifecycle hooks it needs and on_stop(); everything a node adds
+// to every service (validation, security, fault handling) goes here once.
+//
+// Construction and destruction order (the contract a derived node keeps):
+//   - the base constructor creates the participant; the derived constructor creates its
+//     readers, writers and services from participant(), then calls start_serving() last;
+//   - the derived destructor calls stop() first, while its members still exist (the base
+//     destructor's stop() is then a no-op).
+#pragma once
+
+#include <atomic>
+#include <cstdint>
+#include <exception>
+#include <initializer_list>
+#include <memory>
+#include <mutex>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "couav/service/lifecycle.hpp"
+#include "couav/transport/dds.hpp"
+#include "couav/transport/grpc.hpp"
+
+namespace couav::service {
+
+/// What every node is given: where its participant and its gRPC server live.
+struct NodeEndpoints {
+  std::uint32_t domain_id = 0;
+  std::string grpc_address = "127.0.0.1:0";  // port 0: pick one (grpc_port() tells)
+  std::string participant_profile;           // empty: $COUAV_DDS_PROFILE or couav_participant
+};
+
+class ManagedNode {
+ public:
+  /// `name`: the participant's name ("station_agent/2"); `role`: the service ("station_agent").
+  ManagedNode(std::string name, std::string role, const NodeEndpoints& endpoints);
+  virtual ~ManagedNode();
+  ManagedNode(const ManagedNode&) = delete;
+  ManagedNode& operator=(const ManagedNode&) = delete;
+
+  [[nodiscard]] const std::string& name() const { return name_; }
+  [[nodiscard]] int grpc_port() const;
+  /// Idempotent and callable from any thread; a second caller waits for the first. Runs
+  /// on_stop(), then shuts the gRPC server down.
+  void stop();
+  /// Blocks until the node is stopped or its lifecycle shut down (over gRPC).
+  void wait() const;
+  [[nodiscard]] bool stopped() const { return stopped_; }
+
+ protected:
+  /// The lifecycle's hooks (docs/SERVICES.md); each may throw std::invalid_argument (the
+  /// request was bad) or another std::exception (the state then stays as it was).
+  /// on_configure's default logs the effective configuration.
+  virtual void on_configure(const config::Config& cfg);
+  virtual void on_activate() {}
+  virtual void on_deactivate() {}
+  virtual void on_cleanup() {}
+  /// Must not block: it runs on a gRPC thread, and the process ends after it.
+  virtual void on_shutdown() {}
+  /// What stop() does before the server shuts down (end a run, join threads). Called once.
+  virtual void on_stop() {}
+
+  /// Starts the gRPC server with `services` and the Lifecycle service. Call once, last in the
+  /// derived constructor.
+  void start_serving(std::initializer_list<grpc::Service*> services);
+
+  [[nodiscard]] transport::Participant& participant() { return participant_; }
+  [[nodiscard]] Lifecycle& lifecycle() { return lifecycle_; }
+  [[nodiscard]] const Lifecycle& lifecycle() const { return lifecycle_; }
+
+ private:
+  std::string name_;
+  Lifecycle lifecycle_;
+  transport::Participant participant_;
+  std::unique_ptr<LifecycleService> lifecycle_service_;
+  std::string grpc_address_;
+  std::optional<transport::GrpcServer> server_;
+  std::once_flag stop_once_;
+  std::atomic<bool> stopped_{false};
+};
+
+/// An RPC's body with what it throws mapped to a gRPC status (status_of), the one place where
+/// an exception becomes a status; anything not a std::exception is INTERNAL.
+template <class Body>
+grpc::Status guarded(Body&& body) noexcept {
+  try {
+    return body();
+  } catch (const std::exception& e) {
+    return status_of(e);
+  } catch (...) {
+    return {grpc::StatusCode::INTERNAL, "unknown exception"};
+  }
+}
+
+}  // namespace couav::service

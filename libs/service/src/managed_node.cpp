@@ -1,0 +1,51 @@
+#include "couav/service/managed_node.hpp"
+
+#include <chrono>
+#include <thread>
+#include <utility>
+
+namespace couav::service {
+
+ManagedNode::ManagedNode(std::string name, std::string role, const NodeEndpoints& endpoints)
+    : name_(std::move(name)),
+      lifecycle_(name_, std::move(role),
+                 {.on_configure = [this](const config::Config& cfg) { on_configure(cfg); },
+                  .on_activate = [this] { on_activate(); },
+                  .on_deactivate = [this] { on_deactivate(); },
+                  .on_cleanup = [this] { on_cleanup(); },
+                  .on_shutdown = [this] { on_shutdown(); }}),
+      participant_(endpoints.domain_id,
+                   endpoints.participant_profile.empty() ? transport::default_participant_profile()
+                                                         : endpoints.participant_profile,
+                   transport::default_profiles_file(), name_),
+      grpc_address_(endpoints.grpc_address) {}
+
+ManagedNode::~ManagedNode() { stop(); }
+
+void ManagedNode::on_configure(const config::Config& cfg) { log_effective_config(name_, cfg); }
+
+void ManagedNode::start_serving(std::initializer_list<grpc::Service*> services) {
+  lifecycle_service_ = std::make_unique<LifecycleService>(lifecycle_);
+  std::vector<grpc::Service*> all(services);
+  all.push_back(lifecycle_service_.get());
+  server_.emplace(transport::start_server(grpc_address_, all));
+}
+
+int ManagedNode::grpc_port() const { return server_ ? server_->port() : 0; }
+
+void ManagedNode::stop() {
+  std::call_once(stop_once_, [this] {
+    on_stop();
+    if (server_) server_->shutdown();
+    stopped_ = true;
+  });
+}
+
+void ManagedNode::wait() const {
+  // Polled: a Lifecycle shutdown arrives on a gRPC thread.
+  while (!stopped_ && lifecycle_.state() != State::kFinalized) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(100));
+  }
+}
+
+}  // namespace couav::service

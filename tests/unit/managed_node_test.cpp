@@ -1,0 +1,112 @@
+// The node base class (libs/service managed_node.hpp) on its own: a node that only counts its
+// hooks. The Lifecycle RPCs reach the derived node's hooks, stop() runs on_stop once however
+// many threads call it, wait() returns once stopped or shut down over gRPC, and guarded()
+// maps what an RPC body throws to its status.
+#include "couav/service/managed_node.hpp"
+
+#include <gtest/gtest.h>
+
+#include <atomic>
+#include <stdexcept>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include "couav/transport/dds.hpp"
+
+namespace {
+
+using couav::service::ManagedNode;
+
+class CountingNode final : public ManagedNode {
+ public:
+  explicit CountingNode(std::uint32_t domain)
+      : ManagedNode("counting_node", "test", {domain, "127.0.0.1:0", ""}) {
+    start_serving({});
+  }
+  ~CountingNode() override { stop(); }
+
+  std::atomic<int> configured{0};
+  std::atomic<int> activated{0};
+  std::atomic<int> deactivated{0};
+  std::atomic<int> shutdowns{0};
+  std::atomic<int> stops{0};
+  std::atomic<bool> refuse_activation{false};
+
+ protected:
+  void on_configure(const couav::config::Config& cfg) override {
+    ManagedNode::on_configure(cfg);
+    ++configured;
+  }
+  void on_activate() override {
+    if (refuse_activation) throw std::runtime_error("not now");
+    ++activated;
+  }
+  void on_deactivate() override { ++deactivated; }
+  void on_shutdown() override { ++shutdowns; }
+  void on_stop() override { ++stops; }
+};
+
+grpc::Status change(int port, couav::control::Transition transition,
+                    couav::control::ChangeStateReply& reply) {
+  auto stub = couav::control::Lifecycle::NewStub(
+      couav::transport::make_channel("127.0.0.1:" + std::to_string(port)));
+  grpc::ClientContext context;
+  context.set_deadline(couav::transport::default_deadline());
+  couav::control::ChangeStateRequest request;
+  request.set_transition(transition);
+  return stub->ChangeState(&context, request, &reply);
+}
+
+}  // namespace
+
+TEST(ManagedNode, TheLifecycleRpcsReachTheDerivedNodesHooks) {
+  CountingNode node(couav::transport::reserve_free_domain(150));
+  ASSERT_GT(node.grpc_port(), 0);
+  couav::control::ChangeStateReply reply;
+  ASSERT_TRUE(change(node.grpc_port(), couav::control::TRANSITION_CONFIGURE, reply).ok());
+  EXPECT_EQ(node.configured, 1);
+  // A hook that throws: the state stays, the status is the exception's (status_of).
+  node.refuse_activation = true;
+  const auto refused = change(node.grpc_port(), couav::control::TRANSITION_ACTIVATE, reply);
+  EXPECT_EQ(refused.error_code(), grpc::StatusCode::INTERNAL) << refused.error_message();
+  EXPECT_NE(refused.error_message().find("not now"), std::string::npos);
+  node.refuse_activation = false;
+  ASSERT_TRUE(change(node.grpc_port(), couav::control::TRANSITION_ACTIVATE, reply).ok());
+  EXPECT_EQ(node.activated, 1);
+  // Shutdown from the active state deactivates first, then ends the node's wait().
+  std::thread waiter([&] { node.wait(); });
+  ASSERT_TRUE(change(node.grpc_port(), couav::control::TRANSITION_SHUTDOWN, reply).ok());
+  waiter.join();
+  EXPECT_EQ(node.deactivated, 1);
+  EXPECT_EQ(node.shutdowns, 1);
+}
+
+TEST(ManagedNode, StopRunsItsHookOnceFromAnyNumberOfThreadsAndEndsTheWait) {
+  CountingNode node(couav::transport::reserve_free_domain(150));
+  std::atomic<bool> waited{false};
+  std::thread waiter([&] {
+    node.wait();
+    waited = true;
+  });
+  std::vector<std::thread> stoppers;
+  for (int i = 0; i < 4; ++i) stoppers.emplace_back([&] { node.stop(); });
+  for (auto& t : stoppers) t.join();
+  waiter.join();
+  EXPECT_TRUE(waited);
+  EXPECT_TRUE(node.stopped());
+  EXPECT_EQ(node.stops, 1);
+  node.stop();
+  EXPECT_EQ(node.stops, 1);
+}
+
+TEST(ManagedNode, GuardedMapsWhatTheBodyThrowsToItsStatus) {
+  using couav::service::guarded;
+  EXPECT_TRUE(guarded([] { return grpc::Status::OK; }).ok());
+  EXPECT_EQ(
+      guarded([]() -> grpc::Status { throw std::invalid_argument("seed: NaN"); }).error_code(),
+      grpc::StatusCode::INVALID_ARGUMENT);
+  EXPECT_EQ(guarded([]() -> grpc::Status { throw std::logic_error("not active"); }).error_code(),
+            grpc::StatusCode::FAILED_PRECONDITION);
+  EXPECT_EQ(guarded([]() -> grpc::Status { throw 42; }).error_code(), grpc::StatusCode::INTERNAL);
+}

@@ -111,6 +111,43 @@ TEST(Encoder, OffersTheCheapestFeasibleTasksAndReturnOnlyWhenNoneIsLeft) {
   EXPECT_FLOAT_EQ(features[7], 1.0F);
 }
 
+// sharing.claim_avoid_belief: the cheapest task, claimed by another station a step ago, is not
+// offered while other tasks are feasible; a claim heard long ago (belief below the threshold)
+// changes nothing; and with the option off (the paper) the claimed task is offered first.
+TEST(Encoder, TasksAnotherStationProbablyHoldsWaitBehindTheOthers) {
+  couav::config::Config cfg;
+  cfg.rl.candidates = 5;
+  couav::world::World world(cfg, {.information = couav::world::InformationMode::kShared});
+  world.reset(3);
+  couav::world::StationObservation obs = world.observations()[1];
+  obs.step = 10;  // the decision as if at step 10, so that claims can be heard before it
+  couav::world::StationKnowledge known = *obs.knowledge;
+  obs.knowledge = &known;
+  const couav::world::StepClaims claims(world.scenario().num_tasks(), 4,
+                                        world.options().information);
+  auto offered = [&](const couav::config::Config& c) {
+    const couav::agents::DecisionEncoder encoder(c, 5);
+    std::vector<float> features(static_cast<std::size_t>(encoder.obs_dim()));
+    std::vector<std::uint8_t> mask(6);
+    std::vector<int> slots(5);
+    encoder.encode(world.scenario(), world.costs(), obs, 0, claims, features, mask, slots);
+    return slots;
+  };
+  const std::vector<int> plain = offered(cfg);
+  const int cheapest = plain[0];
+  ASSERT_GE(cheapest, 0);
+  known.claimed_since[static_cast<std::size_t>(cheapest)] = obs.step - 1;  // heard a step ago
+  couav::config::Config avoiding = cfg;
+  avoiding.sharing.claim_avoid_belief = 0.5;
+  const std::vector<int> avoided = offered(avoiding);
+  EXPECT_EQ(std::find(avoided.begin(), avoided.end(), cheapest), avoided.end());
+  EXPECT_EQ(avoided[0], plain[1]) << "the others move up a slot";
+  EXPECT_EQ(offered(cfg)[0], cheapest) << "option off: offered as before";
+  known.claimed_since[static_cast<std::size_t>(cheapest)] = obs.step - 5;  // belief e^-0.15
+  avoiding.sharing.claim_avoid_belief = 0.9;
+  EXPECT_EQ(offered(avoiding)[0], cheapest) << "a belief below the threshold changes nothing";
+}
+
 class Checkpoints : public ::testing::TestWithParam<Method> {};
 
 TEST_P(Checkpoints, TrainSaveLoadTrainEqualsTrainingStraight) {

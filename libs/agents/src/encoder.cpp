@@ -26,16 +26,25 @@ void DecisionEncoder::encode(const world::Scenario& scenario, const world::CostM
   const double battery = cfg_.uav.battery_flight_j;
 
   // Candidates: feasible, not handed out this step, ranked by the energy to go and collect.
+  // With sharing.claim_avoid_belief, tasks another station probably holds (a duplicate visit
+  // costs a flight leg for nothing) wait behind the others and are offered only if none is left.
   ranked_.clear();
+  held_.clear();
   int feasible = 0;
   int known_collected = 0;
+  const double avoid = cfg_.sharing.claim_avoid_belief;
   for (int m = 0; m < tasks; ++m) {
     known_collected += known.collected_since[static_cast<std::size_t>(m)] >= 0 ? 1 : 0;
     if (world_mask[static_cast<std::size_t>(m)] == 0 || !taken.is_free(m, obs.station)) continue;
     ++feasible;
-    ranked_.emplace_back(
-        costs.flight_energy_j(costs.leg_distance_m(from, m)) + costs.collection_energy_j(m), m);
+    const double energy =
+        costs.flight_energy_j(costs.leg_distance_m(from, m)) + costs.collection_energy_j(m);
+    const bool probably_held =
+        avoid > 0.0 && knowledge::belief(known.claimed_since[static_cast<std::size_t>(m)], obs.step,
+                                         cfg_.sharing.decay_lambda) >= avoid;
+    (probably_held ? held_ : ranked_).emplace_back(energy, m);
   }
+  if (ranked_.empty()) ranked_.swap(held_);
   const auto k = std::min<std::size_t>(ranked_.size(), static_cast<std::size_t>(candidates_));
   std::partial_sort(ranked_.begin(), ranked_.begin() + static_cast<std::ptrdiff_t>(k),
                     ranked_.end());

@@ -268,6 +268,9 @@ constexpr Field kFields[] = {
   {"sharing.model_sync_every", &in<&Config::sharing, &Sh::model_sync_every>, 0, 1e6, "syncs",
    "design decision (optional, docs/LEARNING.md)",
    "satellite syncs between parameter averagings of the stations' networks; 0 = never"},
+  {"sharing.claim_avoid_belief", &in<&Config::sharing, &Sh::claim_avoid_belief>, 0, 1,
+   "belief", "design decision (docs/LEARNING.md; 0 = the paper)",
+   "learners skip a candidate another station's claim on which they believe at least this, unless nothing else is feasible; 0 = never"},
 
   {"rl.hidden_units", &in<&Config::rl, &Rl::hidden_units>, 1, 4096, "count",
    "design decision (256-256 MLP, docs/LEARNING.md)", "width of the two hidden layers"},

@@ -40,6 +40,7 @@ class DecisionEncoder {
   int candidates_;
   double horizon_s_;
   mutable std::vector<std::pair<double, int>> ranked_;  // scratch: (energy, task)
+  mutable std::vector<std::pair<double, int>> held_;    // scratch: probably another's
 };
 
 }  // namespace couav::agents

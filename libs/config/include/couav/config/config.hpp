@@ -107,6 +107,9 @@ struct SharingParams {
   int sync_interval_steps = 10;  // T0, Table I
   double decay_lambda = 0.01;    // lambda of Algorithm 1's decay model
   int model_sync_every = 0;      // satellite syncs between parameter averagings; 0 = off
+  // Learners: a candidate task another station probably holds (Algorithm 1 belief in its claim
+  // at least this) is offered only when nothing else is feasible; 0 = off (the paper).
+  double claim_avoid_belief = 0.0;
 };
 
 /// Learning agents: discrete SAC (Christodoulou 2019) and DQN.

@@ -6,9 +6,11 @@
 #include <algorithm>
 #include <cmath>
 #include <functional>
+#include <limits>
 #include <map>
 #include <memory>
 #include <stdexcept>
+#include <string>
 
 #include "couav/agents/training.hpp"
 #include "couav/fleet_sim/fleet_sim.hpp"
@@ -289,6 +291,48 @@ TEST(LockstepCores, EvaluationScenariosFollowTheEvalSeedNotTheTrainingSeed) {
   for (std::size_t r = 0; r < 3; ++r) {
     EXPECT_NE(without.rounds[r], own.rounds[r]) << "eval_seed 0 is the run's seed 5, round " << r;
   }
+}
+
+}  // namespace
+
+namespace {
+
+// A malformed Observation (as a participant that is not part of the run could publish) is
+// rejected with the field named, and the agent still answers the next valid one: an
+// out-of-range UAV id used to index past the reward array (SIGSEGV in station_agent).
+TEST(LockstepCores, MalformedObservationsAreRejectedByFieldAndChangeNothing) {
+  const couav::config::Config cfg = small_config();
+  FleetSim sim(cfg, RunSpec{"bad", "masac", 0, 1, cfg.seed});
+  sim.begin_episode();
+  StationAgent agent(cfg, "masac", 2, cfg.seed);
+  const auto good = observation_of(sim, 2);
+  struct Case {
+    const char* field;
+    std::function<void(couav::station_agent::ObservationData&)> spoil;
+  };
+  const std::vector<Case> cases = {
+      {"observation.uavs[0].id", [](auto& o) { o.uavs[0].id = 1000000; }},
+      {"observation.uavs[1].id", [](auto& o) { o.uavs[1].id = -3; }},
+      {"observation.uavs[0].id", [](auto& o) { o.uavs[0].station = 0; }},
+      {"observation.uavs[2]: a value is not finite",
+       [](auto& o) { o.uavs[2].battery_flight_j = std::nan(""); }},
+      {"observation.uav_rewards[1]",
+       [](auto& o) { o.previous_rewards[1] = std::numeric_limits<double>::infinity(); }},
+      {"observation.deciding_uavs[0]", [](auto& o) { o.deciding_uavs[0] = 0; }},
+      {"observation.station", [](auto& o) { o.station = 1; }},
+  };
+  for (const auto& c : cases) {
+    auto bad = good;
+    c.spoil(bad);
+    try {
+      (void)agent.on_observation(bad);
+      ADD_FAILURE() << c.field << ": accepted";
+    } catch (const std::invalid_argument& e) {
+      EXPECT_NE(std::string(e.what()).find(c.field), std::string::npos) << e.what();
+    }
+  }
+  const auto actions = agent.on_observation(good);
+  EXPECT_EQ(actions.size(), good.deciding_uavs.size());
 }
 
 }  // namespace

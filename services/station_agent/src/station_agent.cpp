@@ -1,6 +1,8 @@
 #include "couav/station_agent/station_agent.hpp"
 
+#include <cmath>
 #include <stdexcept>
+#include <string>
 
 #include "couav/methods/methods.hpp"
 
@@ -56,6 +58,21 @@ void StationAgent::begin_round_if_new(int episode, bool training, int step,
   }
 }
 
+namespace {
+
+bool finite_state(const world::UavState& u) {
+  for (const double v :
+       {u.position.x(), u.position.y(), u.position.z(), u.leg_start.x(), u.leg_start.y(),
+        u.leg_start.z(), u.leg_length_m, u.remaining, u.battery_flight_j, u.battery_process_j,
+        u.processing_time_left_s, u.storage_free_bytes, u.flight_energy_j, u.processing_energy_j,
+        u.airborne_time_s, u.takeoff_time_s, u.landing_time_s}) {
+    if (!std::isfinite(v)) return false;
+  }
+  return true;
+}
+
+}  // namespace
+
 std::vector<world::Action> StationAgent::on_observation(const ObservationData& obs) {
   if (replica_) throw std::logic_error("the central agent takes global observations");
   if (obs.station != station_) {
@@ -76,6 +93,23 @@ std::vector<world::Action> StationAgent::on_observation(const ObservationData& o
         "observation.uavs / previous_rewards: " + std::to_string(obs.uavs.size()) + " / " +
         std::to_string(obs.previous_rewards.size()) + " entries, " +
         std::to_string(scenario.uavs_per_station) + " expected");
+  }
+  for (std::size_t i = 0; i < obs.uavs.size(); ++i) {
+    // The encoder finds a UAV by its offset from the station's first UAV, and the rewards are
+    // stored by id: a wrong id would index past the arrays.
+    const int expected = station_ * scenario.uavs_per_station + static_cast<int>(i);
+    const world::UavState& u = obs.uavs[i];
+    const std::string field = "observation.uavs[" + std::to_string(i) + "]";
+    if (u.id != expected || u.station != station_) {
+      throw std::invalid_argument(
+          field + ".id " + std::to_string(u.id) + " / station " + std::to_string(u.station) +
+          ": expected UAV " + std::to_string(expected) + " of station " + std::to_string(station_));
+    }
+    if (!finite_state(u)) throw std::invalid_argument(field + ": a value is not finite");
+    if (!std::isfinite(obs.previous_rewards[i])) {
+      throw std::invalid_argument("observation.uav_rewards[" + std::to_string(i) +
+                                  "] is not finite");
+    }
   }
   if (obs.knowledge.collected_since.size() != tasks ||
       obs.knowledge.claimed_since.size() != tasks ||

@@ -54,8 +54,8 @@ options:
   --episodes N         override every learner's training episodes
   --eval-episodes N    override every unit's evaluation episodes
   --seeds N            train every learner with seeds 1..N (default: the preset's or plan's)
-  --jobs N             units run at once, each with its own services and DDS domain
-                       (default: the number of cores); the results do not depend on it
+  --jobs N             units run at once (1..64), each with its own services and DDS
+                       domain (default: the number of cores); the results do not depend on it
   --config FILE, --set KEY=VALUE   base configuration of every unit
   --no-report          do not run scripts/report afterwards
   --quiet              no progress line
@@ -75,6 +75,9 @@ struct Options {
   bool report = true;
   bool quiet = false;
 };
+
+// Each running unit leases a DDS domain of its own (ids 100..232).
+constexpr int kMaxJobs = 64;
 
 int parse_count(std::string_view text, std::string_view flag, int min = 0) {
   return parse_number<int>(text, flag, min, std::numeric_limits<int>::max());
@@ -103,7 +106,7 @@ Options parse(std::span<const std::string_view> args) {
     } else if (flag == "--seeds") {
       o.seeds = parse_count(value(), flag, 1);
     } else if (flag == "--jobs") {
-      o.jobs = parse_count(value(), flag, 1);
+      o.jobs = parse_number<int>(value(), flag, 1, kMaxJobs);
     } else if (flag == "--config") {
       o.config_file = value();
     } else if (flag == "--set") {
@@ -191,10 +194,43 @@ std::string plan_text(const ExperimentPlan& plan) {
   return p.str();
 }
 
-// Runs `todo` on `jobs` threads; each unit's files are written as it completes, so an
-// interrupted experiment keeps every finished unit. The first failure stops new units from
-// starting and is rethrown once the running ones end (no worker thread dies silently).
-void run_units(const std::vector<const ExperimentUnit*>& todo, int jobs, const config::Config& base,
+double recorded_wall(const UnitFiles& f) {
+  std::istringstream done(util::read_file(f.done));
+  std::string word;
+  double wall = 0.0;
+  while (done >> word) {
+    if (word == "wall_s") done >> wall;
+  }
+  return wall;
+}
+
+// units.csv, metrics.csv and training_curves.csv from the complete units' files.
+void gather(const ExperimentPlan& plan, const std::set<std::string>& run_now, const fs::path& dir) {
+  std::string units_csv = "unit,method,scale,variant,seed,status,wall_s\n";
+  std::string all_metrics = "run_id,unit,method,scale,variant,seed,episode,phase,metric,value\n";
+  std::string all_curves = "run_id,unit,method,scale,variant,seed,step,tag,value\n";
+  for (const auto& u : plan.units) {
+    const UnitFiles f = files_of(dir, u);
+    std::string why;
+    if (!unit_complete(f, why)) continue;  // a unit that failed: reported by run_units
+    units_csv += csv_field(u.id) + "," + u.method + "," + std::to_string(u.scale) + "," +
+                 csv_field(u.variant) + "," + std::to_string(u.seed) + "," +
+                 (run_now.count(u.id) != 0 ? "run" : "resumed") + "," + number(recorded_wall(f)) +
+                 "\n";
+    all_metrics += util::read_file(f.metrics);
+    all_curves += util::read_file(f.curves);
+  }
+  util::write_file_atomically(dir / "units.csv", units_csv);
+  util::write_file_atomically(dir / "metrics.csv", all_metrics);
+  util::write_file_atomically(dir / "training_curves.csv", all_curves);
+}
+
+// Runs `todo` on `jobs` threads; each unit's files are written as it completes and the
+// combined files gathered again, so an interrupted experiment keeps (and can report) every
+// finished unit. The first failure stops new units from starting and is rethrown once the
+// running ones end (no worker thread dies silently).
+void run_units(const std::vector<const ExperimentUnit*>& todo, int jobs, const ExperimentPlan& plan,
+               const std::set<std::string>& run_now, const config::Config& base,
                const std::string& run_id, const fs::path& dir, bool quiet, std::ostream& out,
                std::ostream& err) {
   std::mutex print_mutex;
@@ -226,6 +262,7 @@ void run_units(const std::vector<const ExperimentUnit*>& todo, int jobs, const c
              << std::dec << "wall_s " << wall << "\n";
         util::write_file_atomically(f.done, done.str());  // last: marks the unit complete
         const std::lock_guard lock(print_mutex);
+        gather(plan, run_now, dir);
         if (progress) err << "\n";
         out << "  " << u.id << ": " << util::format_fixed(wall, 1) << " s (" << ++finished << " of "
             << todo.size() << ")\n"
@@ -238,41 +275,16 @@ void run_units(const std::vector<const ExperimentUnit*>& todo, int jobs, const c
   };
   const int threads = std::min<int>(jobs, static_cast<int>(todo.size()));
   std::vector<std::thread> pool;
-  for (int t = 1; t < threads; ++t) pool.emplace_back(work);
+  try {
+    for (int t = 1; t < threads; ++t) pool.emplace_back(work);
+  } catch (...) {  // no thread for another job: the ones started finish their units
+    failed = true;
+    for (auto& t : pool) t.join();
+    throw;
+  }
   work();
   for (auto& t : pool) t.join();
   if (first_error) std::rethrow_exception(first_error);
-}
-
-double recorded_wall(const UnitFiles& f) {
-  std::istringstream done(util::read_file(f.done));
-  std::string word;
-  double wall = 0.0;
-  while (done >> word) {
-    if (word == "wall_s") done >> wall;
-  }
-  return wall;
-}
-
-// units.csv, metrics.csv and training_curves.csv from the complete units' files.
-void gather(const ExperimentPlan& plan, const std::set<std::string>& run_now, const fs::path& dir) {
-  std::string units_csv = "unit,method,scale,variant,seed,status,wall_s\n";
-  std::string all_metrics = "run_id,unit,method,scale,variant,seed,episode,phase,metric,value\n";
-  std::string all_curves = "run_id,unit,method,scale,variant,seed,step,tag,value\n";
-  for (const auto& u : plan.units) {
-    const UnitFiles f = files_of(dir, u);
-    std::string why;
-    if (!unit_complete(f, why)) continue;  // a unit that failed: reported by run_units
-    units_csv += csv_field(u.id) + "," + u.method + "," + std::to_string(u.scale) + "," +
-                 csv_field(u.variant) + "," + std::to_string(u.seed) + "," +
-                 (run_now.count(u.id) != 0 ? "run" : "resumed") + "," + number(recorded_wall(f)) +
-                 "\n";
-    all_metrics += util::read_file(f.metrics);
-    all_curves += util::read_file(f.curves);
-  }
-  util::write_file_atomically(dir / "units.csv", units_csv);
-  util::write_file_atomically(dir / "metrics.csv", all_metrics);
-  util::write_file_atomically(dir / "training_curves.csv", all_curves);
 }
 
 ExperimentPlan plan_of(const Options& o) {
@@ -339,6 +351,11 @@ int experiment_command(std::span<const std::string_view> args, std::ostream& out
         o.config_file.empty() ? config::Config{} : config::load_config_file(o.config_file);
     for (const auto& s : o.overrides) config::apply_override(base, s);
     config::validate(base);
+    if (base.seed == 0) {
+      // The base seed names the held-out scenarios of every unit (StartRequest.eval_seed),
+      // where 0 would mean each run's own seed and the units would no longer pair.
+      throw std::invalid_argument("seed: 0 cannot be an experiment's seed (1 or more)");
+    }
     const std::string run_id = o.run_id.empty() ? plan.name : o.run_id;
     const fs::path dir = fs::path(o.results) / run_id;
     fs::create_directories(dir / "units");
@@ -363,7 +380,7 @@ int experiment_command(std::span<const std::string_view> args, std::ostream& out
           << std::flush;
     }
     try {
-      run_units(todo, o.jobs, base, run_id, dir, o.quiet, out, err);
+      run_units(todo, o.jobs, plan, run_now, base, run_id, dir, o.quiet, out, err);
     } catch (...) {
       gather(plan, run_now, dir);  // the results so far can be reported
       throw;

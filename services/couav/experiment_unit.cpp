@@ -178,7 +178,7 @@ struct GapPolicy {
 // The trained learners that act on the small instances: every seed of each learning method's
 // units trained on the small instances' distribution (in-distribution), and of its smallest
 // default-variant scale (transfer: trained elsewhere, evaluated here).
-std::vector<GapPolicy> trained_gap_policies(const config::Config& cfg, const ExperimentPlan& plan,
+std::vector<GapPolicy> trained_gap_policies(const config::Config& base, const ExperimentPlan& plan,
                                             const fs::path& dir, std::ostream& out) {
   std::map<std::string, int> smallest_scale;
   for (const auto& u : plan.units) {
@@ -200,6 +200,11 @@ std::vector<GapPolicy> trained_gap_policies(const config::Config& cfg, const Exp
       continue;
     }
     try {
+      // The unit's own settings (its network, its learners' parameters), on the small instance.
+      config::Config cfg = base;
+      for (const auto& o : u.overrides) config::apply_override(cfg, o);
+      for (const auto& o : small_instance_overrides()) config::apply_override(cfg, o);
+      config::validate(cfg);
       policies.push_back({std::make_unique<TrainedTeam>(u.method, cfg, models), u.id, training});
     } catch (const std::exception& e) {
       out << "  MILP gaps: " << u.id << "'s models not used: " << e.what() << "\n";
@@ -222,7 +227,7 @@ std::string run_gaps(const config::Config& base, const ExperimentPlan& plan, con
   for (const std::string method : {"rnd", "greedy", "ga", "alns"}) {
     policies.push_back({methods::make_policy(method, cfg, cfg.seed), "", "none"});
   }
-  for (auto& p : trained_gap_policies(cfg, plan, dir, out)) policies.push_back(std::move(p));
+  for (auto& p : trained_gap_policies(base, plan, dir, out)) policies.push_back(std::move(p));
   std::ostringstream csv;
   for (int i = 1; i <= plan.gap_instances; ++i) {
     const auto seed = static_cast<std::uint64_t>(i);

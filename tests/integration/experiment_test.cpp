@@ -107,9 +107,11 @@ TEST(Experiment, APlanOfOnesOwnRunsAndResumesFromItsCompletedUnits) {
 }
 
 // Several training seeds on --jobs threads: each learner is trained once per seed (its own unit,
-// its own seed in the files), what does not train runs once, every seed is evaluated on the same
-// held-out scenarios, and the files are byte for byte those of the same plan run one unit at a
-// time (two units at once share the process, never their services or DDS domain).
+// its own seed in the files), what does not train runs once, and the files are byte for byte
+// those of the same plan run one unit at a time (two units at once share the process, never
+// their services or DDS domain). That every seed is evaluated on the base seed's scenarios is
+// checked where it is decided
+// (LockstepCores.EvaluationScenariosFollowTheEvalSeedNotTheTrainingSeed).
 TEST(Experiment, SeedsRunInParallelGiveTheFilesOfOneAtATime) {
   const fs::path dir = fresh_dir("seeds");
   const fs::path plan = dir / "seeds.yaml";
@@ -171,5 +173,13 @@ TEST(Experiment, BadPlansAreRejectedWithTheFileLineAndKey) {
   EXPECT_NE(output.find("methd"), std::string::npos) << output;
   EXPECT_NE(run_experiment({"--preset", "nonesuch"}, output), 0);
   EXPECT_NE(output.find("unknown preset"), std::string::npos) << output;
+  // Seed 0 would make every unit evaluate on its own scenarios (eval_seed 0 = the run's seed).
+  EXPECT_NE(run_experiment({"--preset", "quickstart", "--results", dir.string(), "--set", "seed=0",
+                            "--no-report"},
+                           output),
+            0);
+  EXPECT_NE(output.find("seed: 0"), std::string::npos) << output;
+  EXPECT_NE(run_experiment({"--preset", "quickstart", "--jobs", "65"}, output), 0);
+  EXPECT_NE(output.find("--jobs"), std::string::npos) << output;
   fs::remove_all(dir);
 }

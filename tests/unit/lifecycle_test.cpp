@@ -141,4 +141,64 @@ TEST(WorkerThread, StartedAndStoppedFromDifferentThreadsAtOnce) {
   EXPECT_EQ(bad_round.load(), -1) << "a loop still ran after stop() returned";
 }
 
+// A loop is running (and polls slowly, as the services' loops do between DDS waits) when one
+// thread stops it and another starts a new one: the stop ends the loop it took even if the
+// start set the flag again before that loop polled, and the new loop runs until the last stop.
+// With one shared flag, the old loop missed its stop and the stopping thread hung in its join.
+TEST(WorkerThread, AStopRacingAStartEndsTheLoopItTookAndLeavesTheNewOne) {
+  couav::service::WorkerThread worker;
+  std::atomic<int> running{0};
+  auto loop = [&] {
+    ++running;
+    while (worker.running()) std::this_thread::sleep_for(std::chrono::milliseconds(2));
+    --running;
+  };
+  std::atomic<int> bad_round{-1};
+  auto rounds = std::async(std::launch::async, [&] {
+    for (int i = 0; i < 100; ++i) {
+      worker.start(loop);
+      while (running.load() == 0) std::this_thread::yield();
+      std::thread stopper([&] { worker.stop(); });
+      std::thread starter([&] { worker.start(loop); });
+      stopper.join();
+      starter.join();
+      worker.stop();
+      if (running.load() != 0 && bad_round < 0) bad_round = i;
+    }
+  });
+  if (rounds.wait_for(std::chrono::seconds(120)) != std::future_status::ready) {
+    std::fprintf(stderr, "FAILED: a stop() racing a start() never returned (deadlock)\n");
+    std::fflush(stderr);
+    std::_Exit(1);
+  }
+  EXPECT_EQ(bad_round.load(), -1) << "a loop still ran after the last stop() returned";
+}
+
+// Two stops at once: both return only once the loop has ended, also the one that found the
+// thread already taken by the other.
+TEST(WorkerThread, EveryStopReturnsOnlyOnceTheLoopHasEnded) {
+  couav::service::WorkerThread worker;
+  for (int i = 0; i < 20; ++i) {
+    std::atomic<bool> ended{false};
+    std::atomic<bool> started{false};
+    worker.start([&] {
+      started = true;
+      while (worker.running()) std::this_thread::yield();
+      std::this_thread::sleep_for(std::chrono::milliseconds(20));  // a slow way out
+      ended = true;
+    });
+    while (!started) std::this_thread::yield();
+    std::atomic<int> early{0};
+    std::vector<std::thread> stoppers;
+    for (int k = 0; k < 2; ++k) {
+      stoppers.emplace_back([&] {
+        worker.stop();
+        if (!ended) ++early;
+      });
+    }
+    for (auto& t : stoppers) t.join();
+    EXPECT_EQ(early.load(), 0) << "round " << i << ": a stop returned before the loop ended";
+  }
+}
+
 }  // namespace

@@ -109,12 +109,25 @@ void WorkerThread::stop() {
     // Cleared under the lock: a start() racing with this stop either comes before (its thread
     // is taken here, already told to end) or after (it runs until the next stop). Cleared
     // before the lock, a start in between would set it again and the join below never returns.
-    const std::lock_guard lock(mutex_);
+    std::unique_lock lock(mutex_);
     running_ = false;
     if (thread_.joinable() && thread_.get_id() == std::this_thread::get_id()) return;  // itself
+    if (!thread_.joinable()) {
+      joined_.wait(lock, [this] { return !joining_; });  // another stop() is joining it
+      return;
+    }
     worker = std::move(thread_);
+    joining_ = true;
   }
-  if (worker.joinable()) worker.join();
+  worker.join();
+  const std::lock_guard lock(mutex_);
+  joining_ = false;
+  joined_.notify_all();
+}
+
+bool WorkerThread::running() const {
+  const std::lock_guard lock(mutex_);
+  return running_ && thread_.get_id() == std::this_thread::get_id();
 }
 
 grpc::Status status_of(const std::exception& error) {

@@ -1,6 +1,7 @@
 #include "couav/service/managed_node.hpp"
 
 #include <chrono>
+#include <iostream>
 #include <thread>
 #include <utility>
 
@@ -20,7 +21,14 @@ ManagedNode::ManagedNode(std::string name, std::string role, const NodeEndpoints
                    transport::default_profiles_file(), name_),
       grpc_address_(endpoints.grpc_address) {}
 
-ManagedNode::~ManagedNode() { stop(); }
+ManagedNode::~ManagedNode() {
+  if (!stopped_ && server_) {
+    // The derived destructor must stop the node while its members exist (the header's
+    // contract); here only the base's on_stop runs, after the derived services are gone.
+    std::cerr << "ManagedNode: " << name_ << " destroyed without stop() in its destructor\n";
+  }
+  stop();
+}
 
 void ManagedNode::on_configure(const config::Config& cfg) { log_effective_config(name_, cfg); }
 

@@ -348,9 +348,9 @@ MetricsCollectorNode::Impl::Impl(NodeOptions o)
       episode_reader(participant(), tp::kEpisodeMetrics, pr::kMetrics),
       training_reader(participant(), tp::kTrainingMetrics, pr::kMetrics),
       link_reader(participant(), tp::kLinkMetrics, pr::kMetrics) {
+  query_service = std::make_unique<QueryService>(*this);
   http.start();
   worker = std::thread([this] { serve(); });
-  query_service = std::make_unique<QueryService>(*this);
   try {
     start_serving({query_service.get()});
   } catch (...) {

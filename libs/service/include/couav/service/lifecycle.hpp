@@ -5,6 +5,7 @@
 #pragma once
 
 #include <atomic>
+#include <condition_variable>
 #include <functional>
 #include <mutex>
 #include <string>
@@ -76,6 +77,8 @@ class LifecycleService final : public control::Lifecycle::Service {
 };
 
 /// The thread of an active node: start() runs `loop`, which polls running(), until stop().
+/// running() is true only for the loop of the latest start() until a stop: a loop that a stop
+/// took ends even if another start() has begun since.
 class WorkerThread {
  public:
   WorkerThread() = default;
@@ -87,13 +90,17 @@ class WorkerThread {
   void start(std::function<void()> loop);
   /// Asks the loop to end without waiting (safe under any lock the loop does not take).
   void request_stop() { running_ = false; }
-  /// Asks the loop to end and waits for it (unless called from the loop itself).
+  /// Asks the loop to end and waits for it to have ended (unless called from the loop itself),
+  /// also when another caller is the one joining it.
   void stop();
-  [[nodiscard]] bool running() const { return running_; }
+  /// For the loop: whether it should go on (false for a loop a stop has taken).
+  [[nodiscard]] bool running() const;
 
  private:
   std::atomic<bool> running_{false};
-  std::mutex mutex_;  // thread_: started by an RPC's thread, stopped by a signal's or the owner
+  mutable std::mutex mutex_;  // thread_: started by an RPC's thread, stopped by a signal's
+  std::condition_variable joined_;
+  bool joining_ = false;  // a stop() is joining a loop it took
   std::thread thread_;
 };
 

@@ -22,7 +22,7 @@ ManagedNode::ManagedNode(std::string name, std::string role, const NodeEndpoints
       grpc_address_(endpoints.grpc_address) {}
 
 ManagedNode::~ManagedNode() {
-  if (!stopped_ && server_) {
+  if (!stopped_ && port_ != 0) {
     // The derived destructor must stop the node while its members exist (the header's
     // contract); here only the base's on_stop runs, after the derived services are gone.
     std::cerr << "ManagedNode: " << name_ << " destroyed without stop() in its destructor\n";
@@ -37,14 +37,16 @@ void ManagedNode::start_serving(std::initializer_list<grpc::Service*> services) 
   std::vector<grpc::Service*> all(services);
   all.push_back(lifecycle_service_.get());
   server_.emplace(transport::start_server(grpc_address_, all));
+  port_ = server_->port();
 }
-
-int ManagedNode::grpc_port() const { return server_ ? server_->port() : 0; }
 
 void ManagedNode::stop() {
   std::call_once(stop_once_, [this] {
     on_stop();
-    if (server_) server_->shutdown();
+    // Shut down, wait for the handlers and join the server's threads before the derived
+    // node's services are destroyed (ThreadSanitizer saw a handler's last virtual call race
+    // with a service's destructor while the threads were only shut down).
+    server_.reset();
     stopped_ = true;
   });
 }

@@ -54,6 +54,14 @@ using eprosima::fastrtps::types::ReturnCode_t;
 
 namespace {
 
+// Fast DDS 2.9's DomainParticipantFactory is not safe to use from two threads at once: creating
+// two participants at the same time (two experiment units starting together) races on a string
+// of the factory (ThreadSanitizer). Every use of the factory here takes this lock.
+std::mutex& factory_mutex() {
+  static std::mutex mutex;
+  return mutex;
+}
+
 const char* env_or_null(const char* name) {
   const char* value = std::getenv(name);  // NOLINT(concurrency-mt-unsafe): read-only use
   return (value != nullptr && *value != '\0') ? value : nullptr;
@@ -71,6 +79,7 @@ void load_profiles_once(const std::string& file) {
   const std::string key = std::filesystem::weakly_canonical(file, error).string();
   const std::lock_guard lock(mutex);
   if (loaded.contains(key)) return;
+  const std::lock_guard factory_lock(factory_mutex());
   if (!std::filesystem::is_regular_file(file)) {
     throw TransportError("Fast DDS XML profiles file '" + file + "' does not exist (set " +
                          std::string(kProfilesFileEnv) + ")");
@@ -184,6 +193,7 @@ struct Participant::Impl {
   ~Impl() {
     if (participant == nullptr) return;
     participant->delete_contained_entities();
+    const std::lock_guard lock(factory_mutex());
     dds::DomainParticipantFactory::get_instance()->delete_participant(participant);
   }
 };
@@ -200,6 +210,7 @@ Participant::Participant(std::uint32_t domain_id, std::string profile, std::stri
   impl_->profiles_file = std::move(profiles_file);
   load_profiles_once(impl_->profiles_file);
 
+  const std::lock_guard lock(factory_mutex());
   auto* factory = dds::DomainParticipantFactory::get_instance();
   dds::DomainParticipantQos qos;
   if (factory->get_participant_qos_from_profile(impl_->profile, qos) != ReturnCode_t::RETCODE_OK) {

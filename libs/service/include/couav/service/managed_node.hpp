@@ -42,9 +42,10 @@ class ManagedNode {
   ManagedNode& operator=(const ManagedNode&) = delete;
 
   [[nodiscard]] const std::string& name() const { return name_; }
-  [[nodiscard]] int grpc_port() const;
-  /// Idempotent and callable from any thread; a second caller waits for the first. Runs
-  /// on_stop(), then shuts the gRPC server down.
+  /// The bound port (0 before start_serving); it stays readable after stop().
+  [[nodiscard]] int grpc_port() const { return port_; }
+  /// Idempotent and callable from any thread but a gRPC handler's; a second caller waits for
+  /// the first. Runs on_stop(), then shuts the gRPC server down and joins its threads.
   void stop();
   /// Blocks until the node is stopped or its lifecycle shut down (over gRPC).
   void wait() const;
@@ -78,6 +79,7 @@ class ManagedNode {
   std::unique_ptr<LifecycleService> lifecycle_service_;
   std::string grpc_address_;
   std::optional<transport::GrpcServer> server_;
+  int port_ = 0;
   std::once_flag stop_once_;
   std::atomic<bool> stopped_{false};
 };

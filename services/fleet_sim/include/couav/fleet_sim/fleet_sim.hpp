@@ -23,7 +23,7 @@ struct RunSpec {
   std::string method = "couav-pro";
   int train_episodes = 0;  // 0 for planners, which do not learn
   int eval_episodes = 1;
-  std::uint64_t seed = 1;  // scenario seeds: couav::agents::training_seed / evaluation_seed
+  std::uint64_t seed = 1;       // scenario seeds: couav::agents::training_seed / evaluation_seed
   std::uint64_t eval_seed = 0;  // of the evaluation scenarios; 0: `seed`
 };
 

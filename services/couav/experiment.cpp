@@ -53,7 +53,8 @@ options:
   --run-id ID          default: the preset's or plan's name; rerunning resumes it
   --episodes N         override every learner's training episodes
   --eval-episodes N    override every unit's evaluation episodes
-  --seeds N            train every learner with seeds 1..N (default: the preset's or plan's)
+  --seeds N            train every learner with seeds 1..N, N <= 1000 (default: the
+                       preset's or plan's)
   --jobs N             units run at once (1..64), each with its own services and DDS
                        domain (default: the number of cores); the results do not depend on it
   --config FILE, --set KEY=VALUE   base configuration of every unit
@@ -104,7 +105,7 @@ Options parse(std::span<const std::string_view> args) {
     } else if (flag == "--eval-episodes") {
       o.eval_episodes = parse_count(value(), flag);
     } else if (flag == "--seeds") {
-      o.seeds = parse_count(value(), flag, 1);
+      o.seeds = parse_number<int>(value(), flag, 1, 1000);  // as a plan file's seeds
     } else if (flag == "--jobs") {
       o.jobs = parse_number<int>(value(), flag, 1, kMaxJobs);
     } else if (flag == "--config") {

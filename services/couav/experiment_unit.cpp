@@ -56,13 +56,12 @@ UnitCsv run_unit(const config::Config& base, const ExperimentUnit& u, const std:
   e.method = u.method;
   EmbeddedSystem system(cfg, e);
   const std::string unit_run = run_id + "/" + u.id;
-  const control::StartRequest request =
+  control::StartRequest request =
       start_request(unit_run, u.method, u.train_episodes, u.eval_episodes, cfg.seed);
   // Every training seed is evaluated on the scenarios of the base configuration's seed: the
   // same held-out scenarios for every method and seed, so results pair scenario by scenario.
-  control::StartRequest request_held_out = request;
-  request_held_out.set_eval_seed(base.seed);
-  system.run(request_held_out, [&](const control::StatusReply& s) {
+  request.set_eval_seed(base.seed);
+  system.run(request, [&](const control::StatusReply& s) {
     if (progress) progress(s);
   });
   // Every round in the collector, exactly once, before the files are written.

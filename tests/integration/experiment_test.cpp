@@ -29,6 +29,15 @@ int run_experiment(const std::vector<std::string>& args, std::string& output) {
   return code;
 }
 
+// Learners small enough that a unit trains in seconds, after `args`.
+std::vector<std::string> with_small_learners(std::vector<std::string> args) {
+  for (const char* s : {"rl.hidden_units=16", "rl.warmup_transitions=8", "rl.batch_size=8"}) {
+    args.emplace_back("--set");
+    args.emplace_back(s);
+  }
+  return args;
+}
+
 fs::path fresh_dir(const std::string& name) {
   const fs::path dir =
       fs::temp_directory_path() / ("couav-exp-" + name + "-" + std::to_string(::getpid()));
@@ -50,12 +59,8 @@ TEST(Experiment, APlanOfOnesOwnRunsAndResumesFromItsCompletedUnits) {
                          "  - {method: rnd, scale: 20}\n"
                          "  - {method: greedy, scale: 20}\n"
                          "  - {method: masac, scale: 20, train_episodes: 1, eval_episodes: 1}\n";
-  const std::vector<std::string> args = {"--plan",      plan.string(),
-                                         "--results",   (dir / "results").string(),
-                                         "--no-report", "--quiet",
-                                         "--set",       "rl.hidden_units=16",
-                                         "--set",       "rl.warmup_transitions=8",
-                                         "--set",       "rl.batch_size=8"};
+  const std::vector<std::string> args = with_small_learners(
+      {"--plan", plan.string(), "--results", (dir / "results").string(), "--no-report", "--quiet"});
   std::string output;
   ASSERT_EQ(run_experiment(args, output), 0) << output;
   const fs::path run = dir / "results" / "small";
@@ -124,13 +129,8 @@ TEST(Experiment, SeedsRunInParallelGiveTheFilesOfOneAtATime) {
                          "  - {method: masac, scale: 20}\n"
                          "  - {method: dqn, scale: 20}\n";
   auto args = [&](const std::string& results, const std::string& jobs) {
-    return std::vector<std::string>{"--plan",      plan.string(),
-                                    "--results",   results,
-                                    "--jobs",      jobs,
-                                    "--no-report", "--quiet",
-                                    "--set",       "rl.hidden_units=16",
-                                    "--set",       "rl.warmup_transitions=8",
-                                    "--set",       "rl.batch_size=8"};
+    return with_small_learners(
+        {"--plan", plan.string(), "--results", results, "--jobs", jobs, "--no-report", "--quiet"});
   };
   std::string output;
   ASSERT_EQ(run_experiment(args((dir / "one").string(), "1"), output), 0) << output;

@@ -106,6 +106,16 @@ TEST(Lifecycle, ExceptionsMapToTheirGrpcCodesKeepingTheMessage) {
             grpc::StatusCode::INTERNAL);
 }
 
+// Waits for the rounds of a WorkerThread test; a deadlock fails the test instead of hanging it
+// (the stuck threads cannot be joined, and a return would hang in the future's destructor).
+void finish_or_fail_on_deadlock(std::future<void>& rounds) {
+  if (rounds.wait_for(std::chrono::seconds(120)) != std::future_status::ready) {
+    std::fprintf(stderr, "FAILED: a stop() racing a start() never returned (deadlock)\n");
+    std::fflush(stderr);
+    std::_Exit(1);
+  }
+}
+
 // An RPC's thread starts the loop while another thread (a signal's) stops it, at the same time,
 // over and over; then the owner stops it. Every loop started is joined and none runs after the
 // last stop() returns. Without the worker's own lock, the two threads race on its std::thread
@@ -133,11 +143,7 @@ TEST(WorkerThread, StartedAndStoppedFromDifferentThreadsAtOnce) {
       if (running.load() != 0 && bad_round < 0) bad_round = i;
     }
   });
-  if (rounds.wait_for(std::chrono::seconds(120)) != std::future_status::ready) {
-    std::fprintf(stderr, "FAILED: a stop() racing a start() never returned (deadlock)\n");
-    std::fflush(stderr);
-    std::_Exit(1);  // the stuck threads cannot be joined; a return would hang in ~future
-  }
+  finish_or_fail_on_deadlock(rounds);
   EXPECT_EQ(bad_round.load(), -1) << "a loop still ran after stop() returned";
 }
 
@@ -166,11 +172,7 @@ TEST(WorkerThread, AStopRacingAStartEndsTheLoopItTookAndLeavesTheNewOne) {
       if (running.load() != 0 && bad_round < 0) bad_round = i;
     }
   });
-  if (rounds.wait_for(std::chrono::seconds(120)) != std::future_status::ready) {
-    std::fprintf(stderr, "FAILED: a stop() racing a start() never returned (deadlock)\n");
-    std::fflush(stderr);
-    std::_Exit(1);
-  }
+  finish_or_fail_on_deadlock(rounds);
   EXPECT_EQ(bad_round.load(), -1) << "a loop still ran after the last stop() returned";
 }
 

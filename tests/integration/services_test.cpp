@@ -308,6 +308,67 @@ TEST(Services, AStationKilledMidRunIsCountedAndTheRunCompletes) {
   EXPECT_GT(missed, 0.0);
 }
 
+// A station that cannot decide (its learner diverged, say) says so in its Actions: the fleet
+// fails the run with its reason instead of carrying on without it. A failure sent for a station
+// that is not a participant of the run is ignored.
+TEST(Services, AStationsFailureFailsTheRunWithItsReason) {
+  namespace tp = couav::transport;
+  const auto cfg = small_config();
+  const std::uint32_t domain = domain_for(25);
+  EmbeddedSystem system(cfg, {.domain_id = domain,
+                              .method = "masac",
+                              .database_path = ":memory:",
+                              .http_address = "127.0.0.1:0",
+                              .step_deadline = std::chrono::milliseconds(20000),
+                              .participant_profile = {},
+                              .station_agents = false});
+  // This test's one participant plays the four stations: station 1 reports a failure at its
+  // first observation; the others stay silent, so the step waits (up to its deadline) and the
+  // failure is what ends it.
+  tp::Participant participant(domain, tp::default_participant_profile(),
+                              tp::default_profiles_file(), "failing_station");
+  std::vector<std::unique_ptr<tp::Reader<couav::msg::Observation>>> observations;
+  for (int g = 0; g < 4; ++g) {
+    observations.push_back(std::make_unique<tp::Reader<couav::msg::Observation>>(
+        participant, std::string(tp::topics::kObservation) + "/" + std::to_string(g),
+        tp::profiles::kInProcessKeepAll));
+  }
+  // One Actions writer per station, as four station agents would have: the fleet waits for
+  // that many before it starts the run.
+  std::vector<std::unique_ptr<tp::Writer<couav::msg::Actions>>> writers;
+  for (int g = 0; g < 4; ++g) {
+    writers.push_back(std::make_unique<tp::Writer<couav::msg::Actions>>(
+        participant, tp::topics::kActions, tp::profiles::kInProcessKeepAll));
+  }
+  for (const auto& r : observations) ASSERT_TRUE(r->wait_for_matched(1, std::chrono::seconds(30)));
+  for (const auto& w : writers) ASSERT_TRUE(w->wait_for_matched(1, std::chrono::seconds(30)));
+  auto& actions = *writers[1];
+  system.fleet().start(start_request("failing", "masac", 1, 0, cfg.seed));
+  ASSERT_TRUE(observations[1]->wait_for_data(std::chrono::seconds(30)));
+  std::vector<couav::msg::Observation> in;
+  observations[1]->take_all(in);
+  ASSERT_FALSE(in.empty());
+  couav::msg::Actions out;
+  out.run_id(in[0].run_id());
+  out.episode(in[0].episode());
+  out.phase(in[0].phase());
+  out.step(in[0].step());
+  out.station(9);  // not a participant: ignored
+  out.failure("an impostor's failure");
+  actions.write(out);
+  out.station(1);
+  out.failure("station_agent/1 (masac) failed: the SAC critic loss is nan");
+  actions.write(out);
+  EXPECT_THROW(couav::cli::wait_for_run(system.fleet(), {}), couav::cli::ControlError);
+  const auto status = system.fleet().status();
+  EXPECT_EQ(status.state(), couav::control::RUN_STATE_FAILED);
+  EXPECT_NE(status.message().find("station 1 failed: station_agent/1 (masac) failed: the SAC "
+                                  "critic loss is nan"),
+            std::string::npos)
+      << status.message();
+  EXPECT_EQ(status.message().find("impostor"), std::string::npos) << status.message();
+}
+
 TEST(Services, BadRequestsGetInvalidArgumentNamingTheField) {
   const auto cfg = small_config();
   EmbeddedSystem system(cfg, embedded(domain_for(30), "greedy"));

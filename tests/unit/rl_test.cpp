@@ -4,6 +4,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <limits>
 #include <set>
 #include <sstream>
 #include <thread>
@@ -183,6 +184,22 @@ TEST(DiscreteSac, UpdatesReduceTheCriticLossOnAFixedBatch) {
   EXPECT_TRUE(std::isfinite(sac.alpha()));
 }
 
+TEST(DiscreteSac, ANonFiniteLossThrowsDivergedAndChangesNoParameter) {
+  rl::DiscreteSac sac(5, 2, 4, small_params(), 7);
+  auto batch = random_batch(64, 5, 2, 4, 11);
+  batch.reward[3] = std::numeric_limits<float>::quiet_NaN();
+  const auto before = sac.flat_parameters();
+  const double alpha = sac.alpha();
+  EXPECT_THROW(sac.update(batch), rl::Diverged);
+  EXPECT_EQ(sac.flat_parameters(), before);
+  EXPECT_EQ(sac.alpha(), alpha);
+  // A decision on a non-finite observation is refused the same way, not sampled from NaNs.
+  std::vector<float> obs(5, std::numeric_limits<float>::infinity());
+  const std::vector<std::uint8_t> mask(4, 1);
+  couav::util::Rng rng(1);
+  EXPECT_THROW(static_cast<void>(sac.act(obs, mask, rng, true)), rl::Diverged);
+}
+
 TEST(DiscreteSac, CheckpointRestoresEverythingSoTrainingContinuesIdentically) {
   const auto batch = random_batch(64, 5, 2, 4, 5);
   rl::DiscreteSac straight(5, 2, 4, small_params(), 9);
@@ -250,6 +267,15 @@ TEST(Dqn, UpdatesReduceTheLossOnAFixedBatch) {
   double last = first;
   for (int i = 0; i < 300; ++i) last = dqn.update(batch).loss;
   EXPECT_LT(last, 0.5 * first);
+}
+
+TEST(Dqn, ANonFiniteLossThrowsDivergedAndChangesNoParameter) {
+  rl::Dqn dqn(5, 4, small_params(), 3);
+  auto batch = random_batch(64, 5, 0, 4, 13);
+  batch.reward[0] = std::numeric_limits<float>::infinity();
+  const auto before = dqn.flat_parameters();
+  EXPECT_THROW(dqn.update(batch), rl::Diverged);
+  EXPECT_EQ(dqn.flat_parameters(), before);
 }
 
 TEST(ReplayBuffer, WrapsAroundAndRoundTripsThroughACheckpoint) {

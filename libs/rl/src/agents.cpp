@@ -95,6 +95,14 @@ std::mutex& torch_shared_state_mutex() {
   return mutex;
 }
 
+// What a non-finite loss or output is reported as: which one, and its value.
+void check_finite(const char* what, double value) {
+  if (std::isfinite(value)) return;
+  std::ostringstream out;
+  out << what << " is " << value << ": the networks have diverged";
+  throw Diverged(out.str());
+}
+
 int sample_index(const float* probs, int n, util::Rng& rng) {
   double draw = rng.uniform();
   int last_valid = 0;
@@ -210,6 +218,7 @@ void DiscreteSac::policy(std::span<const float> obs, std::span<const std::uint8_
     const auto out = impl_->actor->forward(one_row(obs)).contiguous();
     std::copy_n(out.data_ptr<float>(), logits.size(), logits.begin());
   }
+  for (const float logit : logits) check_finite("an actor logit", logit);
   probs.assign(logits.size(), 0.0F);
   float top = -std::numeric_limits<float>::infinity();
   for (std::size_t a = 0; a < logits.size(); ++a) {
@@ -277,6 +286,14 @@ SacStats DiscreteSac::update(const Batch& batch) {
   // Target entropy per state: a share of the maximum, log(number of feasible actions).
   const auto target_entropy = m.params.target_entropy_ratio * mask.sum(1).to(torch::kFloat32).log();
   const auto a_loss = alpha_loss(m.log_alpha, probs.detach(), log_probs.detach(), target_entropy);
+  SacStats stats;
+  stats.critic_loss = q_loss.item<double>();
+  stats.actor_loss = pi_loss.item<double>();
+  stats.alpha_loss = a_loss.item<double>();
+  // Checked before the step: one NaN gradient would make every parameter NaN.
+  check_finite("the SAC critic loss", stats.critic_loss);
+  check_finite("the SAC actor loss", stats.actor_loss);
+  check_finite("the SAC temperature loss", stats.alpha_loss);
 
   m.optimiser->zero_grad();
   // The three losses share no graph (the actor sees detached Q values, alpha detached
@@ -289,10 +306,6 @@ SacStats DiscreteSac::update(const Batch& batch) {
     at::_foreach_add_(m.critic_target_params, m.critic_params, m.params.tau);
   }
 
-  SacStats stats;
-  stats.critic_loss = q_loss.item<double>();
-  stats.actor_loss = pi_loss.item<double>();
-  stats.alpha_loss = a_loss.item<double>();
   stats.alpha = m.alpha();
   return stats;
 }
@@ -393,6 +406,7 @@ void Dqn::q_values(std::span<const float> obs, std::vector<float>& q) const {
   c10::InferenceMode inference;
   const auto values = impl_->q->forward(one_row(obs)).contiguous();
   q.assign(values.data_ptr<float>(), values.data_ptr<float>() + impl_->num_actions);
+  for (const float v : q) check_finite("a DQN Q value", v);
 }
 
 int Dqn::act(std::span<const float> obs, std::span<const std::uint8_t> mask, util::Rng& rng,
@@ -432,11 +446,13 @@ DqnStats Dqn::update(const Batch& batch) {
   }
   const auto q_taken = m.q->forward(obs).gather(1, action).squeeze(1);
   const auto loss = torch::smooth_l1_loss(q_taken, target);
+  const double value = loss.item<double>();
+  check_finite("the DQN loss", value);
   m.opt->zero_grad();
   loss.backward();
   m.opt->step();
   soft_update(*m.q_target, *m.q, m.params.tau);
-  return {loss.item<double>()};
+  return {value};
 }
 
 std::vector<float> Dqn::flat_parameters() const {

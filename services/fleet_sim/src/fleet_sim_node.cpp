@@ -496,6 +496,12 @@ struct FleetSimNode::Impl final : service::ManagedNode {
       const auto taken = Clock::now();
       for (const auto& a : received) {
         if (!is_for(a, sim)) continue;  // a late answer to an earlier step
+        const auto& roles = sim.participants();
+        if (!a.failure().empty() &&
+            std::find(roles.begin(), roles.end(), a.station()) != roles.end()) {
+          throw std::runtime_error("station " + std::to_string(a.station()) + " failed: " +
+                                   a.failure());
+        }
         std::vector<world::Action> actions;
         for (const auto& x : a.actions()) actions.push_back({x.uav(), x.choice()});
         try {

@@ -108,6 +108,9 @@ struct StationAgentNode::Impl final : service::ManagedNode {
   std::uint64_t decisions = 0;
   double compute_us_sum = 0.0;
   std::uint64_t observations = 0;
+  // Set when the agent threw on a well-formed observation (its learner diverged, say): every
+  // later step is answered with this instead of actions, until the next configure.
+  std::string failure;
   service::WorkerThread worker;
 
   class ControlService;
@@ -125,6 +128,7 @@ struct StationAgentNode::Impl final : service::ManagedNode {
     ManagedNode::on_configure(cfg);
     const std::lock_guard lock(mutex);
     agent = std::move(fresh);
+    failure.clear();
   }
 
   void on_activate() override {
@@ -143,12 +147,20 @@ struct StationAgentNode::Impl final : service::ManagedNode {
     }
     const auto start = std::chrono::steady_clock::now();
     std::vector<world::Action> actions;
-    try {
-      actions = act(*agent);
-    } catch (const std::invalid_argument& e) {
-      std::cerr << name() << ": rejected an observation of step " << m.step() << ": " << e.what()
-                << "\n";
-      return;
+    if (failure.empty()) {
+      try {
+        actions = act(*agent);
+      } catch (const std::invalid_argument& e) {
+        std::cerr << name() << ": rejected an observation of step " << m.step() << ": "
+                  << e.what() << "\n";
+        return;
+      } catch (const std::exception& e) {
+        failure = name() + " (" + agent->method() + ") failed at " +
+                  (m.phase() == 0 ? "training" : "evaluation") + " episode " +
+                  std::to_string(m.episode()) + ", step " + std::to_string(m.step()) + ": " +
+                  e.what();
+        std::cerr << failure << "; it decides nothing more until it is configured again\n";
+      }
     }
     const double us =
         std::chrono::duration<double, std::micro>(std::chrono::steady_clock::now() - start).count();
@@ -156,7 +168,7 @@ struct StationAgentNode::Impl final : service::ManagedNode {
     step = m.step();
     ++observations;
     compute_us_sum += us;
-    if (m.done()) {
+    if (m.done() && failure.empty()) {
       publish_training_metrics(m);
       return;
     }
@@ -174,6 +186,7 @@ struct StationAgentNode::Impl final : service::ManagedNode {
     }
     decisions += actions.size();
     out.compute_us(us);
+    out.failure(failure);  // the fleet fails the run with it
     actions_writer.write(out);
   }
 

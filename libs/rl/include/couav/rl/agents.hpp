@@ -7,6 +7,7 @@
 #include <iosfwd>
 #include <memory>
 #include <span>
+#include <stdexcept>
 #include <vector>
 
 #include "couav/config/config.hpp"
@@ -18,6 +19,14 @@ namespace couav::rl {
 /// Sets torch's intra-op thread count (results are bit-reproducible for a fixed count) and
 /// checks once that libtorch's BLAS is OpenBLAS; returns the BLAS library's path.
 std::string configure_torch(int threads);
+
+/// Thrown by an update whose loss is not finite, or by a decision whose network output is not:
+/// the networks have diverged. The update that finds it changes nothing (no gradient step), but
+/// nothing the agent decides afterwards would be the method's, so the caller must stop it.
+class Diverged : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
 
 struct SacStats {
   double critic_loss = 0.0;
@@ -46,7 +55,8 @@ class DiscreteSac {
   int act(std::span<const float> obs, std::span<const std::uint8_t> mask, util::Rng& rng,
           bool explore) const;
   /// One gradient step of both critics (Eq. loss), the actor (Eq. actor loss) and the
-  /// temperature, then the soft update of the target critics.
+  /// temperature, then the soft update of the target critics. Diverged, before any step, when
+  /// a loss is not finite.
   SacStats update(const Batch& batch);
 
   [[nodiscard]] double alpha() const;

@@ -7,6 +7,7 @@
 #include <gtest/gtest.h>
 
 #include <atomic>
+#include <chrono>
 #include <stdexcept>
 #include <string>
 #include <thread>
@@ -44,7 +45,20 @@ class CountingNode final : public ManagedNode {
   }
   void on_deactivate() override { ++deactivated; }
   void on_shutdown() override { ++shutdowns; }
-  void on_stop() override { ++stops; }
+  void on_stop() override {
+    ++stops;
+    worker_.stop();
+  }
+
+ public:
+  // A worker loop that throws what it is given, as a store or a learner might.
+  void start_failing_worker(std::string what) {
+    worker_.start([what] { throw std::runtime_error(what); }, worker_failure_handler());
+  }
+  using ManagedNode::worker_failure;
+
+ private:
+  couav::service::WorkerThread worker_;
 };
 
 grpc::Status change(int port, couav::control::Transition transition,
@@ -59,6 +73,27 @@ grpc::Status change(int port, couav::control::Transition transition,
 }
 
 }  // namespace
+
+// A worker loop that dies is reported, not std::terminate: the node logs it, keeps serving its
+// RPCs and tells its health checks NOT_SERVING.
+TEST(ManagedNode, AWorkerThatThrowsMakesTheNodeNotServingAndKeepsTheProcess) {
+  CountingNode node(couav::transport::reserve_free_domain(150));
+  const auto channel = couav::transport::make_channel("127.0.0.1:" +
+                                                      std::to_string(node.grpc_port()));
+  using couav::transport::ServingStatus;
+  ServingStatus status = ServingStatus::kUnknown;
+  ASSERT_TRUE(couav::transport::health_check(channel, "", status).ok());
+  ASSERT_EQ(status, ServingStatus::kServing);
+  node.start_failing_worker("database is locked");
+  for (int i = 0; i < 200 && node.worker_failure().empty(); ++i) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(10));  // the loop's own thread
+  }
+  EXPECT_EQ(node.worker_failure(), "database is locked");
+  ASSERT_TRUE(couav::transport::health_check(channel, "", status).ok());
+  EXPECT_EQ(status, ServingStatus::kNotServing);
+  couav::control::ChangeStateReply reply;
+  EXPECT_TRUE(change(node.grpc_port(), couav::control::TRANSITION_CONFIGURE, reply).ok());
+}
 
 TEST(ManagedNode, TheLifecycleRpcsReachTheDerivedNodesHooks) {
   CountingNode node(couav::transport::reserve_free_domain(150));

@@ -91,16 +91,29 @@ void Lifecycle::shutdown() {
   state_ = State::kFinalized;
 }
 
-void WorkerThread::start(std::function<void()> loop) {
+void WorkerThread::start(std::function<void()> loop, FailureHandler on_failure) {
   std::thread previous;
   {
     const std::lock_guard lock(mutex_);
     previous = std::move(thread_);
   }
   if (previous.joinable()) previous.join();
+  if (!on_failure) {
+    on_failure = [](const std::string& what) {
+      std::cerr << "worker thread ended by an error: " << what << "\n";
+    };
+  }
   const std::lock_guard lock(mutex_);
   running_ = true;
-  thread_ = std::thread(std::move(loop));
+  thread_ = std::thread([loop = std::move(loop), on_failure = std::move(on_failure)] {
+    try {
+      loop();
+    } catch (const std::exception& e) {
+      on_failure(e.what());
+    } catch (...) {
+      on_failure("an exception that is not a std::exception");
+    }
+  });
 }
 
 void WorkerThread::stop() {

@@ -36,8 +36,22 @@ void ManagedNode::start_serving(std::initializer_list<grpc::Service*> services) 
   lifecycle_service_ = std::make_unique<LifecycleService>(lifecycle_);
   std::vector<grpc::Service*> all(services);
   all.push_back(lifecycle_service_.get());
+  const std::lock_guard lock(server_mutex_);
   server_.emplace(transport::start_server(grpc_address_, all));
   port_ = server_->port();
+}
+
+void ManagedNode::worker_failed(const std::string& what) {
+  std::cerr << name_ << ": a worker thread ended by an error: " << what
+            << "; the node reports NOT_SERVING\n";
+  const std::lock_guard lock(server_mutex_);
+  worker_failure_ = what;
+  if (server_) server_->set_serving(false);
+}
+
+std::string ManagedNode::worker_failure() const {
+  const std::lock_guard lock(server_mutex_);
+  return worker_failure_;
 }
 
 void ManagedNode::stop() {
@@ -46,6 +60,7 @@ void ManagedNode::stop() {
     // Shut down, wait for the handlers and join the server's threads before the derived
     // node's services are destroyed (ThreadSanitizer saw a handler's last virtual call race
     // with a service's destructor while the threads were only shut down).
+    const std::lock_guard lock(server_mutex_);
     server_.reset();
     stopped_ = true;
   });

@@ -87,8 +87,7 @@ struct MetricsCollectorNode::Impl final : service::ManagedNode {
   transport::Reader<msg::EpisodeMetrics> episode_reader;
   transport::Reader<msg::TrainingMetrics> training_reader;
   transport::Reader<msg::LinkMetrics> link_reader;
-  std::atomic<bool> draining{true};
-  std::thread worker;
+  service::WorkerThread worker;
 
   class QueryService;
   std::unique_ptr<QueryService> query_service;
@@ -115,7 +114,7 @@ struct MetricsCollectorNode::Impl final : service::ManagedNode {
     std::vector<msg::EpisodeMetrics> episodes;
     std::vector<msg::TrainingMetrics> trainings;
     std::vector<msg::LinkMetrics> links;
-    while (draining) {
+    while (worker.running()) {
       const bool any = drain(episodes, trainings, links);
       if (!any) episode_reader.wait_for_data(std::chrono::milliseconds(50));
     }
@@ -150,8 +149,7 @@ struct MetricsCollectorNode::Impl final : service::ManagedNode {
 
   // The samples still queued are stored before the thread ends.
   void on_stop() override {
-    draining = false;
-    if (worker.joinable()) worker.join();
+    worker.stop();
     http.stop();
   }
 };
@@ -350,7 +348,7 @@ MetricsCollectorNode::Impl::Impl(NodeOptions o)
       link_reader(participant(), tp::kLinkMetrics, pr::kMetrics) {
   query_service = std::make_unique<QueryService>(*this);
   http.start();
-  worker = std::thread([this] { serve(); });
+  worker.start([this] { serve(); }, worker_failure_handler());
   try {
     start_serving({query_service.get()});
   } catch (...) {

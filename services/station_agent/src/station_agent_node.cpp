@@ -132,7 +132,7 @@ struct StationAgentNode::Impl final : service::ManagedNode {
   }
 
   void on_activate() override {
-    worker.start([this] { serve(); });
+    worker.start([this] { serve(); }, worker_failure_handler());
   }
   void on_deactivate() override { worker.stop(); }
   void on_shutdown() override { worker.request_stop(); }

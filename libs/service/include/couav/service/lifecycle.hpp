@@ -86,8 +86,13 @@ class WorkerThread {
   WorkerThread(const WorkerThread&) = delete;
   WorkerThread& operator=(const WorkerThread&) = delete;
 
-  /// Joins a previous loop that has ended, then starts `loop` on a new thread.
-  void start(std::function<void()> loop);
+  /// What a loop that ends by an exception is reported to (its what(), or "an exception that
+  /// is not a std::exception"); the default writes it to stderr.
+  using FailureHandler = std::function<void(const std::string& what)>;
+
+  /// Joins a previous loop that has ended, then starts `loop` on a new thread. A loop that
+  /// throws ends there (never std::terminate): `on_failure` is told why, on the loop's thread.
+  void start(std::function<void()> loop, FailureHandler on_failure = {});
   /// Asks the loop to end without waiting (safe under any lock the loop does not take).
   void request_stop() { running_ = false; }
   /// Asks the loop to end and waits for it to have ended (unless called from the loop itself),

@@ -68,6 +68,16 @@ class ManagedNode {
   /// derived constructor.
   void start_serving(std::initializer_list<grpc::Service*> services);
 
+  /// For a worker loop's WorkerThread::FailureHandler: a node whose loop died cannot do its
+  /// job, so this logs why with the node's name and marks the node's gRPC health NOT_SERVING
+  /// (what a healthcheck or an orchestrator sees); the lifecycle state is left for an operator.
+  void worker_failed(const std::string& what);
+  [[nodiscard]] WorkerThread::FailureHandler worker_failure_handler() {
+    return [this](const std::string& what) { worker_failed(what); };
+  }
+  /// The last worker failure ("" while there is none).
+  [[nodiscard]] std::string worker_failure() const;
+
   [[nodiscard]] transport::Participant& participant() { return participant_; }
   [[nodiscard]] Lifecycle& lifecycle() { return lifecycle_; }
   [[nodiscard]] const Lifecycle& lifecycle() const { return lifecycle_; }
@@ -78,7 +88,9 @@ class ManagedNode {
   transport::Participant participant_;
   std::unique_ptr<LifecycleService> lifecycle_service_;
   std::string grpc_address_;
+  mutable std::mutex server_mutex_;  // server_ and worker_failure_: a worker's thread reports
   std::optional<transport::GrpcServer> server_;
+  std::string worker_failure_;
   int port_ = 0;
   std::once_flag stop_once_;
   std::atomic<bool> stopped_{false};

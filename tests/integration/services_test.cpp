@@ -380,6 +380,19 @@ TEST(Services, BadRequestsGetInvalidArgumentNamingTheField) {
     EXPECT_NE(std::string(e.what()).find("code 3"), std::string::npos)
         << e.what();  // INVALID_ARGUMENT
   }
+  // A run id the size of a file (it once made every later call fail on gRPC's metadata limit)
+  // or with a newline (it would split the services' log lines) is refused, and no run starts.
+  for (const auto& [id, says] : std::vector<std::pair<std::string, std::string>>{
+           {std::string(3 << 20, 'r'), "3145728 bytes"}, {"two\nlines", "byte 3 is 0x0a"}}) {
+    try {
+      system.fleet().start(start_request(id, "greedy", 0, 1, 1));
+      ADD_FAILURE() << "accepted";
+    } catch (const couav::cli::ControlError& e) {
+      EXPECT_NE(std::string(e.what()).find("run_id: " + says), std::string::npos) << e.what();
+      EXPECT_NE(std::string(e.what()).find("code 3"), std::string::npos) << e.what();
+    }
+  }
+  EXPECT_EQ(system.fleet().status().state(), couav::control::RUN_STATE_IDLE);
   auto rescaled = start_request("x", "greedy", 0, 1, 1);
   rescaled.set_scale(cfg.world.num_tasks + 10);  // the stations would not know the scenarios
   try {

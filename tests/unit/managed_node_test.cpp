@@ -78,8 +78,8 @@ grpc::Status change(int port, couav::control::Transition transition,
 // RPCs and tells its health checks NOT_SERVING.
 TEST(ManagedNode, AWorkerThatThrowsMakesTheNodeNotServingAndKeepsTheProcess) {
   CountingNode node(couav::transport::reserve_free_domain(150));
-  const auto channel = couav::transport::make_channel("127.0.0.1:" +
-                                                      std::to_string(node.grpc_port()));
+  const auto channel =
+      couav::transport::make_channel("127.0.0.1:" + std::to_string(node.grpc_port()));
   using couav::transport::ServingStatus;
   ServingStatus status = ServingStatus::kUnknown;
   ASSERT_TRUE(couav::transport::health_check(channel, "", status).ok());

@@ -331,20 +331,24 @@ TEST(MetricsStore, InvalidRecordsAreRejectedNamingTheField) {
       round_record("couav_pro", "train", 0, {{"x", 1.0}, {"x", 1.0}}),
       round_record("couav_pro", "train", 0, {}),
       round_record("couav_pro", "train", -1, three_rates),
+      round_record("couav_pro", "train", 0, three_rates, std::string(201, 'r')),
+      round_record("couav_pro", "train", 0, three_rates, "a\tb"),
   };
   const mc::InsertResult result = store.insert(batch);
-  EXPECT_EQ(result.invalid, 6U);
-  ASSERT_EQ(result.errors.size(), 6U);
+  EXPECT_EQ(result.invalid, 8U);
+  ASSERT_EQ(result.errors.size(), 8U);
   EXPECT_NE(result.errors[0].find("phase: must be \"train\" or \"eval\""), std::string::npos);
   EXPECT_NE(result.errors[1].find("is NaN"), std::string::npos);
   EXPECT_NE(result.errors[2].find("method: empty"), std::string::npos);
   EXPECT_NE(result.errors[3].find("appears twice"), std::string::npos);
   EXPECT_NE(result.errors[4].find("metrics: empty"), std::string::npos);
   EXPECT_NE(result.errors[5].find("episode: negative"), std::string::npos);
+  EXPECT_NE(result.errors[6].find("run_id: 201 bytes, at most 200"), std::string::npos);
+  EXPECT_NE(result.errors[7].find("run_id: byte 1 is 0x09"), std::string::npos);
   EXPECT_EQ(store.insert(link_record("sideways", 0, 1, 1, 0.0, 0, {})).invalid, 1U);
   EXPECT_EQ(store.insert(link_record("uplink", 0, 1, 1, -1.0, 0, {})).invalid, 1U);
   EXPECT_EQ(store.count_rounds().rounds, 0U);
-  EXPECT_EQ(store.counters().rounds.invalid, 6U);
+  EXPECT_EQ(store.counters().rounds.invalid, 8U);
   // Infinite metric values are data (e.g. a diverged loss) and are kept.
   EXPECT_TRUE(
       store.insert(training_record(0, {{"critic_loss", std::numeric_limits<double>::infinity()}}))

@@ -19,6 +19,7 @@
 #include "couav/service/managed_node.hpp"
 #include "couav/transport/dds.hpp"
 #include "couav/transport/grpc.hpp"
+#include "couav/util/wire.hpp"
 
 namespace couav::fleet_sim {
 namespace {
@@ -251,6 +252,11 @@ struct FleetSimNode::Impl final : service::ManagedNode {
       s.method = methods::method_info(request.method()).name;
     } catch (const std::invalid_argument& e) {
       throw std::invalid_argument(std::string("method: ") + e.what());
+    }
+    if (!request.run_id().empty()) {
+      if (auto problem = util::run_id_problem(request.run_id()); !problem.empty()) {
+        throw std::invalid_argument(problem);
+      }
     }
     if (request.episodes() > 10'000'000U) throw std::invalid_argument("episodes: above 1e7");
     if (request.eval_episodes() > 10'000'000U) {
@@ -499,8 +505,8 @@ struct FleetSimNode::Impl final : service::ManagedNode {
         const auto& roles = sim.participants();
         if (!a.failure().empty() &&
             std::find(roles.begin(), roles.end(), a.station()) != roles.end()) {
-          throw std::runtime_error("station " + std::to_string(a.station()) + " failed: " +
-                                   a.failure());
+          throw std::runtime_error("station " + std::to_string(a.station()) +
+                                   " failed: " + a.failure());
         }
         std::vector<world::Action> actions;
         for (const auto& x : a.actions()) actions.push_back({x.uav(), x.choice()});

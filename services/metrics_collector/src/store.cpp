@@ -9,6 +9,7 @@
 #include <variant>
 
 #include "couav/metrics_collector/export.hpp"
+#include "couav/util/wire.hpp"
 #include "sqlite.hpp"
 
 namespace couav::metrics_collector {
@@ -100,7 +101,7 @@ std::string check_metrics(const std::vector<Metric>& metrics) {
 }
 
 std::string check(const RoundRecord& r) {
-  if (r.run_id.empty()) return "run_id: empty";
+  if (auto problem = util::run_id_problem(r.run_id); !problem.empty()) return problem;
   if (r.method.empty()) return "method: empty";
   if (r.scale < 0) return "scale: negative";
   if (r.episode < 0) return "episode: negative";
@@ -111,7 +112,7 @@ std::string check(const RoundRecord& r) {
 }
 
 std::string check(const TrainingRecord& r) {
-  if (r.run_id.empty()) return "run_id: empty";
+  if (auto problem = util::run_id_problem(r.run_id); !problem.empty()) return problem;
   if (r.method.empty()) return "method: empty";
   if (r.station < -1) return "station: must be >= -1 (-1 = central)";
   if (r.episode < 0) return "episode: negative";
@@ -120,7 +121,7 @@ std::string check(const TrainingRecord& r) {
 }
 
 std::string check(const LinkRecord& r) {
-  if (r.run_id.empty()) return "run_id: empty";
+  if (auto problem = util::run_id_problem(r.run_id); !problem.empty()) return problem;
   if (r.episode < 0) return "episode: negative";
   if (r.step < 0) return "step: negative";
   if (r.direction != "uplink" && r.direction != "downlink") {

@@ -151,8 +151,8 @@ struct StationAgentNode::Impl final : service::ManagedNode {
       try {
         actions = act(*agent);
       } catch (const std::invalid_argument& e) {
-        std::cerr << name() << ": rejected an observation of step " << m.step() << ": "
-                  << e.what() << "\n";
+        std::cerr << name() << ": rejected an observation of step " << m.step() << ": " << e.what()
+                  << "\n";
         return;
       } catch (const std::exception& e) {
         failure = name() + " (" + agent->method() + ") failed at " +

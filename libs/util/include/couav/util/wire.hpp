@@ -1,0 +1,20 @@
+// Rules for values that arrive from the wire (a gRPC request, a DDS sample) and are used as
+// names: each rule lives here once, and every service that takes such a value checks it here.
+#pragma once
+
+#include <cstddef>
+#include <string>
+#include <string_view>
+
+namespace couav::util {
+
+/// The longest run id accepted (bytes). Unit run ids of `couav experiment` are the run's name,
+/// a slash and the unit's id (`paper/couav-pro@110:slots/seed3`): far below it.
+inline constexpr std::size_t kMaxRunIdBytes = 200;
+
+/// What is wrong with `id` as a run id, naming `field` ("" when nothing is): 1 to
+/// kMaxRunIdBytes bytes of printable ASCII without spaces, so that it fits in gRPC metadata, a
+/// log line and a results file name (a 3 MB id once made every later call fail).
+std::string run_id_problem(std::string_view id, std::string_view field = "run_id");
+
+}  // namespace couav::util

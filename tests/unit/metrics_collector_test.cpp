@@ -331,7 +331,7 @@ TEST(MetricsStore, InvalidRecordsAreRejectedNamingTheField) {
       round_record("couav_pro", "train", 0, {{"x", 1.0}, {"x", 1.0}}),
       round_record("couav_pro", "train", 0, {}),
       round_record("couav_pro", "train", -1, three_rates),
-      round_record("couav_pro", "train", 0, three_rates, std::string(201, 'r')),
+      round_record("couav_pro", "train", 0, three_rates, std::string(129, 'r')),
       round_record("couav_pro", "train", 0, three_rates, "a\tb"),
   };
   const mc::InsertResult result = store.insert(batch);
@@ -343,7 +343,7 @@ TEST(MetricsStore, InvalidRecordsAreRejectedNamingTheField) {
   EXPECT_NE(result.errors[3].find("appears twice"), std::string::npos);
   EXPECT_NE(result.errors[4].find("metrics: empty"), std::string::npos);
   EXPECT_NE(result.errors[5].find("episode: negative"), std::string::npos);
-  EXPECT_NE(result.errors[6].find("run_id: 201 bytes, at most 200"), std::string::npos);
+  EXPECT_NE(result.errors[6].find("run_id: 129 bytes, at most 128"), std::string::npos);
   EXPECT_NE(result.errors[7].find("run_id: byte 1 is 0x09"), std::string::npos);
   EXPECT_EQ(store.insert(link_record("sideways", 0, 1, 1, 0.0, 0, {})).invalid, 1U);
   EXPECT_EQ(store.insert(link_record("uplink", 0, 1, 1, -1.0, 0, {})).invalid, 1U);
@@ -453,8 +453,9 @@ TEST(MetricsCsv, QuotesFieldsThatNeedIt) {
 
 TEST(MetricsCsv, ExportsTheLongFormatAtomically) {
   mc::MetricsStore store;
-  store.insert(round_record("ga, v2", "eval", 3, {{"average_reward", 0.1}}, "run \"A\""));
-  store.insert(round_record("couav_pro", "train", 0, {{"collection_rate", 0.5}}, "run \"A\""));
+  // A run id cannot need quoting (util::run_id_problem); a method name can.
+  store.insert(round_record("ga, \"v2\"", "eval", 3, {{"average_reward", 0.1}}, "run:A"));
+  store.insert(round_record("couav_pro", "train", 0, {{"collection_rate", 0.5}}, "run:A"));
   mc::RoundRecord big_seed = round_record("rnd", "train", 2, {{"steps", 120.0}}, "b");
   big_seed.seed = 18446744073709551615ULL;
   store.insert(big_seed);
@@ -462,8 +463,8 @@ TEST(MetricsCsv, ExportsTheLongFormatAtomically) {
   const std::string expected =
       "run_id,method,scale,seed,episode,phase,metric,value\n"
       "b,rnd,110,18446744073709551615,2,train,steps,120\n"
-      "\"run \"\"A\"\"\",couav_pro,110,7,0,train,collection_rate,0.5\n"
-      "\"run \"\"A\"\"\",\"ga, v2\",110,7,3,eval,average_reward,0.1\n";
+      "run:A,couav_pro,110,7,0,train,collection_rate,0.5\n"
+      "run:A,\"ga, \"\"v2\"\"\",110,7,3,eval,average_reward,0.1\n";
   EXPECT_EQ(mc::rounds_csv(store.rounds()), expected);
 
   const TempDir dir;
@@ -475,7 +476,7 @@ TEST(MetricsCsv, ExportsTheLongFormatAtomically) {
   EXPECT_EQ(mc::export_rounds_csv(store, path, eval), 1U);
   EXPECT_EQ(couav::util::read_file(path),
             "run_id,method,scale,seed,episode,phase,metric,value\n"
-            "\"run \"\"A\"\"\",\"ga, v2\",110,7,3,eval,average_reward,0.1\n");
+            "run:A,\"ga, \"\"v2\"\"\",110,7,3,eval,average_reward,0.1\n");
 
   store.insert(training_record(7, {{"critic_loss", 0.75}}));
   EXPECT_EQ(mc::training_csv(store.training()),

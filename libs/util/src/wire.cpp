@@ -13,11 +13,14 @@ std::string run_id_problem(std::string_view id, std::string_view field) {
   }
   for (std::size_t i = 0; i < id.size(); ++i) {
     const auto c = static_cast<unsigned char>(id[i]);
-    if (c <= 0x20 || c >= 0x7f) {
+    const bool allowed =
+        (c >= '0' && c <= '9') || (c >= 'a' && c <= 'z') || (c >= 'A' && c <= 'Z') ||
+        std::string_view("._-:@/+").find(static_cast<char>(c)) != std::string_view::npos;
+    if (!allowed) {
       char code[8];
       std::snprintf(code, sizeof code, "0x%02x", c);
       return name + ": byte " + std::to_string(i) + " is " + code +
-             ", not printable ASCII (letters, digits and punctuation, no spaces)";
+             ", not one of the letters, digits and . _ - : @ / + a run id is made of";
     }
   }
   return {};

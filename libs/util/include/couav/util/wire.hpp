@@ -10,11 +10,12 @@ namespace couav::util {
 
 /// The longest run id accepted (bytes). Unit run ids of `couav experiment` are the run's name,
 /// a slash and the unit's id (`paper/couav-pro@110:slots/seed3`): far below it.
-inline constexpr std::size_t kMaxRunIdBytes = 200;
+inline constexpr std::size_t kMaxRunIdBytes = 128;
 
 /// What is wrong with `id` as a run id, naming `field` ("" when nothing is): 1 to
-/// kMaxRunIdBytes bytes of printable ASCII without spaces, so that it fits in gRPC metadata, a
-/// log line and a results file name (a 3 MB id once made every later call fail).
+/// kMaxRunIdBytes bytes of letters, digits and `. _ - : @ / +` (the last four are in the unit
+/// ids of `couav experiment`), so that it fits in gRPC metadata, a log line, a Prometheus label
+/// and a results file name (a 3 MB id once made every later call fail).
 std::string run_id_problem(std::string_view id, std::string_view field = "run_id");
 
 }  // namespace couav::util

@@ -156,7 +156,7 @@ services:
           sleep 0.2
         done
         $$metrics count --run-id "$$run"
-        $$metrics export "/var/lib/couav/$$run.csv" --run-id "$$run"
+        $$metrics export "$$run.csv" --run-id "$$run"
         [ "$${n:-0}" -ge "$$expected" ]
 
   prometheus:

@@ -107,7 +107,7 @@ run_once() {
     [ "${n:-0}" -ge "$expected" ] && break
     sleep 0.2
   done
-  "$couav" ctl --target "$metrics" export "/var/lib/couav/${run_id}.csv" --run-id "$run_id" >/dev/null
+  "$couav" ctl --target "$metrics" export "${run_id}.csv" --run-id "$run_id" >/dev/null
   docker cp "${container[metrics_collector]}:/var/lib/couav/${run_id}.csv" "${work}/${run_id}.csv"
   tail -n +2 "${work}/${run_id}.csv" | cut -d, -f5-8 | sort >"${work}/${run_id}.values"
 }

@@ -43,7 +43,8 @@ EmbeddedSystem::EmbeddedSystem(const config::Config& cfg, const EmbeddedOptions&
                                      .grpc_address = "127.0.0.1:0",
                                      .participant_profile = options.participant_profile,
                                      .database_path = options.database_path,
-                                     .http_address = options.http_address});
+                                     .http_address = options.http_address,
+                                     .data_dir = options.collector_data_dir});
   impl_->link = std::make_unique<satellite_link::SatelliteLinkNode>(
       satellite_link::NodeOptions{.domain_id = options.domain_id,
                                   .grpc_address = "127.0.0.1:0",
@@ -65,6 +66,7 @@ EmbeddedSystem::EmbeddedSystem(const config::Config& cfg, const EmbeddedOptions&
                                    .station = g,
                                    .participant_profile = options.participant_profile,
                                    .checkpoint_path = {},
+                                   .data_dir = options.station_data_dir,
                                    .lockstep_profile = in_process}));
   }
   impl_->fleet = std::make_unique<fleet_sim::FleetSimNode>(

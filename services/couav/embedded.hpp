@@ -20,6 +20,8 @@ struct EmbeddedOptions {
   std::string method = "couav-pro";
   std::string database_path = ":memory:";    // the metrics collector's SQLite file
   std::string http_address = "127.0.0.1:0";  // the collector's /metrics endpoint
+  std::string collector_data_dir;  // the collector's ExportCsv folder (empty: the database's)
+  std::string station_data_dir;    // the station agents' Checkpoint/Restore folder
   std::chrono::milliseconds step_deadline{10000};
   std::string participant_profile;  // empty: $COUAV_DDS_PROFILE or couav_participant
   /// false: no station agent nodes; the caller runs its own participants on the Observation

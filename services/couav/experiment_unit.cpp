@@ -54,6 +54,11 @@ UnitCsv run_unit(const config::Config& base, const ExperimentUnit& u, const std:
   EmbeddedOptions e;
   e.domain_id = domain.id();
   e.method = u.method;
+  const bool saves_models = methods::method_info(u.method).learns && u.train_episodes > 0;
+  if (saves_models) {
+    fs::create_directories(models);
+    e.station_data_dir = models.string();  // the checkpoints below are names inside it
+  }
   EmbeddedSystem system(cfg, e);
   const std::string unit_run = run_id + "/" + u.id;
   control::StartRequest request =
@@ -73,12 +78,11 @@ UnitCsv run_unit(const config::Config& base, const ExperimentUnit& u, const std:
     std::this_thread::sleep_for(std::chrono::milliseconds(25));
   }
   // Trained models, one checkpoint per station agent, written atomically by the agents.
-  if (methods::method_info(u.method).learns && u.train_episodes > 0) {
-    fs::create_directories(models);
+  if (saves_models) {
     for (std::size_t g = 0; g < system.stations().size(); ++g) {
       const auto name = system.stations().size() == 1 ? std::string("central.ckpt")
                                                       : "station_" + std::to_string(g) + ".ckpt";
-      system.stations()[g].checkpoint((models / name).string());
+      system.stations()[g].checkpoint(name);
     }
   }
   const std::string prefix = csv_field(run_id) + "," + csv_field(u.id) + "," + u.method + "," +

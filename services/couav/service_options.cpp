@@ -61,6 +61,8 @@ ServiceOptions parse_service_options(std::span<const std::string_view> args) {
       o.station = -1;
     } else if (flag == "--checkpoint") {
       o.checkpoint = value();
+    } else if (flag == "--data-dir") {
+      o.data_dir = value();
     } else if (flag == "--step-deadline-ms") {
       o.step_deadline_ms = parse_number<int>(value(), flag, 1, 86'400'000);
     } else if (flag == "--startup-timeout-ms") {

@@ -36,6 +36,7 @@ struct ServiceOptions {
   bool quiet = false;
   int station = -2;  // -2: not given
   std::string checkpoint;
+  std::string data_dir;  // station_agent, metrics_collector: the folder of files named over RPC
   int step_deadline_ms = 10000;
   int startup_timeout_ms = 30000;
   // ctl

@@ -5,6 +5,7 @@
 #include <charconv>
 #include <cmath>
 #include <condition_variable>
+#include <filesystem>
 #include <iostream>
 #include <map>
 #include <mutex>
@@ -29,6 +30,8 @@
 #include "service_options.hpp"
 
 namespace couav::cli {
+
+namespace fs = std::filesystem;
 namespace {
 
 constexpr std::string_view kServicesUsage = R"(service commands:
@@ -59,9 +62,11 @@ options (run):
   --quiet              no progress bar
 options (fleet_sim):  --step-deadline-ms N (default 10000), --startup-timeout-ms N (30000)
 options (station_agent): --station N | --central, --method NAME, --checkpoint FILE (saved after
-                     every training episode)
+                     every training episode), --data-dir DIR (where ctl checkpoint / restore
+                     names its files; without it those calls are refused)
 options (metrics_collector): --db FILE (default couav-metrics.sqlite), --http HOST:PORT
-                     (default 127.0.0.1:9464)
+                     (default 127.0.0.1:9464), --data-dir DIR (where ctl export names its
+                     files; default the database's folder)
 
 )";
 
@@ -104,7 +109,8 @@ int station_agent_command(const ServiceOptions& o, std::ostream& out) {
        .method = methods::method_info(o.method.empty() ? "couav-pro" : o.method).name,
        .station = o.station,
        .participant_profile = o.dds_profile,
-       .checkpoint_path = o.checkpoint});
+       .checkpoint_path = o.checkpoint,
+       .data_dir = o.data_dir});
   return serve(node, o, node.participant_name(), out);
 }
 
@@ -120,7 +126,8 @@ int metrics_collector_command(const ServiceOptions& o, std::ostream& out) {
        .grpc_address = o.grpc,
        .participant_profile = o.dds_profile,
        .database_path = o.db.empty() ? "couav-metrics.sqlite" : o.db,
-       .http_address = o.http});
+       .http_address = o.http,
+       .data_dir = o.data_dir});
   out << "metrics_collector: /metrics on port " << node.http_port() << std::endl;
   return serve(node, o, "metrics_collector", out);
 }
@@ -136,6 +143,8 @@ int run_command(const ServiceOptions& o, std::ostream& out, std::ostream& err) {
   e.domain_id = o.domain ? *o.domain : transport::reserve_free_domain(100);
   e.method = info.name;
   e.database_path = o.db.empty() ? ":memory:" : o.db;
+  // --csv is this command's own option: its folder is the collector's export directory.
+  if (!o.csv.empty()) e.collector_data_dir = fs::absolute(o.csv).parent_path().string();
   e.step_deadline = std::chrono::milliseconds(o.step_deadline_ms);
   e.participant_profile = o.dds_profile;
   EmbeddedSystem system(cfg, e);
@@ -189,7 +198,7 @@ int run_command(const ServiceOptions& o, std::ostream& out, std::ostream& err) {
   out << "missed decisions: " << status.missed_decisions() << ", run " << status.run_id() << "\n";
   if (!o.csv.empty()) {
     control::ExportCsvRequest csv;
-    csv.set_path(o.csv);
+    csv.set_path(fs::path(o.csv).filename().string());
     csv.set_run_id(status.run_id());
     const auto reply = system.metrics().export_csv(csv);
     out << "metrics: " << reply.rows() << " rows in " << reply.path() << "\n";

@@ -6,4 +6,4 @@ couav_add_library(station_agent_core
 couav_add_library(station_agent_node
   SOURCES src/station_agent_node.cpp
   PUBLIC_DEPS couav::station_agent_core
-  PRIVATE_DEPS couav::service couav::transport)
+  PRIVATE_DEPS couav::service couav::transport couav::util)

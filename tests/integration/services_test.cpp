@@ -4,11 +4,13 @@
 #include <fcntl.h>
 #include <gtest/gtest.h>
 #include <signal.h>
+#include <sys/stat.h>
 #include <sys/types.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
 #include <cstdio>
+#include <filesystem>
 #include <map>
 #include <memory>
 #include <string>
@@ -367,6 +369,60 @@ TEST(Services, AStationsFailureFailsTheRunWithItsReason) {
             std::string::npos)
       << status.message();
   EXPECT_EQ(status.message().find("impostor"), std::string::npos) << status.message();
+}
+
+// What a client names for the services to write or read stays inside the folders the services
+// were started with: an escape, a symbolic link, a device or the live database is refused
+// naming the path, and changes nothing (before: any path, written as the services' user).
+TEST(Services, ClientPathsStayInsideTheServicesOwnFolders) {
+  namespace fs = std::filesystem;
+  const fs::path dir = fs::temp_directory_path() / ("couav-paths-" + std::to_string(::getpid()));
+  fs::remove_all(dir);
+  fs::create_directories(dir / "models");
+  auto options = embedded(domain_for(35), "sac");
+  options.database_path = (dir / "metrics.sqlite").string();  // the export folder: dir
+  options.station_data_dir = (dir / "models").string();
+  EmbeddedSystem system(small_config(), options);
+  auto refused = [](const auto& call, const std::string& says, const char* code) {
+    try {
+      call();
+      ADD_FAILURE() << says << ": accepted";
+    } catch (const couav::cli::ControlError& e) {
+      EXPECT_NE(std::string(e.what()).find(says), std::string::npos) << e.what();
+      EXPECT_NE(std::string(e.what()).find(code), std::string::npos) << e.what();
+    }
+  };
+  const auto& station = system.stations()[0];
+  for (const std::string bad : {"../escape.ckpt", "/tmp/escape.ckpt", "a/../../escape.ckpt"}) {
+    refused([&] { station.checkpoint(bad); }, "path: '" + bad + "'", "code 3");
+  }
+  EXPECT_FALSE(fs::exists(dir / "escape.ckpt"));
+  const auto saved = station.checkpoint("sac/central.ckpt");
+  EXPECT_EQ(fs::path(saved.path()), fs::canonical(dir / "models") / "sac" / "central.ckpt");
+  EXPECT_GT(fs::file_size(saved.path()), 0U);
+  EXPECT_EQ(station.restore("sac/central.ckpt").episode(), 0U);
+  ASSERT_EQ(::mkfifo((dir / "models" / "fifo").c_str(), 0600), 0);  // a Restore would block
+  refused([&] { station.restore("fifo"); }, "is not a regular file", "code 3");
+  refused([&] { station.restore("missing.ckpt"); }, "does not exist", "code 3");
+
+  couav::control::ExportCsvRequest csv;
+  for (const std::string bad : {"metrics.sqlite", "metrics.sqlite-wal", "../escape.csv"}) {
+    csv.set_path(bad);
+    refused([&] { system.metrics().export_csv(csv); }, "path: '" + bad + "'", "code 3");
+  }
+  EXPECT_FALSE(fs::exists(dir.parent_path() / "escape.csv"));
+  csv.set_path("exports/all.csv");
+  EXPECT_EQ(fs::path(system.metrics().export_csv(csv).path()),
+            fs::canonical(dir) / "exports" / "all.csv");
+  EXPECT_TRUE(fs::is_regular_file(dir / "exports" / "all.csv"));
+
+  // Without the folders (the defaults of an in-memory store and of a station agent given no
+  // --data-dir), both are refused as preconditions.
+  EmbeddedSystem bare(small_config(), embedded(domain_for(36), "sac"));
+  refused([&] { bare.stations()[0].checkpoint("x.ckpt"); }, "--data-dir", "code 9");
+  csv.set_path("x.csv");
+  refused([&] { bare.metrics().export_csv(csv); }, "--data-dir", "code 9");
+  fs::remove_all(dir);
 }
 
 TEST(Services, BadRequestsGetInvalidArgumentNamingTheField) {

@@ -1,10 +1,12 @@
 #include "couav/metrics_collector/node.hpp"
 
 #include <atomic>
+#include <filesystem>
 #include <iostream>
 #include <mutex>
 #include <optional>
 #include <set>
+#include <system_error>
 #include <thread>
 
 #include "couav/metrics_collector/export.hpp"
@@ -13,6 +15,8 @@
 #include "couav/service/managed_node.hpp"
 #include "couav/transport/dds.hpp"
 #include "couav/transport/grpc.hpp"
+#include "couav/util/files.hpp"
+#include "couav/util/wire.hpp"
 
 namespace couav::metrics_collector {
 namespace {
@@ -94,6 +98,35 @@ struct MetricsCollectorNode::Impl final : service::ManagedNode {
 
   explicit Impl(NodeOptions o);
   ~Impl() override { stop(); }
+
+  // The file an ExportCsv path names inside the data directory (util::file_inside), never
+  // the database or its journal; FAILED_PRECONDITION without an export directory.
+  [[nodiscard]] std::filesystem::path export_file(const std::string& requested) const {
+    if (options.data_dir.empty()) {
+      throw std::logic_error(
+          "path: this collector has no data directory (start it with "
+          "--data-dir DIR, or give --db a file: its folder is the default)");
+    }
+    const auto path = util::file_inside(options.data_dir, requested, "path");
+    if (options.database_path != ":memory:") {
+      std::error_code ec;
+      const auto db = std::filesystem::weakly_canonical(options.database_path, ec);
+      if (!ec && path.parent_path() == db.parent_path() &&
+          path.filename().string().rfind(db.filename().string(), 0) == 0) {
+        throw std::invalid_argument("path: '" + requested +
+                                    "' is the collector's database or one of its journals");
+      }
+    }
+    return path;
+  }
+
+  // The default data directory: the database file's folder ("" for an in-memory store).
+  static NodeOptions with_data_dir(NodeOptions o) {
+    if (o.data_dir.empty() && o.database_path != ":memory:" && !o.database_path.empty()) {
+      o.data_dir = std::filesystem::absolute(o.database_path).parent_path().string();
+    }
+    return o;
+  }
 
   static HttpServerOptions http_options(const std::string& address) {
     HttpServerOptions h;
@@ -310,27 +343,33 @@ class MetricsCollectorNode::Impl::QueryService final : public control::MetricsQu
 
   grpc::Status ExportCsv(grpc::ServerContext* /*context*/, const control::ExportCsvRequest* request,
                          control::ExportCsvReply* reply) override {
-    if (request->path().empty()) return {grpc::StatusCode::INVALID_ARGUMENT, "path: empty"};
-    try {
+    return service::guarded([&]() -> grpc::Status {
+      if (request->source() == control::METRIC_SOURCE_LINK) {
+        return {grpc::StatusCode::INVALID_ARGUMENT, "source: link metrics have no CSV export"};
+      }
+      if (!request->run_id().empty()) {
+        if (auto problem = util::run_id_problem(request->run_id()); !problem.empty()) {
+          return {grpc::StatusCode::INVALID_ARGUMENT, problem};
+        }
+      }
+      const auto path = impl_.export_file(request->path());
       std::size_t rows = 0;
       if (request->source() == control::METRIC_SOURCE_TRAINING) {
         TrainingQuery q;
         if (!request->run_id().empty()) q.run_id = request->run_id();
-        rows = export_training_csv(impl_.store, request->path(), q);
+        rows = export_training_csv(impl_.store, path, q);
       } else if (request->source() == control::METRIC_SOURCE_ALL ||
                  request->source() == control::METRIC_SOURCE_EPISODE) {
         RoundQuery q;
         if (!request->run_id().empty()) q.run_id = request->run_id();
-        rows = export_rounds_csv(impl_.store, request->path(), q);
+        rows = export_rounds_csv(impl_.store, path, q);
       } else {
-        return {grpc::StatusCode::INVALID_ARGUMENT, "source: link metrics have no CSV export"};
+        return {grpc::StatusCode::INVALID_ARGUMENT, "source: not a metric source"};
       }
-      reply->set_path(request->path());
+      reply->set_path(path.string());
       reply->set_rows(rows);
       return grpc::Status::OK;
-    } catch (const std::exception& e) {
-      return {grpc::StatusCode::INVALID_ARGUMENT, std::string("path: ") + e.what()};
-    }
+    });
   }
 
  private:
@@ -340,7 +379,7 @@ class MetricsCollectorNode::Impl::QueryService final : public control::MetricsQu
 MetricsCollectorNode::Impl::Impl(NodeOptions o)
     : ManagedNode("metrics_collector", "metrics_collector",
                   {o.domain_id, o.grpc_address, o.participant_profile}),
-      options(std::move(o)),
+      options(with_data_dir(std::move(o))),
       store(StoreOptions{.path = options.database_path}),
       http(http_options(options.http_address), [this] { return render_prometheus(store); }),
       episode_reader(participant(), tp::kEpisodeMetrics, pr::kMetrics),

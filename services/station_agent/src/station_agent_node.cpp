@@ -15,11 +15,16 @@
 #include "couav/station_agent/station_agent.hpp"
 #include "couav/transport/dds.hpp"
 #include "couav/transport/grpc.hpp"
+#include "couav/util/files.hpp"
 
 namespace couav::station_agent {
 namespace {
 
 namespace tp = transport::topics;
+
+// Larger than any learner's checkpoint with a full replay buffer (about 0.5 GB at the largest
+// configured capacity), smaller than what a device or a runaway file would feed a Restore.
+constexpr std::uintmax_t kMaxCheckpointBytes = std::uintmax_t{4} << 30;
 namespace pr = transport::profiles;
 
 world::UavState from_msg(const msg::UavReport& r) {
@@ -118,6 +123,18 @@ struct StationAgentNode::Impl final : service::ManagedNode {
 
   explicit Impl(NodeOptions o);
   ~Impl() override { stop(); }
+
+  // The file an RPC's path names inside the data directory (util::file_inside), or
+  // FAILED_PRECONDITION when the station was started without one.
+  [[nodiscard]] std::filesystem::path file_in_data_dir(const std::string& requested,
+                                                       bool must_exist) const {
+    if (options.data_dir.empty()) {
+      throw std::logic_error(
+          "path: this station agent has no data directory for checkpoints (start it with "
+          "--data-dir DIR)");
+    }
+    return util::file_inside(options.data_dir, requested, "path", must_exist);
+  }
 
   static std::string participant_name_of(const NodeOptions& o) {
     return o.station < 0 ? "station_agent/central" : "station_agent/" + std::to_string(o.station);
@@ -259,40 +276,49 @@ class StationAgentNode::Impl::ControlService final : public control::StationCont
                           const control::CheckpointRequest* request,
                           control::CheckpointReply* reply) override {
     if (request->path().empty()) return {grpc::StatusCode::INVALID_ARGUMENT, "path: empty"};
-    const std::lock_guard lock(impl_.mutex);
-    auto* learner = impl_.agent ? impl_.agent->learner() : nullptr;
-    if (learner == nullptr) {
-      return {grpc::StatusCode::FAILED_PRECONDITION,
-              impl_.agent ? impl_.agent->method() + " is a planner: nothing to checkpoint"
-                          : "not configured"};
-    }
-    try {
-      learner->save(request->path());
-    } catch (const std::exception& e) {
-      return service::status_of(e);
-    }
-    reply->set_path(request->path());
-    reply->set_bytes(std::filesystem::file_size(request->path()));
-    reply->set_episode(static_cast<std::uint32_t>(learner->stats().episodes));
-    reply->set_updates(learner->stats().updates);
-    return grpc::Status::OK;
+    return service::guarded([&]() -> grpc::Status {
+      const std::lock_guard lock(impl_.mutex);
+      auto* learner = impl_.agent ? impl_.agent->learner() : nullptr;
+      if (learner == nullptr) {
+        return {grpc::StatusCode::FAILED_PRECONDITION,
+                impl_.agent ? impl_.agent->method() + " is a planner: nothing to checkpoint"
+                            : "not configured"};
+      }
+      const auto path = impl_.file_in_data_dir(request->path(), false);
+      learner->save(path);
+      reply->set_path(path.string());
+      reply->set_bytes(std::filesystem::file_size(path));
+      reply->set_episode(static_cast<std::uint32_t>(learner->stats().episodes));
+      reply->set_updates(learner->stats().updates);
+      return grpc::Status::OK;
+    });
   }
 
   grpc::Status Restore(grpc::ServerContext* /*context*/, const control::RestoreRequest* request,
                        control::RestoreReply* reply) override {
     if (request->path().empty()) return {grpc::StatusCode::INVALID_ARGUMENT, "path: empty"};
-    const std::lock_guard lock(impl_.mutex);
-    auto* learner = impl_.agent ? impl_.agent->learner() : nullptr;
-    if (learner == nullptr) return {grpc::StatusCode::FAILED_PRECONDITION, "no learner"};
-    try {
-      learner->load(request->path());
-    } catch (const std::exception& e) {
-      return {grpc::StatusCode::INVALID_ARGUMENT, std::string("path: ") + e.what()};
-    }
-    reply->set_path(request->path());
-    reply->set_episode(static_cast<std::uint32_t>(learner->stats().episodes));
-    reply->set_updates(learner->stats().updates);
-    return grpc::Status::OK;
+    return service::guarded([&]() -> grpc::Status {
+      const std::lock_guard lock(impl_.mutex);
+      auto* learner = impl_.agent ? impl_.agent->learner() : nullptr;
+      if (learner == nullptr) return {grpc::StatusCode::FAILED_PRECONDITION, "no learner"};
+      const auto path = impl_.file_in_data_dir(request->path(), true);
+      const auto bytes = std::filesystem::file_size(path);
+      if (bytes > kMaxCheckpointBytes) {
+        return {grpc::StatusCode::INVALID_ARGUMENT,
+                "path: " + path.string() + " has " + std::to_string(bytes) +
+                    " bytes, more than a checkpoint's limit of " +
+                    std::to_string(kMaxCheckpointBytes)};
+      }
+      try {
+        learner->load(path);
+      } catch (const std::exception& e) {
+        return {grpc::StatusCode::INVALID_ARGUMENT, std::string("path: ") + e.what()};
+      }
+      reply->set_path(path.string());
+      reply->set_episode(static_cast<std::uint32_t>(learner->stats().episodes));
+      reply->set_updates(learner->stats().updates);
+      return grpc::Status::OK;
+    });
   }
 
   grpc::Status SetMode(grpc::ServerContext* context, const control::SetModeRequest* request,

@@ -17,6 +17,15 @@ void write_file_atomically(const std::filesystem::path& path, std::string_view c
 /// Reads a whole file; throws std::runtime_error naming the path if it cannot.
 std::string read_file(const std::filesystem::path& path);
 
+/// The file that `requested`, a path from the wire (an RPC field), names inside `root`, the
+/// directory the operator gave the service for its files (it must exist). `requested` must be
+/// relative, without empty, "." or ".." components and without NUL bytes; no component below
+/// `root` may be a symbolic link; an existing target must be a regular file; with `must_exist`
+/// it must exist. Missing directories on the way are created (inside `root`). Throws
+/// std::invalid_argument naming `field` and the defect; nothing is changed then.
+std::filesystem::path file_inside(const std::filesystem::path& root, std::string_view requested,
+                                  std::string_view field, bool must_exist = false);
+
 /// FNV-1a 64-bit hash (not cryptographic: it detects truncation and corruption).
 std::uint64_t fnv1a64(std::string_view data);
 

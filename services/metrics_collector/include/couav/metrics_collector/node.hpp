@@ -17,6 +17,9 @@ struct NodeOptions {
   std::string participant_profile;  // empty: $COUAV_DDS_PROFILE or couav_participant
   std::string database_path = ":memory:";
   std::string http_address = "127.0.0.1:0";  // host:port of /metrics; port 0 = pick
+  /// Where ExportCsv's paths are resolved (util::file_inside: relative names inside it only);
+  /// empty: the database file's folder, and none for an in-memory store (exports refused).
+  std::string data_dir;
 };
 
 class MetricsCollectorNode {

@@ -20,6 +20,9 @@ struct NodeOptions {
   int station = -1;                 // 0..3, or -1 (kCentral) for a centralised method
   std::string participant_profile;  // empty: $COUAV_DDS_PROFILE or couav_participant
   std::string checkpoint_path;      // if set: saved atomically after every training episode
+  /// Where the Checkpoint and Restore RPCs' paths are resolved (util::file_inside: relative
+  /// names inside it only); empty: those RPCs are refused (FAILED_PRECONDITION).
+  std::string data_dir;
   /// The writer/reader profile of the lockstep topics: reliable_keep_all between processes,
   /// in_process_keep_all when every service is in this process (EmbeddedSystem).
   std::string lockstep_profile{transport::profiles::kReliableKeepAll};

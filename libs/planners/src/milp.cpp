@@ -17,6 +17,8 @@
 #include <CbcSolver.hpp>
 #include <OsiClpSolverInterface.hpp>
 
+#include "couav/world/feasibility.hpp"
+
 namespace couav::planners {
 
 std::string to_string(MilpStatus status) {
@@ -32,7 +34,7 @@ namespace {
 
 // The world's slack on its comparisons (world.cpp kSlack): the model is as lenient as the
 // world, never stricter, so every plan the world accepts is feasible for the model.
-constexpr double kWorldSlack = 1e-9;
+constexpr double kWorldSlack = world::kFeasibilitySlack;
 constexpr double kBinaryThreshold = 0.5;
 
 struct Term {

@@ -6,12 +6,13 @@
 #include <string>
 
 #include "couav/model/formulation.hpp"
+#include "couav/world/feasibility.hpp"
 
 namespace couav::planners {
 namespace {
 
-// The world's slack on energy, time and bytes comparisons (world.cpp kSlack).
-constexpr double kWorldSlack = 1e-9;
+// The world's slack on energy, time and bytes comparisons.
+constexpr double kWorldSlack = world::kFeasibilitySlack;
 // The evaluator's extra strictness on the flight battery. The world spends flight energy in
 // per-step chunks, the evaluator per leg; the two differ by rounding only (~1e-10 J).
 constexpr double kFlightMarginJ = 1e-6;
@@ -73,25 +74,14 @@ RouteState RouteEvaluator::start(int uav) const {
 }
 
 bool RouteEvaluator::can_visit(int uav, const RouteState& state, int task) const {
-  // The same expressions, in the same order, as World::Impl::fill_mask.
+  // The world's rule (world::can_collect), from the evaluator's cached distances.
   if (task == state.at_task) return false;
-  const double go = leg_m(uav, state.at_task, task);
-  const double back = return_m(uav, task);
-  const double energy = costs_->flight_energy_j(go + back) + costs_->collection_energy_j(task) +
-                        hover_power_w_ * dt_s_;
-  if (energy > state.battery_flight_j + kWorldSlack - kFlightMarginJ) return false;
-  const double time_left = horizon_s_ - step_time_s_[static_cast<std::size_t>(state.step)];
-  const double duration =
-      costs_->flight_time_s(go + back) + costs_->collection_time_s(task) + dt_s_;
-  if (duration > time_left + kWorldSlack) return false;
-  const double size = scenario_->tasks[static_cast<std::size_t>(task)].size_bytes;
-  if (size > state.storage_free_bytes) {
-    // Only what is not processed onboard stays in storage (Eq. lim3).
-    const double p = costs_->affordable_fraction(task, uav, state.battery_process_j,
-                                                 state.processing_time_left_s);
-    if (model::stored_bytes(size, p) > state.storage_free_bytes + kWorldSlack) return false;
-  }
-  return true;
+  const world::Budgets left{state.battery_flight_j, state.battery_process_j,
+                            state.processing_time_left_s, state.storage_free_bytes};
+  const double time_left_s = horizon_s_ - step_time_s_[static_cast<std::size_t>(state.step)];
+  return world::can_collect(
+      *costs_, *scenario_, uav, task, leg_m(uav, state.at_task, task), return_m(uav, task), left,
+      world::decision_bounds(*costs_, left, time_left_s, dt_s_, kFlightMarginJ));
 }
 
 double RouteEvaluator::visit(int uav, RouteState& state, int task) const {

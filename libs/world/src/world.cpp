@@ -9,6 +9,7 @@
 
 #include "couav/model/communication.hpp"
 #include "couav/model/formulation.hpp"
+#include "couav/world/feasibility.hpp"
 
 namespace couav::world {
 
@@ -36,7 +37,7 @@ std::string to_string(InformationMode mode) {
 namespace {
 
 // Slack for floating-point comparisons of energies (J), times (s) and bytes.
-constexpr double kSlack = 1e-9;
+constexpr double kSlack = kFeasibilitySlack;
 
 bool is_airborne(UavPhase phase) {
   return phase == UavPhase::kIdle || phase == UavPhase::kFlyingToTask ||
@@ -376,26 +377,17 @@ struct World::Impl {
     const StationKnowledge& known = knowledge[static_cast<std::size_t>(uav.station)];
     const DecisionPoint from{uav.station, uav.phase == UavPhase::kAtDepot ? -1 : uav.last_task};
     const double time_left = horizon() - time;
-    const double wait_energy = costs->hover_power_w() * cfg.world.dt_s;
+    const Budgets left{uav.battery_flight_j, uav.battery_process_j, uav.processing_time_left_s,
+                       uav.storage_free_bytes};
+    const DecisionBounds bounds = decision_bounds(*costs, left, time_left, cfg.world.dt_s);
     for (int m = 0; m < tasks; ++m) {
       const auto mi = static_cast<std::size_t>(m);
       // Cheapest tests first: this runs |Tk| times per decision.
       if (known.collected_since[mi] >= 0 || m == uav.last_task) continue;
       if (claimed_by_domain(m, uav.station)) continue;
-      const double go = costs->leg_distance_m(from, m);
-      const double back = costs->return_distance_m(m, uav.station);
-      const double energy =
-          costs->flight_energy_j(go + back) + costs->collection_energy_j(m) + wait_energy;
-      if (energy > uav.battery_flight_j + kSlack) continue;
-      const double duration =
-          costs->flight_time_s(go + back) + costs->collection_time_s(m) + cfg.world.dt_s;
-      if (duration > time_left + kSlack) continue;
-      const double size = scenario.tasks[mi].size_bytes;
-      if (size > uav.storage_free_bytes) {
-        // Only what is not processed onboard stays in storage (Eq. lim3).
-        const double p = costs->affordable_fraction(m, uav.id, uav.battery_process_j,
-                                                    uav.processing_time_left_s);
-        if (model::stored_bytes(size, p) > uav.storage_free_bytes + kSlack) continue;
+      if (!can_collect(*costs, scenario, uav.id, m, costs->leg_distance_m(from, m),
+                       costs->return_distance_m(m, uav.station), left, bounds)) {
+        continue;
       }
       mask[mi] = 1;
     }

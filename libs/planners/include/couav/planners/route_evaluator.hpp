@@ -61,10 +61,11 @@ class RouteEvaluator {
 
   /// The UAV at its depot at t = 0 with full budgets.
   [[nodiscard]] RouteState start(int uav) const;
-  /// The world's mask rule for `task` at this decision: go, collect, hover one step and fly home
-  /// within the flight battery and before the horizon, and keep what processing leaves within
-  /// storage. Stricter than the world by a margin far below any real difference (1 µJ), so that
-  /// floating-point rounding in the world's step-wise accounting can never mask a planned task.
+  /// The world's mask rule for `task` at this decision (world::can_collect, the one rule): go,
+  /// collect, hover one step and fly home within the flight battery and before the horizon, and
+  /// keep what processing leaves within storage. Stricter than the world by a margin far below
+  /// any real difference (1 µJ), so that floating-point rounding in the world's step-wise
+  /// accounting can never mask a planned task.
   [[nodiscard]] bool can_visit(int uav, const RouteState& state, int task) const;
   /// Flies to `task`, collects it, processes onboard what the budgets allow and hovers until the
   /// next step boundary, as the world does. Call only after can_visit. Returns the onboard

@@ -43,13 +43,15 @@ int ctl_verb(const ServiceOptions& o, std::ostream& out, std::ostream& err) {
   } else if (verb == "state") {
     out << c.get_state().DebugString();
   } else if (verb == "configure") {
-    // From any state: back to unconfigured first, as a reconfiguration.
+    // From any state: back to unconfigured first, as a reconfiguration. The configuration is
+    // loaded and validated before that, so a bad one leaves the service as it was.
+    const std::string yaml = config::dump_yaml(load(o));
     const auto state = c.get_state().state();
     if (state == control::STATE_ACTIVE) c.change_state(control::TRANSITION_DEACTIVATE);
     if (state == control::STATE_ACTIVE || state == control::STATE_INACTIVE) {
       c.change_state(control::TRANSITION_CLEANUP);
     }
-    c.change_state(control::TRANSITION_CONFIGURE, config::dump_yaml(load(o)));
+    c.change_state(control::TRANSITION_CONFIGURE, yaml);
     out << c.change_state(control::TRANSITION_ACTIVATE).DebugString();
   } else if (verb == "activate") {
     out << c.change_state(control::TRANSITION_ACTIVATE).DebugString();

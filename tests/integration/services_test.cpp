@@ -13,6 +13,7 @@
 #include <filesystem>
 #include <map>
 #include <memory>
+#include <sstream>
 #include <string>
 #include <thread>
 #include <vector>
@@ -22,6 +23,7 @@
 #include "couav/config/loader.hpp"
 #include "couav/methods/methods.hpp"
 #include "couav/transport/dds.hpp"
+#include "ctl.hpp"
 #include "embedded.hpp"
 
 using couav::cli::ControlClient;
@@ -66,6 +68,44 @@ void wait_for_samples(const ControlClient& metrics, const std::string& run_id,
   c.set_run_id(run_id);
   for (int i = 0; i < 200 && metrics.count(c).episode_samples() < expected; ++i) {
     std::this_thread::sleep_for(std::chrono::milliseconds(25));  // polling an RPC, not DDS
+  }
+}
+
+// A Query's limit and its phase and episode range, applied by the store in SQL, select what
+// filtering the whole answer would: the first rows of it, the rows of that episode.
+void expect_limits_and_ranges_filter_alike(const ControlClient& metrics, const std::string& run) {
+  using couav::control::QueryRequest;
+  auto rows = [&](const QueryRequest& q) {
+    std::vector<std::string> out;
+    const auto reply = metrics.query(q);  // kept: rows() refers into it
+    for (const auto& r : reply.rows()) out.push_back(r.ShortDebugString());
+    return out;
+  };
+  for (const auto source :
+       {couav::control::METRIC_SOURCE_EPISODE, couav::control::METRIC_SOURCE_TRAINING,
+        couav::control::METRIC_SOURCE_LINK}) {
+    for (const int phase :
+         {-1, int{couav::control::PHASE_TRAIN}, int{couav::control::PHASE_EVAL}}) {
+      QueryRequest q;
+      q.set_run_id(run);
+      q.set_source(source);
+      if (phase >= 0) q.set_phase(static_cast<couav::control::Phase>(phase));
+      const auto whole = rows(q);
+      ASSERT_GT(whole.size(), 6U) << source << " " << phase;
+      QueryRequest limited = q;
+      limited.set_limit(5);
+      EXPECT_EQ(rows(limited), std::vector<std::string>(whole.begin(), whole.begin() + 5))
+          << source << " " << phase;
+      QueryRequest ranged = q;
+      ranged.set_episode_from(1);
+      ranged.set_episode_to(1);
+      std::vector<std::string> episode_1;
+      const auto whole_reply = metrics.query(q);
+      for (const auto& r : whole_reply.rows()) {
+        if (r.episode() == 1) episode_1.push_back(r.ShortDebugString());
+      }
+      EXPECT_EQ(rows(ranged), episode_1) << source << " " << phase;
+    }
   }
 }
 
@@ -253,6 +293,7 @@ TEST(Services, EmbeddedRunReproducesTheInProcessLoopAndStoresEveryRoundOnce) {
       EXPECT_GT(count.link_samples(), 0U);
       // One TrainingMetrics sample per station and episode.
       EXPECT_EQ(count.training_samples(), 4U * (train + 2U));
+      expect_limits_and_ranges_filter_alike(system.metrics(), "t-" + method);
     }
   }
 }
@@ -449,6 +490,16 @@ TEST(Services, BadRequestsGetInvalidArgumentNamingTheField) {
     }
   }
   EXPECT_EQ(system.fleet().status().state(), couav::control::RUN_STATE_IDLE);
+  // `ctl configure` with a bad value or key: refused naming it, and the fleet stays active
+  // (it used to be taken down to unconfigured before the configuration was read).
+  for (const std::string_view set : {"world.num_tasks=nan", "world.no_such_key=1"}) {
+    std::ostringstream out, err;
+    const std::string_view args[] = {"ctl",       "--target", system.fleet().target(),
+                                     "configure", "--set",    set};
+    EXPECT_EQ(couav::cli::ctl_main(args, out, err), 1) << err.str();
+    EXPECT_NE(err.str().find(set.substr(0, set.find('='))), std::string::npos) << err.str();
+    EXPECT_EQ(system.fleet().get_state().state(), couav::control::STATE_ACTIVE);
+  }
   auto rescaled = start_request("x", "greedy", 0, 1, 1);
   rescaled.set_scale(cfg.world.num_tasks + 10);  // the stations would not know the scenarios
   try {

@@ -3,6 +3,7 @@
 #include <atomic>
 #include <filesystem>
 #include <iostream>
+#include <limits>
 #include <mutex>
 #include <optional>
 #include <set>
@@ -200,9 +201,39 @@ class MetricsCollectorNode::Impl::QueryService final : public control::MetricsQu
         request->source() > control::METRIC_SOURCE_LINK) {
       return {grpc::StatusCode::INVALID_ARGUMENT, "source: not a metric source"};
     }
+    // Episode numbers fit below the evaluation offset of the stored training episodes.
+    if (request->episode_from() >= static_cast<std::uint32_t>(kEvalEpisodeOffset) ||
+        (request->has_episode_to() &&
+         request->episode_to() >= static_cast<std::uint32_t>(kEvalEpisodeOffset))) {
+      return {grpc::StatusCode::INVALID_ARGUMENT,
+              "episode_from / episode_to: at most " + std::to_string(kEvalEpisodeOffset - 1)};
+    }
     const auto limit =
         request->limit() == 0 ? std::numeric_limits<std::uint32_t>::max() : request->limit();
     auto full = [&] { return static_cast<std::uint32_t>(reply->rows_size()) >= limit; };
+    // What is left of the limit, for the store to apply in SQL (a limit of 10 does not load
+    // a million rows first).
+    auto remaining = [&]() -> std::size_t {
+      return limit - static_cast<std::uint32_t>(reply->rows_size());
+    };
+    // Training and link records number evaluation episodes from kEvalEpisodeOffset: a phase
+    // and an episode range are one range of stored episodes, which the store filters in SQL.
+    // Without a phase, a range is filtered here (and the limit too).
+    const int from = static_cast<int>(request->episode_from());
+    std::optional<int> first_stored;
+    std::optional<int> last_stored;
+    bool filters_in_sql = !request->has_episode_to() && from == 0;
+    if (request->has_phase()) {
+      const bool eval = request->phase() == control::PHASE_EVAL;
+      const int base = eval ? kEvalEpisodeOffset : 0;
+      first_stored = base + from;
+      if (request->has_episode_to()) {
+        last_stored = base + static_cast<int>(request->episode_to());
+      } else if (!eval) {
+        last_stored = kEvalEpisodeOffset - 1;
+      }
+      filters_in_sql = true;
+    }
     const bool all = request->source() == control::METRIC_SOURCE_ALL;
     if (all || request->source() == control::METRIC_SOURCE_EPISODE) {
       RoundQuery q;
@@ -214,6 +245,7 @@ class MetricsCollectorNode::Impl::QueryService final : public control::MetricsQu
       }
       q.first_episode = static_cast<int>(request->episode_from());
       if (request->has_episode_to()) q.last_episode = static_cast<int>(request->episode_to());
+      q.limit = remaining();
       for (const auto& row : impl_.store.rounds(q)) {
         if (full()) break;
         auto* out = reply->add_rows();
@@ -235,6 +267,11 @@ class MetricsCollectorNode::Impl::QueryService final : public control::MetricsQu
       if (!request->run_id().empty()) q.run_id = request->run_id();
       if (!request->method().empty()) q.method = request->method();
       if (!request->metric().empty()) q.metric = request->metric();
+      if (filters_in_sql) {
+        q.first_episode = first_stored;
+        q.last_episode = last_stored;
+        q.limit = remaining();
+      }
       for (const auto& row : impl_.store.training(q)) {
         if (full()) break;
         const bool eval = row.episode >= kEvalEpisodeOffset;
@@ -259,10 +296,22 @@ class MetricsCollectorNode::Impl::QueryService final : public control::MetricsQu
     if (all || request->source() == control::METRIC_SOURCE_LINK) {
       LinkQuery q;
       if (!request->run_id().empty()) q.run_id = request->run_id();
+      const auto& metric = request->metric();
+      // A link metric is "<direction>_<name>": only that direction's records can match.
+      if (!metric.empty()) q.direction = metric.substr(0, metric.find('_'));
+      if (filters_in_sql) {
+        q.first_episode = first_stored;
+        q.last_episode = last_stored;
+        q.limit = remaining();  // a record gives at most four rows, one with a metric
+      }
       for (const auto& rec : impl_.store.links(q)) {
         const bool eval = rec.episode >= kEvalEpisodeOffset;
         const int episode = eval ? rec.episode - kEvalEpisodeOffset : rec.episode;
         if (request->has_phase() && (request->phase() == control::PHASE_EVAL) != eval) continue;
+        if (episode < from) continue;
+        if (request->has_episode_to() && episode > static_cast<int>(request->episode_to())) {
+          continue;
+        }
         const std::pair<const char*, double> values[] = {
             {"messages", static_cast<double>(rec.messages)},
             {"bytes", static_cast<double>(rec.bytes)},

@@ -194,6 +194,11 @@ class Where {
   std::vector<std::variant<std::string, std::int64_t>> args_;
 };
 
+// " LIMIT n" for a query's row limit (a number of ours, not text from the wire).
+std::string limit_sql(const std::optional<std::size_t>& limit) {
+  return limit ? " LIMIT " + std::to_string(*limit) : std::string();
+}
+
 template <typename T>
 std::optional<std::int64_t> widen(const std::optional<T>& v) {
   if (!v) return std::nullopt;
@@ -629,7 +634,8 @@ std::vector<RoundRow> MetricsStore::rounds(const RoundQuery& query) const {
   Statement s(impl_->db,
               "SELECT r.run_id, r.method, r.scale, r.seed, r.episode, r.phase, v.metric, v.value" +
                   std::string(kRoundJoin) + where.sql() +
-                  " ORDER BY r.run_id, r.method, r.scale, r.seed, r.phase, r.episode, v.metric");
+                  " ORDER BY r.run_id, r.method, r.scale, r.seed, r.phase, r.episode, v.metric" +
+                  limit_sql(query.limit));
   where.bind(s);
   std::vector<RoundRow> rows;
   while (s.step()) {
@@ -676,7 +682,8 @@ std::vector<TrainingRow> MetricsStore::training(const TrainingQuery& query) cons
   where.integer("episode", widen(query.last_episode), " <= ?");
   Statement s(impl_->db,
               "SELECT run_id, method, station, episode, step, metric, value FROM training_values" +
-                  where.sql() + " ORDER BY run_id, method, station, episode, step, metric");
+                  where.sql() + " ORDER BY run_id, method, station, episode, step, metric" +
+                  limit_sql(query.limit));
   where.bind(s);
   std::vector<TrainingRow> rows;
   while (s.step()) {
@@ -698,7 +705,8 @@ std::vector<LinkRecord> MetricsStore::links(const LinkQuery& query) const {
   Statement s(impl_->db,
               "SELECT run_id, episode, step, direction, station, messages, bytes, cost, lost,"
               " latency_s FROM links" +
-                  where.sql() + " ORDER BY run_id, episode, step, direction, station");
+                  where.sql() + " ORDER BY run_id, episode, step, direction, station" +
+                  limit_sql(query.limit));
   where.bind(s);
   std::vector<LinkRecord> out;
   while (s.step()) {

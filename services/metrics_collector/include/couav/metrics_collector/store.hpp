@@ -79,6 +79,7 @@ struct RoundQuery {
   std::optional<std::string> metric;
   std::optional<int> first_episode;
   std::optional<int> last_episode;
+  std::optional<std::size_t> limit;  // at most this many rows, in SQL (LIMIT)
 };
 
 /// One stored round value (the long format of the CSV export).
@@ -107,6 +108,7 @@ struct TrainingQuery {
   std::optional<std::string> metric;
   std::optional<int> first_episode;
   std::optional<int> last_episode;
+  std::optional<std::size_t> limit;  // at most this many rows, in SQL (LIMIT)
 };
 
 struct TrainingRow {
@@ -127,6 +129,7 @@ struct LinkQuery {
   std::optional<int> station;
   std::optional<int> first_episode;
   std::optional<int> last_episode;
+  std::optional<std::size_t> limit;  // at most this many records, in SQL (LIMIT)
 };
 
 struct RunInfo {

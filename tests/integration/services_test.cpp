@@ -23,6 +23,7 @@
 #include "couav/config/loader.hpp"
 #include "couav/methods/methods.hpp"
 #include "couav/transport/dds.hpp"
+#include "couav/transport/grpc.hpp"
 #include "ctl.hpp"
 #include "embedded.hpp"
 
@@ -362,6 +363,8 @@ TEST(Services, AStationsFailureFailsTheRunWithItsReason) {
                               .method = "masac",
                               .database_path = ":memory:",
                               .http_address = "127.0.0.1:0",
+                              .collector_data_dir = {},
+                              .station_data_dir = {},
                               .step_deadline = std::chrono::milliseconds(20000),
                               .participant_profile = {},
                               .station_agents = false});
@@ -464,6 +467,51 @@ TEST(Services, ClientPathsStayInsideTheServicesOwnFolders) {
   csv.set_path("x.csv");
   refused([&] { bare.metrics().export_csv(csv); }, "--data-dir", "code 9");
   fs::remove_all(dir);
+}
+
+// A link sample whose count is not one (NaN, negative, 1e300: casting it to an integer was
+// undefined behaviour) is rejected naming the metric; the collector stores the good samples
+// around it and stays SERVING.
+TEST(Services, LinkSamplesWithCountsThatAreNotCountsAreRejected) {
+  namespace tp = couav::transport;
+  const std::uint32_t domain = domain_for(40);
+  EmbeddedSystem system(small_config(), embedded(domain, "greedy"));
+  tp::Participant participant(domain, tp::default_participant_profile(),
+                              tp::default_profiles_file(), "link_forger");
+  tp::Writer<couav::msg::LinkMetrics> writer(participant, tp::topics::kLinkMetrics,
+                                             tp::profiles::kMetrics);
+  ASSERT_TRUE(writer.wait_for_matched(1, std::chrono::seconds(30)));
+  auto sample = [](const std::string& run, int step, double bytes) {
+    couav::msg::LinkMetrics m;
+    m.run_id(run);
+    m.step(step);
+    for (const auto& [name, value] : {std::pair<const char*, double>{"uplink_messages", 4.0},
+                                      {"uplink_bytes", bytes},
+                                      {"uplink_cost", 0.5}}) {
+      couav::msg::Metric x;
+      x.name(name);
+      x.value(value);
+      m.metrics().push_back(x);
+    }
+    return m;
+  };
+  int step = 0;
+  for (const double bad : {std::nan(""), -1.0, 1e300}) writer.write(sample("forged", step++, bad));
+  writer.write(sample("good", 0, 640.0));
+  couav::control::CountRequest good;
+  good.set_run_id("good");
+  for (int i = 0; i < 400 && system.metrics().count(good).link_samples() == 0; ++i) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(25));  // polling an RPC, not DDS
+  }
+  EXPECT_GT(system.metrics().count(good).link_samples(), 0U);
+  couav::control::CountRequest forged;
+  forged.set_run_id("forged");
+  EXPECT_EQ(system.metrics().count(forged).link_samples(), 0U);
+  couav::transport::ServingStatus health = couav::transport::ServingStatus::kUnknown;
+  ASSERT_TRUE(couav::transport::health_check(
+                  couav::transport::make_channel(system.metrics().target()), "", health)
+                  .ok());
+  EXPECT_EQ(health, couav::transport::ServingStatus::kServing);
 }
 
 TEST(Services, BadRequestsGetInvalidArgumentNamingTheField) {

@@ -333,10 +333,12 @@ TEST(MetricsStore, InvalidRecordsAreRejectedNamingTheField) {
       round_record("couav_pro", "train", -1, three_rates),
       round_record("couav_pro", "train", 0, three_rates, std::string(129, 'r')),
       round_record("couav_pro", "train", 0, three_rates, "a\tb"),
+      round_record("rnd \"v2\"", "train", 0, three_rates),  // would need escaping as a label
+      round_record("couav_pro", "train", 0, {{"reward\n# TYPE x counter", 1.0}}),
   };
   const mc::InsertResult result = store.insert(batch);
-  EXPECT_EQ(result.invalid, 8U);
-  ASSERT_EQ(result.errors.size(), 8U);
+  EXPECT_EQ(result.invalid, 10U);
+  ASSERT_EQ(result.errors.size(), 10U);
   EXPECT_NE(result.errors[0].find("phase: must be \"train\" or \"eval\""), std::string::npos);
   EXPECT_NE(result.errors[1].find("is NaN"), std::string::npos);
   EXPECT_NE(result.errors[2].find("method: empty"), std::string::npos);
@@ -345,10 +347,12 @@ TEST(MetricsStore, InvalidRecordsAreRejectedNamingTheField) {
   EXPECT_NE(result.errors[5].find("episode: negative"), std::string::npos);
   EXPECT_NE(result.errors[6].find("run_id: 129 bytes, at most 128"), std::string::npos);
   EXPECT_NE(result.errors[7].find("run_id: byte 1 is 0x09"), std::string::npos);
+  EXPECT_NE(result.errors[8].find("method: byte 3 is 0x20"), std::string::npos);
+  EXPECT_NE(result.errors[9].find("metrics: a metric name: byte 6 is 0x0a"), std::string::npos);
   EXPECT_EQ(store.insert(link_record("sideways", 0, 1, 1, 0.0, 0, {})).invalid, 1U);
   EXPECT_EQ(store.insert(link_record("uplink", 0, 1, 1, -1.0, 0, {})).invalid, 1U);
   EXPECT_EQ(store.count_rounds().rounds, 0U);
-  EXPECT_EQ(store.counters().rounds.invalid, 8U);
+  EXPECT_EQ(store.counters().rounds.invalid, 10U);
   // Infinite metric values are data (e.g. a diverged loss) and are kept.
   EXPECT_TRUE(
       store.insert(training_record(0, {{"critic_loss", std::numeric_limits<double>::infinity()}}))
@@ -453,8 +457,8 @@ TEST(MetricsCsv, QuotesFieldsThatNeedIt) {
 
 TEST(MetricsCsv, ExportsTheLongFormatAtomically) {
   mc::MetricsStore store;
-  // A run id cannot need quoting (util::run_id_problem); a method name can.
-  store.insert(round_record("ga, \"v2\"", "eval", 3, {{"average_reward", 0.1}}, "run:A"));
+  // Nothing a store holds needs quoting (run ids and names are checked): QuotesFieldsThatNeedIt.
+  store.insert(round_record("ga", "eval", 3, {{"average_reward", 0.1}}, "run:A"));
   store.insert(round_record("couav_pro", "train", 0, {{"collection_rate", 0.5}}, "run:A"));
   mc::RoundRecord big_seed = round_record("rnd", "train", 2, {{"steps", 120.0}}, "b");
   big_seed.seed = 18446744073709551615ULL;
@@ -464,7 +468,7 @@ TEST(MetricsCsv, ExportsTheLongFormatAtomically) {
       "run_id,method,scale,seed,episode,phase,metric,value\n"
       "b,rnd,110,18446744073709551615,2,train,steps,120\n"
       "run:A,couav_pro,110,7,0,train,collection_rate,0.5\n"
-      "run:A,\"ga, \"\"v2\"\"\",110,7,3,eval,average_reward,0.1\n";
+      "run:A,ga,110,7,3,eval,average_reward,0.1\n";
   EXPECT_EQ(mc::rounds_csv(store.rounds()), expected);
 
   const TempDir dir;
@@ -476,7 +480,7 @@ TEST(MetricsCsv, ExportsTheLongFormatAtomically) {
   EXPECT_EQ(mc::export_rounds_csv(store, path, eval), 1U);
   EXPECT_EQ(couav::util::read_file(path),
             "run_id,method,scale,seed,episode,phase,metric,value\n"
-            "run:A,\"ga, \"\"v2\"\"\",110,7,3,eval,average_reward,0.1\n");
+            "run:A,ga,110,7,3,eval,average_reward,0.1\n");
 
   store.insert(training_record(7, {{"critic_loss", 0.75}}));
   EXPECT_EQ(mc::training_csv(store.training()),
@@ -495,7 +499,8 @@ TEST(MetricsPrometheus, ExactTextForASmallStore) {
   mc::StoreOptions options;
   options.latency_buckets_s = {0.05, 0.5, 5.0};
   mc::MetricsStore store(options);
-  const std::string odd_method = R"(rnd "v\2")";
+  // Label escaping has its own test (EscapesLabelValues): a stored name never needs it.
+  const std::string odd_method = "rnd";
   store.insert(round_record("couav_pro", "train", 0, three_rates));
   store.insert(round_record("couav_pro", "train", 1,
                             {{"average_reward", 2.0},
@@ -514,15 +519,15 @@ TEST(MetricsPrometheus, ExactTextForASmallStore) {
       R"(# HELP couav_rounds_total Rounds (episodes) whose metrics are stored, by method and phase.
 # TYPE couav_rounds_total counter
 couav_rounds_total{method="couav_pro",phase="train"} 2
-couav_rounds_total{method="rnd \"v\\2\"",phase="eval"} 1
+couav_rounds_total{method="rnd",phase="eval"} 1
 # HELP couav_last_round_average_reward Average reward per station (total reward / stations) of the last stored round.
 # TYPE couav_last_round_average_reward gauge
 couav_last_round_average_reward{method="couav_pro",phase="train"} 2
-couav_last_round_average_reward{method="rnd \"v\\2\"",phase="eval"} -0.5
+couav_last_round_average_reward{method="rnd",phase="eval"} -0.5
 # HELP couav_last_round_collection_ratio Task collection rate (unique tasks collected / |Tk|) of the last stored round.
 # TYPE couav_last_round_collection_ratio gauge
 couav_last_round_collection_ratio{method="couav_pro",phase="train"} 0.75
-couav_last_round_collection_ratio{method="rnd \"v\\2\"",phase="eval"} 0.125
+couav_last_round_collection_ratio{method="rnd",phase="eval"} 0.125
 # HELP couav_last_round_completion_ratio Task completion rate (tasks fully processed / |Tk|) of the last stored round.
 # TYPE couav_last_round_completion_ratio gauge
 couav_last_round_completion_ratio{method="couav_pro",phase="train"} 0.5

@@ -5,8 +5,10 @@
 #include <sys/stat.h>
 #include <unistd.h>
 
+#include <cmath>
 #include <filesystem>
 #include <fstream>
+#include <limits>
 #include <stdexcept>
 #include <string>
 
@@ -113,4 +115,13 @@ TEST(RunId, PrintableNamesUpToTheLimitAreAcceptedOthersNamed) {
                 .find("request.run_id: byte 2 is 0x20"),
             std::string::npos);
   EXPECT_NE(couav::util::run_id_problem("\xff").find("byte 0 is 0xff"), std::string::npos);
+}
+
+TEST(Count, OnlyFiniteNonNegativeExactValuesAreCounts) {
+  EXPECT_EQ(couav::util::as_count(640.0), 640U);
+  EXPECT_EQ(couav::util::as_count(2.9), 2U);
+  EXPECT_EQ(couav::util::as_count(couav::util::kMaxCount), 9007199254740992ULL);
+  for (const double bad : {std::nan(""), -1.0, 1e300, std::numeric_limits<double>::infinity()}) {
+    EXPECT_FALSE(couav::util::as_count(bad).has_value()) << bad;
+  }
 }

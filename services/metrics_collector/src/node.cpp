@@ -7,6 +7,7 @@
 #include <mutex>
 #include <optional>
 #include <set>
+#include <stdexcept>
 #include <system_error>
 #include <thread>
 
@@ -56,6 +57,7 @@ TrainingRecord to_record(const msg::TrainingMetrics& m) {
 }
 
 // The satellite link's per-step totals, one record per direction (station 0: all stations).
+// std::invalid_argument naming the metric when a count is not one.
 std::vector<LinkRecord> to_records(const msg::LinkMetrics& m) {
   LinkRecord up;
   up.run_id = m.run_id();
@@ -65,7 +67,17 @@ std::vector<LinkRecord> to_records(const msg::LinkMetrics& m) {
   LinkRecord down = up;
   down.direction = "downlink";
   for (const auto& x : m.metrics()) {
-    const auto n = static_cast<std::uint64_t>(x.value());
+    auto count = [&x] {
+      const auto n = util::as_count(x.value());
+      if (!n) {
+        throw std::invalid_argument("link metrics: " + x.name() + " = " +
+                                    std::to_string(x.value()) + " is not a count");
+      }
+      return *n;
+    };
+    const bool is_count = x.name().ends_with("_messages") || x.name().ends_with("_bytes") ||
+                          x.name().ends_with("_lost");
+    const std::uint64_t n = is_count ? count() : 0;
     if (x.name() == "uplink_messages") up.messages = n;
     if (x.name() == "uplink_bytes") up.bytes = n;
     if (x.name() == "uplink_cost") up.cost = x.value();
@@ -169,7 +181,12 @@ struct MetricsCollectorNode::Impl final : service::ManagedNode {
     for (const auto& m : trainings) t.push_back(to_record(m));
     std::vector<LinkRecord> l;
     for (const auto& m : links) {
-      for (auto& x : to_records(m)) l.push_back(std::move(x));
+      try {
+        for (auto& x : to_records(m)) l.push_back(std::move(x));
+      } catch (const std::invalid_argument& e) {
+        std::cerr << "metrics_collector: rejected a link sample of step " << m.step() << ": "
+                  << e.what() << "\n";
+      }
     }
     report(store.insert(std::span<const RoundRecord>(r)));
     report(store.insert(std::span<const TrainingRecord>(t)));

@@ -94,6 +94,9 @@ std::string check_metrics(const std::vector<Metric>& metrics) {
   std::set<std::string_view> names;
   for (const Metric& m : metrics) {
     if (m.name.empty()) return "metrics: a metric has an empty name";
+    if (auto problem = util::name_problem(m.name, "metrics: a metric name"); !problem.empty()) {
+      return problem;
+    }
     if (!names.insert(m.name).second) return "metrics: " + in_quotes(m.name) + " appears twice";
     if (std::isnan(m.value)) return "metrics: " + in_quotes(m.name) + " is NaN";
   }
@@ -102,7 +105,7 @@ std::string check_metrics(const std::vector<Metric>& metrics) {
 
 std::string check(const RoundRecord& r) {
   if (auto problem = util::run_id_problem(r.run_id); !problem.empty()) return problem;
-  if (r.method.empty()) return "method: empty";
+  if (auto problem = util::name_problem(r.method, "method"); !problem.empty()) return problem;
   if (r.scale < 0) return "scale: negative";
   if (r.episode < 0) return "episode: negative";
   if (r.phase != kTrainPhase && r.phase != kEvalPhase) {
@@ -113,7 +116,7 @@ std::string check(const RoundRecord& r) {
 
 std::string check(const TrainingRecord& r) {
   if (auto problem = util::run_id_problem(r.run_id); !problem.empty()) return problem;
-  if (r.method.empty()) return "method: empty";
+  if (auto problem = util::name_problem(r.method, "method"); !problem.empty()) return problem;
   if (r.station < -1) return "station: must be >= -1 (-1 = central)";
   if (r.episode < 0) return "episode: negative";
   if (r.step < 0) return "step: negative";

@@ -12,6 +12,7 @@
 #include "couav/transport/dds.hpp"
 #include "couav/transport/grpc.hpp"
 #include "couav/util/rng.hpp"
+#include "couav/util/wire.hpp"
 
 namespace couav::satellite_link {
 namespace {
@@ -70,6 +71,14 @@ struct SatelliteLinkNode::Impl final : service::ManagedNode {
   void on_stop() override { worker.stop(); }
 
   msg::LinkResponse handle(const msg::LinkRequest& request) {
+    // Checked before anything changes: a bad request is refused whole.
+    for (std::size_t i = 0; i < request.uplinks().size(); ++i) {
+      const double bytes = request.uplinks()[i].payload_bytes();
+      if (!util::as_count(bytes)) {
+        throw std::invalid_argument("uplinks[" + std::to_string(i) + "].payload_bytes " +
+                                    std::to_string(bytes) + " is not a byte count");
+      }
+    }
     const std::lock_guard lock(mutex);
     const std::tuple<std::string, int, std::uint32_t> key{request.run_id(), request.phase(),
                                                           request.episode()};
@@ -87,7 +96,7 @@ struct SatelliteLinkNode::Impl final : service::ManagedNode {
     for (const auto& news : request.uplinks()) {
       Outgoing out;
       out.sender = news.from_station();
-      out.bytes = static_cast<std::uint64_t>(news.payload_bytes());
+      out.bytes = *util::as_count(news.payload_bytes());
       out.payload = std::make_shared<const msg::News>(news);
       if (wall) {
         link->broadcast(out, Clock::now());

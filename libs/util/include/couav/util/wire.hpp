@@ -3,6 +3,8 @@
 #pragma once
 
 #include <cstddef>
+#include <cstdint>
+#include <optional>
 #include <string>
 #include <string_view>
 
@@ -17,5 +19,21 @@ inline constexpr std::size_t kMaxRunIdBytes = 128;
 /// ids of `couav experiment`), so that it fits in gRPC metadata, a log line, a Prometheus label
 /// and a results file name (a 3 MB id once made every later call fail).
 std::string run_id_problem(std::string_view id, std::string_view field = "run_id");
+
+/// The longest method or metric name accepted (bytes).
+inline constexpr std::size_t kMaxNameBytes = 64;
+
+/// What is wrong with `name` as a method or metric name from the wire, naming `field` ("" when
+/// nothing is): 1 to kMaxNameBytes bytes of letters, digits and `. _ -`, so that it is a
+/// Prometheus label value, a CSV field and a log word as it is.
+std::string name_problem(std::string_view name, std::string_view field);
+
+/// The largest count a double carries exactly (2^53).
+inline constexpr double kMaxCount = 9007199254740992.0;
+
+/// A count from the wire (bytes, messages) as an integer, truncated: nullopt unless it is
+/// finite, >= 0 and at most kMaxCount (casting NaN, a negative or 1e300 to an integer is
+/// undefined behaviour).
+std::optional<std::uint64_t> as_count(double value);
 
 }  // namespace couav::util

@@ -8,7 +8,7 @@ target_link_libraries(couav_ctl PUBLIC couav::control_proto couav::config
   PRIVATE couav::warnings couav::transport)
 
 add_library(couav_cli cli.cpp services_cli.cpp embedded.cpp experiment.cpp
-  experiment_plan.cpp experiment_unit.cpp)
+  experiment_plan.cpp experiment_unit.cpp process.cpp)
 add_library(couav::cli ALIAS couav_cli)
 target_include_directories(couav_cli PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(couav_cli

@@ -23,6 +23,7 @@
 #include "couav/util/files.hpp"
 #include "couav/util/table.hpp"
 #include "experiment_unit.hpp"
+#include "process.hpp"
 #include "service_options.hpp"
 
 #ifndef COUAV_SOURCE_DIR
@@ -160,24 +161,15 @@ bool unit_complete(const UnitFiles& f, std::string& why) {
   return true;
 }
 
-std::string shell_output(const std::string& command) {
-  std::string out;
-  if (FILE* p = popen(command.c_str(), "r")) {
-    char buf[256];
-    while (fgets(buf, sizeof buf, p) != nullptr) out += buf;
-    pclose(p);
-  }
-  return out;
-}
-
 std::string versions_text() {
   std::ostringstream v;
   v << "couav 0.1.0, commit " << git_commit() << "\n";
-  v << shell_output(
-      "dpkg-query -W -f='${Package} ${Version}\\n' libtorch-dev libopenblas0-pthread "
-      "libfastrtps-dev libgrpc++-dev libprotobuf-dev coinor-libcbc-dev libsqlite3-dev "
-      "python3-matplotlib 2>/dev/null");
-  v << shell_output("uname -srm");
+  v << run_process({"/usr/bin/dpkg-query", "-W", "-f=${Package} ${Version}\n", "libtorch-dev",
+                    "libopenblas0-pthread", "libfastrtps-dev", "libgrpc++-dev", "libprotobuf-dev",
+                    "coinor-libcbc-dev", "libsqlite3-dev", "python3-matplotlib"},
+                   /*capture=*/true, /*quiet=*/true)
+           .out;
+  v << run_process({"/usr/bin/uname", "-srm"}, /*capture=*/true, /*quiet=*/true).out;
   return v.str();
 }
 
@@ -321,9 +313,9 @@ void write_plan_files(const ExperimentPlan& plan, const config::Config& base, co
 
 int run_report(const fs::path& dir, std::ostream& out, std::ostream& err) {
   const std::string script = std::string(COUAV_SOURCE_DIR) + "/scripts/report";
-  const std::string command = "/usr/bin/python3 '" + script + "' '" + dir.string() + "'";
-  out << "report: " << command << "\n" << std::flush;
-  if (std::system(command.c_str()) != 0) {
+  out << "report: /usr/bin/python3 " << script << " " << dir.string() << "\n" << std::flush;
+  // No shell: the folder's name is an argument, whatever it contains.
+  if (run_process({"/usr/bin/python3", script, dir.string()}, false, false).exit_code != 0) {
     err << "couav experiment: the report script failed (the results are complete)\n";
     return 1;
   }

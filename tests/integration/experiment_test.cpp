@@ -14,6 +14,7 @@
 #include <vector>
 
 #include "couav/util/files.hpp"
+#include "process.hpp"
 
 namespace fs = std::filesystem;
 
@@ -182,4 +183,19 @@ TEST(Experiment, BadPlansAreRejectedWithTheFileLineAndKey) {
   EXPECT_NE(run_experiment({"--preset", "quickstart", "--jobs", "65"}, output), 0);
   EXPECT_NE(output.find("--jobs"), std::string::npos) << output;
   fs::remove_all(dir);
+}
+
+// The report script and the version probes are started without a shell: a results folder's
+// name with a quote and a command in it reaches the program as one argument, and runs nothing.
+TEST(Process, ArgumentsReachTheProgramAsTheyAreWithoutAShell) {
+  namespace fs = std::filesystem;
+  const fs::path marker =
+      fs::temp_directory_path() / ("couav-injected-" + std::to_string(::getpid()));
+  const std::string hostile = "results/a'b; touch " + marker.string() + "; echo '";
+  const auto echoed = couav::cli::run_process({"/bin/echo", hostile}, true, true);
+  EXPECT_EQ(echoed.exit_code, 0);
+  EXPECT_EQ(echoed.out, hostile + "\n");
+  EXPECT_FALSE(fs::exists(marker));
+  EXPECT_EQ(couav::cli::run_process({"/bin/false"}, true, true).exit_code, 1);
+  EXPECT_EQ(couav::cli::run_process({"/no/such/program"}, true, true).exit_code, -1);
 }

@@ -20,6 +20,8 @@
 #include "couav/transport/dds.hpp"
 #include "couav/transport/grpc.hpp"
 #include "couav/util/wire.hpp"
+#include "messages.hpp"
+#include "step_timings.hpp"
 
 namespace couav::fleet_sim {
 namespace {
@@ -32,54 +34,6 @@ std::string observation_topic(int station) {
   return std::string(tp::kObservation) + "/" + std::to_string(station);
 }
 
-msg::UavReport to_msg(const world::UavState& u) {
-  msg::UavReport r;
-  r.id(u.id);
-  r.station(u.station);
-  r.phase(static_cast<std::uint8_t>(u.phase));
-  r.position_x(u.position.x());
-  r.position_y(u.position.y());
-  r.position_z(u.position.z());
-  r.last_task(u.last_task);
-  r.target_task(u.target_task);
-  r.leg_start_x(u.leg_start.x());
-  r.leg_start_y(u.leg_start.y());
-  r.leg_start_z(u.leg_start.z());
-  r.leg_length_m(u.leg_length_m);
-  r.remaining(u.remaining);
-  r.battery_flight_j(u.battery_flight_j);
-  r.battery_process_j(u.battery_process_j);
-  r.processing_time_left_s(u.processing_time_left_s);
-  r.storage_free_bytes(u.storage_free_bytes);
-  r.flight_energy_j(u.flight_energy_j);
-  r.processing_energy_j(u.processing_energy_j);
-  r.airborne_time_s(u.airborne_time_s);
-  r.takeoff_time_s(u.takeoff_time_s);
-  r.landing_time_s(u.landing_time_s);
-  r.tasks_collected(u.tasks_collected);
-  return r;
-}
-
-msg::News to_msg(const world::StationNews& n) {
-  msg::News m;
-  m.from_station(n.from_station);
-  m.sent_step(n.sent_step);
-  m.collected(std::vector<std::int32_t>(n.collected.begin(), n.collected.end()));
-  m.claimed(std::vector<std::int32_t>(n.claimed.begin(), n.claimed.end()));
-  m.payload_bytes(n.payload_bytes);
-  return m;
-}
-
-world::StationNews from_msg(const msg::News& m) {
-  world::StationNews n;
-  n.from_station = m.from_station();
-  n.sent_step = m.sent_step();
-  n.collected.assign(m.collected().begin(), m.collected().end());
-  n.claimed.assign(m.claimed().begin(), m.claimed().end());
-  n.payload_bytes = m.payload_bytes();
-  return n;
-}
-
 struct ParticipantState {
   bool live = true;
   int last_step = -1;
@@ -87,92 +41,6 @@ struct ParticipantState {
 };
 
 double micros(Clock::duration d) { return std::chrono::duration<double, std::micro>(d).count(); }
-
-// Durations in microseconds in bins 1 % wide (1 us .. ~10 min): constant memory, no allocation
-// per step, quantiles within 1 %.
-class TimingHistogram {
- public:
-  void add(double us) {
-    const double v = std::max(us, 0.0);
-    const auto bin =
-        v < 1.0
-            ? std::size_t{0}
-            : std::min(kBins - 1, 1 + static_cast<std::size_t>(std::log(v) / std::log(kGrowth)));
-    ++counts_[bin];
-    ++count_;
-    sum_ += v;
-    max_ = std::max(max_, v);
-  }
-  // The q-quantile (0..1): the geometric middle of its bin.
-  [[nodiscard]] double quantile(double q) const {
-    if (count_ == 0) return 0.0;
-    const auto rank = static_cast<std::uint64_t>(std::ceil(q * static_cast<double>(count_)));
-    std::uint64_t seen = 0;
-    for (std::size_t b = 0; b < kBins; ++b) {
-      seen += counts_[b];
-      if (seen >= std::max<std::uint64_t>(rank, 1)) {
-        if (b == 0) return std::min(max_, 0.5);
-        return std::min(max_, std::pow(kGrowth, static_cast<double>(b) - 0.5));
-      }
-    }
-    return max_;
-  }
-  void put(const std::string& name, google::protobuf::Map<std::string, double>& out) const {
-    out[name + "_p50"] = quantile(0.5);
-    out[name + "_p90"] = quantile(0.9);
-    out[name + "_mean"] = count_ > 0 ? sum_ / static_cast<double>(count_) : 0.0;
-    out[name + "_max"] = max_;
-  }
-  [[nodiscard]] std::uint64_t count() const { return count_; }
-
- private:
-  static constexpr double kGrowth = 1.01;
-  static constexpr std::size_t kBins = 2048;
-  std::array<std::uint64_t, kBins> counts_{};
-  std::uint64_t count_ = 0;
-  double sum_ = 0.0;
-  double max_ = 0.0;
-};
-
-// Wall-clock timings of a run's lockstep steps, for RunControl.Status (step_timing) and the
-// lockstep benchmark (bench/lockstep_bench.cpp, docs/PERFORMANCE.md). A decision step runs from
-// writing its LinkRequest to having every live participant's Actions; the participants' own
-// compute (Actions.compute_us) is excluded on the critical path: the step ends, for this
-// measure, when the last participant would have answered had its policy taken no time.
-struct StepTimings {
-  TimingHistogram step;         // LinkRequest written -> every Actions taken, compute excluded
-  TimingHistogram raw_step;     // the same, compute included
-  TimingHistogram compute;      // the slowest participant's compute_us of the step
-  TimingHistogram link;         // LinkRequest written -> its LinkResponse taken and delivered
-  TimingHistogram observe;      // building and writing the step's observations
-  TimingHistogram actions;      // observations written -> every Actions taken (compute included)
-  TimingHistogram advance;      // FleetSim::advance (the world)
-  TimingHistogram episode_end;  // the done observations and EpisodeMetrics of an episode
-  double startup_s = 0.0;       // waiting for the participants to be matched
-  double run_s = 0.0;           // the run loop, after startup
-  double world_s = 0.0;         // FleetSim::begin_episode + advance
-  double compute_critical_s = 0.0;  // sum over steps of the slowest participant's compute
-  double compute_reported_s = 0.0;  // sum of every Actions.compute_us
-
-  void put(control::StatusReply& reply) const {
-    auto& out = *reply.mutable_step_timing();
-    out["steps"] = static_cast<double>(step.count());
-    out["episodes"] = static_cast<double>(episode_end.count());
-    step.put("step_us", out);
-    raw_step.put("raw_step_us", out);
-    compute.put("compute_us", out);
-    link.put("link_us", out);
-    observe.put("observe_us", out);
-    actions.put("actions_us", out);
-    advance.put("advance_us", out);
-    episode_end.put("episode_end_us", out);
-    out["startup_s"] = startup_s;
-    out["run_s"] = run_s;
-    out["world_s"] = world_s;
-    out["compute_critical_s"] = compute_critical_s;
-    out["compute_reported_s"] = compute_reported_s;
-  }
-};
 
 }  // namespace
 

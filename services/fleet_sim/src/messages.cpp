@@ -1,0 +1,56 @@
+#include "messages.hpp"
+
+#include <cstdint>
+#include <vector>
+
+namespace couav::fleet_sim {
+
+msg::UavReport to_msg(const world::UavState& u) {
+  msg::UavReport r;
+  r.id(u.id);
+  r.station(u.station);
+  r.phase(static_cast<std::uint8_t>(u.phase));
+  r.position_x(u.position.x());
+  r.position_y(u.position.y());
+  r.position_z(u.position.z());
+  r.last_task(u.last_task);
+  r.target_task(u.target_task);
+  r.leg_start_x(u.leg_start.x());
+  r.leg_start_y(u.leg_start.y());
+  r.leg_start_z(u.leg_start.z());
+  r.leg_length_m(u.leg_length_m);
+  r.remaining(u.remaining);
+  r.battery_flight_j(u.battery_flight_j);
+  r.battery_process_j(u.battery_process_j);
+  r.processing_time_left_s(u.processing_time_left_s);
+  r.storage_free_bytes(u.storage_free_bytes);
+  r.flight_energy_j(u.flight_energy_j);
+  r.processing_energy_j(u.processing_energy_j);
+  r.airborne_time_s(u.airborne_time_s);
+  r.takeoff_time_s(u.takeoff_time_s);
+  r.landing_time_s(u.landing_time_s);
+  r.tasks_collected(u.tasks_collected);
+  return r;
+}
+
+msg::News to_msg(const world::StationNews& n) {
+  msg::News m;
+  m.from_station(n.from_station);
+  m.sent_step(n.sent_step);
+  m.collected(std::vector<std::int32_t>(n.collected.begin(), n.collected.end()));
+  m.claimed(std::vector<std::int32_t>(n.claimed.begin(), n.claimed.end()));
+  m.payload_bytes(n.payload_bytes);
+  return m;
+}
+
+world::StationNews from_msg(const msg::News& m) {
+  world::StationNews n;
+  n.from_station = m.from_station();
+  n.sent_step = m.sent_step();
+  n.collected.assign(m.collected().begin(), m.collected().end());
+  n.claimed.assign(m.claimed().begin(), m.claimed().end());
+  n.payload_bytes = m.payload_bytes();
+  return n;
+}
+
+}  // namespace couav::fleet_sim

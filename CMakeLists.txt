@@ -26,7 +26,7 @@ find_package(Eigen3 3.4 REQUIRED NO_MODULE)
 find_package(yaml-cpp REQUIRED)
 # Imported torch targets must be visible to libs/rl and to the tests that include losses.hpp.
 find_package(Torch REQUIRED)
-# Middleware (issue 5): imported targets used by idl/, libs/transport and services/.
+# Middleware: imported targets used by idl/, libs/transport and services/.
 find_package(fastcdr REQUIRED)
 find_package(fastrtps REQUIRED)
 find_package(Protobuf REQUIRED)

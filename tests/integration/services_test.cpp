@@ -528,7 +528,7 @@ TEST(Services, BadRequestsGetInvalidArgumentNamingTheField) {
   // A run id the size of a file (it once made every later call fail on gRPC's metadata limit)
   // or with a newline (it would split the services' log lines) is refused, and no run starts.
   for (const auto& [id, says] : std::vector<std::pair<std::string, std::string>>{
-           {std::string(3 << 20, 'r'), "3145728 bytes"}, {"two\nlines", "byte 3 is 0x0a"}}) {
+           {std::string(129, 'r'), "129 bytes"}, {"two\nlines", "byte 3 is 0x0a"}}) {
     try {
       system.fleet().start(start_request(id, "greedy", 0, 1, 1));
       ADD_FAILURE() << "accepted";
@@ -537,7 +537,23 @@ TEST(Services, BadRequestsGetInvalidArgumentNamingTheField) {
       EXPECT_NE(std::string(e.what()).find("code 3"), std::string::npos) << e.what();
     }
   }
+  // A request the size of a file is refused before it is parsed (it once made every later call
+  // fail on gRPC's metadata limit); the server goes on answering.
+  try {
+    system.fleet().start(start_request(std::string(3 << 20, 'r'), "greedy", 0, 1, 1));
+    ADD_FAILURE() << "accepted";
+  } catch (const couav::cli::ControlError& e) {
+    EXPECT_NE(std::string(e.what()).find("code 8"), std::string::npos) << e.what();
+  }
   EXPECT_EQ(system.fleet().status().state(), couav::control::RUN_STATE_IDLE);
+  couav::control::QueryRequest bad_filter;
+  bad_filter.set_metric("average reward");
+  try {
+    (void)system.metrics().query(bad_filter);
+    ADD_FAILURE() << "accepted";
+  } catch (const couav::cli::ControlError& e) {
+    EXPECT_NE(std::string(e.what()).find("metric: byte 7 is 0x20"), std::string::npos) << e.what();
+  }
   // `ctl configure` with a bad value or key: refused naming it, and the fleet stays active
   // (it used to be taken down to unconfigured before the configuration was read).
   for (const std::string_view set : {"world.num_tasks=nan", "world.no_such_key=1"}) {

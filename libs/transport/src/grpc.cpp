@@ -220,6 +220,11 @@ GrpcServer start_server(std::string_view address, std::span<grpc::Service* const
   int port = 0;
   // Without SO_REUSEPORT a second server on a taken port fails instead of sharing it.
   builder.AddChannelArgument(GRPC_ARG_ALLOW_REUSEPORT, 0);
+  // Every request of the control APIs is a few kilobytes (a configuration is the largest):
+  // a bigger one is refused before it is parsed (RESOURCE_EXHAUSTED), and so is metadata
+  // beyond gRPC's 8 KiB default. Replies may be larger (a Query of many rows).
+  builder.SetMaxReceiveMessageSize(kMaxRequestBytes);
+  builder.AddChannelArgument(GRPC_ARG_MAX_METADATA_SIZE, 8 * 1024);
   builder.AddListeningPort(bind, grpc::InsecureServerCredentials(), &port);
   for (grpc::Service* service : services) builder.RegisterService(service);
   std::unique_ptr<grpc::Server> server = builder.BuildAndStart();

@@ -91,6 +91,21 @@ std::vector<LinkRecord> to_records(const msg::LinkMetrics& m) {
   return {up, down};
 }
 
+// What is wrong with a request's optional filters (empty: not given), "" when nothing is.
+std::string filter_problem(const std::string& run_id, const std::string& method,
+                           const std::string& metric) {
+  if (!run_id.empty()) {
+    if (auto problem = util::run_id_problem(run_id); !problem.empty()) return problem;
+  }
+  if (!method.empty()) {
+    if (auto problem = util::name_problem(method, "method"); !problem.empty()) return problem;
+  }
+  if (!metric.empty()) {
+    if (auto problem = util::name_problem(metric, "metric"); !problem.empty()) return problem;
+  }
+  return {};
+}
+
 control::Phase phase_of(const std::string& phase) {
   return phase == kEvalPhase ? control::PHASE_EVAL : control::PHASE_TRAIN;
 }
@@ -211,6 +226,12 @@ class MetricsCollectorNode::Impl::QueryService final : public control::MetricsQu
 
   grpc::Status Query(grpc::ServerContext* /*context*/, const control::QueryRequest* request,
                      control::QueryReply* reply) override {
+    // The filters are names the store holds (util/wire.hpp): anything else matches nothing
+    // and is refused as the mistake it is.
+    if (auto problem = filter_problem(request->run_id(), request->method(), request->metric());
+        !problem.empty()) {
+      return {grpc::StatusCode::INVALID_ARGUMENT, problem};
+    }
     if (request->has_episode_to() && request->episode_to() < request->episode_from()) {
       return {grpc::StatusCode::INVALID_ARGUMENT, "episode_to: below episode_from"};
     }
@@ -313,9 +334,9 @@ class MetricsCollectorNode::Impl::QueryService final : public control::MetricsQu
     if (all || request->source() == control::METRIC_SOURCE_LINK) {
       LinkQuery q;
       if (!request->run_id().empty()) q.run_id = request->run_id();
-      const auto& metric = request->metric();
+      const auto& wanted = request->metric();
       // A link metric is "<direction>_<name>": only that direction's records can match.
-      if (!metric.empty()) q.direction = metric.substr(0, metric.find('_'));
+      if (!wanted.empty()) q.direction = wanted.substr(0, wanted.find('_'));
       if (filters_in_sql) {
         q.first_episode = first_stored;
         q.last_episode = last_stored;
@@ -379,6 +400,9 @@ class MetricsCollectorNode::Impl::QueryService final : public control::MetricsQu
 
   grpc::Status Count(grpc::ServerContext* /*context*/, const control::CountRequest* request,
                      control::CountReply* reply) override {
+    if (auto problem = filter_problem(request->run_id(), {}, {}); !problem.empty()) {
+      return {grpc::StatusCode::INVALID_ARGUMENT, problem};
+    }
     RoundQuery q;
     if (!request->run_id().empty()) q.run_id = request->run_id();
     if (request->has_phase()) {

@@ -54,6 +54,9 @@ class GrpcServer {
   int port_ = 0;
 };
 
+/// The largest request a server accepts (bytes).
+inline constexpr int kMaxRequestBytes = 1 << 20;
+
 /// Starts an insecure server on `address` ("host:port"; no host = 127.0.0.1; port 0 = pick)
 /// serving `services` plus grpc.health.v1.Health (SERVING) and
 /// grpc.reflection.v1alpha.ServerReflection. Throws TransportError if it cannot bind.

@@ -4,48 +4,44 @@
 #include <cstdio>
 
 namespace couav::util {
+namespace {
 
-std::string run_id_problem(std::string_view id, std::string_view field) {
+// The one shape of the name rules: 1 to `max_bytes` bytes of letters, digits and `punctuation`;
+// the message names `field`, the defect, and (for a bad byte) what `kind` is made of.
+std::string charset_problem(std::string_view value, std::string_view field, std::size_t max_bytes,
+                            std::string_view punctuation, std::string_view kind) {
   const std::string name(field);
-  if (id.empty()) return name + ": empty";
-  if (id.size() > kMaxRunIdBytes) {
-    return name + ": " + std::to_string(id.size()) + " bytes, at most " +
-           std::to_string(kMaxRunIdBytes);
+  if (value.empty()) return name + ": empty";
+  if (value.size() > max_bytes) {
+    return name + ": " + std::to_string(value.size()) + " bytes, at most " +
+           std::to_string(max_bytes);
   }
-  for (std::size_t i = 0; i < id.size(); ++i) {
-    const auto c = static_cast<unsigned char>(id[i]);
-    const bool allowed =
-        (c >= '0' && c <= '9') || (c >= 'a' && c <= 'z') || (c >= 'A' && c <= 'Z') ||
-        std::string_view("._-:@/+").find(static_cast<char>(c)) != std::string_view::npos;
+  for (std::size_t i = 0; i < value.size(); ++i) {
+    const auto c = static_cast<unsigned char>(value[i]);
+    const bool allowed = (c >= '0' && c <= '9') || (c >= 'a' && c <= 'z') ||
+                         (c >= 'A' && c <= 'Z') ||
+                         punctuation.find(static_cast<char>(c)) != std::string_view::npos;
     if (!allowed) {
       char code[8];
       std::snprintf(code, sizeof code, "0x%02x", c);
+      std::string listed;
+      for (const char p : punctuation) listed += std::string(" ") + p;
       return name + ": byte " + std::to_string(i) + " is " + code +
-             ", not one of the letters, digits and . _ - : @ / + a run id is made of";
+             ", not one of the letters, digits and" + listed + " " + std::string(kind) +
+             " is made of";
     }
   }
   return {};
 }
 
+}  // namespace
+
+std::string run_id_problem(std::string_view id, std::string_view field) {
+  return charset_problem(id, field, kMaxRunIdBytes, "._-:@/+", "a run id");
+}
+
 std::string name_problem(std::string_view name, std::string_view field) {
-  const std::string what(field);
-  if (name.empty()) return what + ": empty";
-  if (name.size() > kMaxNameBytes) {
-    return what + ": " + std::to_string(name.size()) + " bytes, at most " +
-           std::to_string(kMaxNameBytes);
-  }
-  for (std::size_t i = 0; i < name.size(); ++i) {
-    const auto c = static_cast<unsigned char>(name[i]);
-    const bool allowed = (c >= '0' && c <= '9') || (c >= 'a' && c <= 'z') ||
-                         (c >= 'A' && c <= 'Z') || c == '.' || c == '_' || c == '-';
-    if (!allowed) {
-      char code[8];
-      std::snprintf(code, sizeof code, "0x%02x", c);
-      return what + ": byte " + std::to_string(i) + " is " + code +
-             ", not one of the letters, digits and . _ - a name is made of";
-    }
-  }
-  return {};
+  return charset_problem(name, field, kMaxNameBytes, "._-", "a name");
 }
 
 std::optional<std::uint64_t> as_count(double value) {

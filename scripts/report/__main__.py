@@ -41,7 +41,8 @@ if sys.path and os.path.abspath(sys.path[0] or os.curdir) == _HERE:
 sys.path.insert(0, os.path.dirname(_HERE))
 sys.dont_write_bytecode = True
 
-from report.claims import Claims, build_claims  # noqa: E402
+from report.claim_context import Claims  # noqa: E402
+from report.claims import build_claims  # noqa: E402
 from report.data import Data  # noqa: E402
 from report.figures import (figure_communication, figure_convergence,  # noqa: E402
                             figure_link_degradation, figure_link_tradeoff, figure_overall)

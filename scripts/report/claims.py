@@ -4,59 +4,21 @@ the order report.md lists them."""
 import math
 from collections import defaultdict
 
-from report.methods import (CENTRAL_METHODS, CLAIM_LABEL, CRITERIA, DRL_METHODS,
+from report.claim_context import ClaimContext, ordering_pairs, pair_label, s_text
+from report.claims_sharing import decay_gap, duplicates, less_communication
+from report.methods import (CLAIM_LABEL, CRITERIA, DRL_METHODS,
                             PAPER_METHODS, PAPER_ORDER, PAPER_SCALES, name_of)
 from report.output import fmt_ci
 from report.stats import (APPROX, HOLDS, MEANS, NOT_REPRODUCED, NOT_RUN, NOTRUN, PARTLY,
                           REPRODUCED, REV, REV_MEANS, STATUS_MARK, STATUS_TEXT, TIE,
                           combine, compare, compare_approx, final_training_summary, mean_curve,
                           plateau_episode, ratio_ci, verdict_of)
-from report.seeds import SEEDS, median, n_label, seed_summary
+from report.seeds import median, n_label
 
 # The paper's numbers and how its words are read
 PAPER_REWARD_170 = {"couav-pro": 2.05, "sac": 2.11, "masac": 1.69, "dqn": 1.60}
 APPROACH_TOLERANCE = 0.05  # "approaches SAC": within 5 % of SAC's mean, or overlapping CIs
 AROUND_60_BAND = (0.5, 0.7)  # "task collection rates around 60 %": 60 +- 10 points
-
-
-class Claims:
-    def __init__(self):
-        self.lines = []  # (verdict, id, text)
-
-    def add(self, verdict, cid, text):
-        self.lines.append((verdict, cid, text))
-
-    def markdown(self):
-        return [f"- **{v}** `{cid}` — {text}" for v, cid, text in self.lines]
-
-
-def s_text(method, s):
-    return f"{name_of(method)} {fmt_ci(s)}" if s and s.n else f"{name_of(method)} not run"
-
-
-def ordering_pairs():
-    """All pairs (better, worse) implied by the chain, with whether the relation is >~."""
-    pairs = []
-    for i in range(len(PAPER_ORDER)):
-        for j in range(i + 1, len(PAPER_ORDER)):
-            a, b = PAPER_ORDER[i], PAPER_ORDER[j]
-            pairs.append((a, b, (a, b) == ("sac", "couav-pro")))
-    return pairs
-
-
-def pair_label(a, b, approx):
-    return f"{name_of(a)} {'≳' if approx else '>'} {name_of(b)}"
-
-
-class ClaimContext:
-    """What every claim function reads (data, the eval scales) and adds to (claims, notes,
-    the reasons to explain, the pairwise table of the ordering)."""
-
-    def __init__(self, data, claims, notes):
-        self.data, self.claims, self.notes = data, claims, notes
-        self.scales = data.scales("eval")
-        self.reasons = set()
-        self.pair_tables = {}
 
 
 # ----------------------------------------------------------------------------------------------
@@ -409,85 +371,6 @@ def dqn_stabilises_first_seeds(ctx):
                    ". DQN first with separate ranges when every DQN seed is earlier than every "
                    "seed of the other learner (two seeds or more each), in the medians "
                    "otherwise.")
-
-
-# ----------------------------------------------------------------------------------------------
-# 9. Duplicate visits: none for centralised methods; CoUAV-Pro fewer than MASAC
-
-def duplicates(ctx):
-    data = ctx.data
-    statuses, parts = [], []
-    if "duplicate_visits" in data.metrics_present():
-        for scale in ctx.scales:
-            for m in CENTRAL_METHODS:
-                vals = list(data.series(m, scale, "duplicate_visits").values())
-                if not vals:
-                    statuses.append(NOT_RUN)
-                    continue
-                statuses.append(HOLDS if max(vals) == 0 else REV)
-                if max(vals) != 0:
-                    s = seed_summary(data.series(m, scale, "duplicate_visits"))
-                    parts.append(f"|Tk|={scale}: {name_of(m)} has duplicate visits {fmt_ci(s)}")
-            a = data.summary("couav-pro", scale, "duplicate_visits")
-            b = data.summary("masac", scale, "duplicate_visits")
-            st = compare(a, b, False)
-            statuses.append(st)
-            parts.append(f"|Tk|={scale}: CoUAV-Pro {fmt_ci(a)} vs MASAC {fmt_ci(b)} "
-                         f"({STATUS_TEXT[st]})")
-    ctx.claims.add(verdict_of(statuses), "duplicates",
-                   "centralised methods never visit a task twice, and CoUAV-Pro's sharing "
-                   "avoids redundant assignments compared with MASAC (fewer duplicate visits): "
-                   + ("; ".join(parts) or "duplicate_visits not in metrics.csv") + ".")
-
-
-# ----------------------------------------------------------------------------------------------
-# 10. Less communication than the centralised SAC
-
-def less_communication(ctx):
-    statuses, parts = [], []
-    if "satellite_messages" in ctx.data.metrics_present():
-        for scale in ctx.scales:
-            for metric in ("satellite_messages", "satellite_bytes"):
-                a = ctx.data.summary("couav-pro", scale, metric)
-                b = ctx.data.summary("sac", scale, metric)
-                st = compare(a, b, False)
-                statuses.append(st)
-                parts.append(f"|Tk|={scale} {metric}: CoUAV-Pro {fmt_ci(a)} vs SAC {fmt_ci(b)}"
-                             f" ({STATUS_TEXT[st]})")
-    ctx.claims.add(verdict_of(statuses), "less-communication",
-                   "CoUAV-Pro 'significantly reduces the frequency of communication' compared "
-                   "with the centralised SAC (satellite messages and bytes per round): " +
-                   ("; ".join(parts) or "satellite metrics not in metrics.csv") + ".")
-
-
-# ----------------------------------------------------------------------------------------------
-# 11. §V-C: the expected decay gap E(ΔV) against the measured one
-
-def decay_gap(ctx):
-    statuses, parts = [], []
-    for scale in ctx.scales:
-        for v in ctx.data.variants("couav-pro", scale):
-            meas = ctx.data.series("couav-pro", scale, "decay_gap_measured", v)
-            exp_ = ctx.data.series("couav-pro", scale, "decay_gap_expected", v)
-            keys = sorted(set(meas) & set(exp_))
-            if len(keys) < 2:
-                continue
-            # Keys are (unit, seed, episode): seed_summary takes the interval across seeds
-            # where the variant has several, over the rounds otherwise.
-            d = seed_summary({k: meas[k] - exp_[k] for k in keys})
-            # Equal to rounding (a zero-width interval around 1e-16) counts as agreement.
-            inside = d.has_ci and d.lo - 1e-9 <= 0.0 <= d.hi + 1e-9
-            statuses.append(REPRODUCED if inside else NOT_REPRODUCED)
-            seeds = f", {d.n} seeds" if d.kind == SEEDS else ""
-            parts.append(f"|Tk|={scale} {v}: measured "
-                         f"{fmt_ci(seed_summary({k: meas[k] for k in keys}))}, expected "
-                         f"{fmt_ci(seed_summary({k: exp_[k] for k in keys}))}, difference "
-                         f"{fmt_ci(d)}{seeds} ({'agrees' if inside else 'differs'})")
-    ctx.claims.add(combine(statuses), "decay-gap",
-                   "§V-C's expected decay gap E(ΔV) predicts the measured one, per CoUAV-Pro "
-                   "variant (agrees where the 95 % CI of the per-round difference measured − "
-                   "expected contains 0; REPRODUCED if every variant agrees, PARTLY if some "
-                   "do): " + ("; ".join(parts) or "no CoUAV-Pro rounds with both values") + ".")
 
 
 # ----------------------------------------------------------------------------------------------

@@ -5,7 +5,7 @@ import os
 from collections import defaultdict
 
 from report.beyond import section_beyond
-from report.claims import ordering_pairs, pair_label
+from report.claim_context import ordering_pairs, pair_label
 from report.data import variant_sort_key
 from report.methods import (CRITERIA, CRITERION_LABEL, DRL_METHODS, METRIC_LABEL,
                             PAPER_METHODS, REFERENCE, method_sort_key, name_of, norm_method)

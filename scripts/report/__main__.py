@@ -15,6 +15,10 @@ optional gaps.csv, plan.txt, config.yaml, versions.txt, units.csv) and writes, a
   figures/link_degradation.png CoUAV-Pro per link profile and loss rate (when present)
   report.md                    what was run, tables of mean +- 95 % CI, figures, claims
 
+and prints the results table (report.summary: per method and scale the average reward,
+collection and completion rates, duplicate visits and satellite messages, mean +- 95 %
+interval) and the path of report.md to standard output.
+
 Every statistic is over evaluation episodes (phase "eval") of the "default" variant unless
 stated; the 95 % confidence interval of a mean is Student's t: mean +- t(0.975, n-1) s / sqrt(n)
 with s the sample standard deviation (n - 1 in the denominator). With several training seeds
@@ -48,6 +52,7 @@ from report.figures import (figure_communication, figure_convergence,  # noqa: E
                             figure_link_degradation, figure_link_tradeoff, figure_overall)
 from report.sections import write_failure_report, write_report  # noqa: E402
 from report.stats import NOT_REPRODUCED, NOTRUN, PARTLY, REPRODUCED  # noqa: E402
+from report.summary import results_summary  # noqa: E402
 
 
 def main(argv):
@@ -79,6 +84,7 @@ def main(argv):
     counts = defaultdict(int)
     for v, _, _ in claims.lines:
         counts[v] += 1
+    print("\n".join(results_summary(data)) + "\n")
     print(f"report: wrote {report_path} and figures/ ("
           + ", ".join(f"{counts[k]} {k}" for k in (REPRODUCED, PARTLY, NOT_REPRODUCED, NOTRUN))
           + ")")

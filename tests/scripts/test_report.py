@@ -235,6 +235,19 @@ class ReportTest(unittest.TestCase):
     def test_exits_zero_despite_bad_optional_inputs(self):
         self.assertEqual(self.proc.returncode, 0, self.proc.stderr)
 
+    def test_prints_the_results_table_then_the_report_path(self):
+        out = self.proc.stdout.splitlines()
+        start = next(i for i, ln in enumerate(out) if ln.startswith("results ("))
+        header = out[start + 1].split()
+        self.assertEqual(header[:3], ["method", "|Tk|", "average"])
+        rows = {(ln.split()[0], ln.split()[1]): ln for ln in out[start + 3:] if ln.strip()
+                and not ln.startswith("report:")}
+        # SAC's average reward at 110 is 3.000 +- 0.020 over its five synthetic episodes.
+        self.assertRegex(rows[("SAC", "110")], r"^SAC\s+110\s+3\.000 ± 0\.020 ")
+        self.assertIn("over 5 scenarios (1 run)", rows[("SAC", "110")])
+        self.assertTrue(out[-1].startswith("report: wrote " + os.path.join(self.folder,
+                                                                          "report.md")))
+
     def test_figures_exist(self):
         for name in ("convergence", "overall", "communication", "link_tradeoff",
                      "link_degradation"):

@@ -1,7 +1,7 @@
 # The `couav` command line: the in-process commands (simulate, train, calibrate, config), the
 # services (one command each), the embedded default (`run`), experiments, and the gRPC client
 # (`ctl`), which is also built alone as `couavctl` (no torch: it starts in milliseconds).
-add_library(couav_ctl control_client.cpp ctl.cpp service_options.cpp)
+add_library(couav_ctl control_client.cpp ctl.cpp progress.cpp service_options.cpp)
 add_library(couav::ctl ALIAS couav_ctl)
 target_include_directories(couav_ctl PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(couav_ctl PUBLIC couav::control_proto couav::config

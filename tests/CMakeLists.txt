@@ -2,9 +2,15 @@
 function(couav_add_test name)
   cmake_parse_arguments(ARG "" "LABEL" "SOURCES;DEPS" ${ARGN})
   add_executable(${name} ${ARG_SOURCES})
-  target_link_libraries(${name} PRIVATE ${ARG_DEPS} GTest::gtest_main GTest::gmock couav::warnings)
+  target_link_libraries(${name} PRIVATE ${ARG_DEPS} couav_test_support GTest::gtest_main GTest::gmock couav::warnings)
   gtest_discover_tests(${name} PROPERTIES LABELS ${ARG_LABEL} DISCOVERY_TIMEOUT 60)
 endfunction()
+
+# What the tests share (tests/support): small configurations, temporary folders, services
+# started as child processes.
+add_library(couav_test_support STATIC support/service_process.cpp)
+target_include_directories(couav_test_support PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/support)
+target_link_libraries(couav_test_support PUBLIC couav::config GTest::gtest PRIVATE couav::warnings)
 
 couav_add_test(model_test LABEL unit SOURCES unit/model_test.cpp DEPS couav::model)
 couav_add_test(util_test LABEL unit SOURCES unit/util_test.cpp DEPS couav::util)

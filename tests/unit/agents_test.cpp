@@ -10,6 +10,7 @@
 #include "couav/agents/learner.hpp"
 #include "couav/agents/training.hpp"
 #include "couav/knowledge/decay.hpp"
+#include "couav/test/configs.hpp"
 #include "couav/util/files.hpp"
 
 using couav::agents::Learner;
@@ -18,11 +19,7 @@ using couav::agents::Method;
 namespace {
 
 couav::config::Config small_learning_config() {
-  couav::config::Config cfg;
-  cfg.rl.hidden_units = 32;
-  cfg.rl.batch_size = 16;
-  cfg.rl.warmup_transitions = 32;
-  cfg.rl.replay_capacity = 4000;
+  couav::config::Config cfg = couav::test::small_learning_config();
   cfg.rl.dqn_epsilon_decay_decisions = 500;
   return cfg;
 }

@@ -20,9 +20,11 @@
 #include "couav/metrics_collector/export.hpp"
 #include "couav/metrics_collector/http_server.hpp"
 #include "couav/metrics_collector/store.hpp"
+#include "couav/test/temp_dir.hpp"
 #include "couav/util/files.hpp"
 
 namespace mc = couav::metrics_collector;
+using couav::test::TempDir;
 
 namespace {
 
@@ -66,28 +68,6 @@ mc::LinkRecord link_record(std::string direction, int station, std::uint64_t mes
   r.latency_s = std::move(latency_s);
   return r;
 }
-
-// A fresh folder under the system temp dir, removed at the end of the test.
-class TempDir {
- public:
-  TempDir() {
-    const auto* info = ::testing::UnitTest::GetInstance()->current_test_info();
-    path_ = std::filesystem::temp_directory_path() /
-            ("couav_metrics_" + std::string(info->name()) + "_" + std::to_string(::getpid()));
-    std::filesystem::remove_all(path_);
-    std::filesystem::create_directories(path_);
-  }
-  ~TempDir() {
-    std::error_code ignored;
-    std::filesystem::remove_all(path_, ignored);
-  }
-  TempDir(const TempDir&) = delete;
-  TempDir& operator=(const TempDir&) = delete;
-  const std::filesystem::path& path() const { return path_; }
-
- private:
-  std::filesystem::path path_;
-};
 
 struct HttpReply {
   int status = 0;

@@ -17,6 +17,7 @@
 #include "couav/fleet_sim/lockstep_cores.hpp"
 #include "couav/methods/methods.hpp"
 #include "couav/station_agent/station_agent.hpp"
+#include "couav/test/configs.hpp"
 
 using couav::fleet_sim::FleetSim;
 using couav::fleet_sim::global_observation_of;
@@ -26,13 +27,10 @@ using couav::station_agent::StationAgent;
 
 namespace {
 
+// The default world (110 tasks) with small learners.
 couav::config::Config small_config() {
-  couav::config::Config cfg;
+  couav::config::Config cfg = couav::test::small_learning_config();
   cfg.seed = 11;
-  cfg.rl.hidden_units = 32;
-  cfg.rl.batch_size = 16;
-  cfg.rl.warmup_transitions = 32;
-  cfg.rl.replay_capacity = 4000;
   cfg.sharing.sync_interval_steps = 5;
   return cfg;
 }

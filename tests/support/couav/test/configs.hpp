@@ -1,0 +1,29 @@
+// Configurations small enough for a test: learners with 32 hidden units that start updating
+// after 32 transitions, so a few episodes exercise every code path of training.
+#pragma once
+
+#include "couav/config/config.hpp"
+
+namespace couav::test {
+
+/// The default configuration with small, fast learners (the world is left as it is).
+inline config::Config small_learning_config() {
+  config::Config cfg;
+  cfg.rl.hidden_units = 32;
+  cfg.rl.batch_size = 16;
+  cfg.rl.warmup_transitions = 32;
+  cfg.rl.replay_capacity = 4000;
+  return cfg;
+}
+
+/// small_learning_config() with the given seed, 40 tasks and a sync every 5 steps: a whole run
+/// of a few episodes through the services in seconds.
+inline config::Config small_run_config(std::uint64_t seed) {
+  config::Config cfg = small_learning_config();
+  cfg.seed = seed;
+  cfg.world.num_tasks = 40;
+  cfg.sharing.sync_interval_steps = 5;
+  return cfg;
+}
+
+}  // namespace couav::test

@@ -1,0 +1,38 @@
+// A service started as a child process (fork + execv, no shell) whose standard output is read
+// for its gRPC port: the way the tests run every service in its own process.
+#pragma once
+
+#include <sys/types.h>
+
+#include <cstdio>
+#include <string>
+#include <vector>
+
+namespace couav::test {
+
+class ServiceProcess {
+ public:
+  /// Runs `binary args...` with stderr to /dev/null and waits for the line that names the
+  /// port ("<participant>: gRPC on port N, ..." within its first three lines); throws
+  /// std::runtime_error without one.
+  ServiceProcess(const std::string& binary, std::vector<std::string> args);
+  /// SIGTERM, then waits up to 10 s: a service that does not end in time, or ends with a
+  /// non-zero status, fails the test (it is then killed).
+  ~ServiceProcess();
+  ServiceProcess(const ServiceProcess&) = delete;
+  ServiceProcess& operator=(const ServiceProcess&) = delete;
+
+  /// "127.0.0.1:<port>".
+  [[nodiscard]] std::string target() const { return "127.0.0.1:" + std::to_string(port_); }
+  /// SIGKILL and reap: a crash as the service sees it.
+  void kill_hard();
+  /// Waits for the process to end after a shutdown request; its exit status (-1: a signal).
+  int wait_exit();
+
+ private:
+  pid_t pid_ = -1;
+  FILE* stdout_ = nullptr;
+  int port_ = 0;
+};
+
+}  // namespace couav::test

@@ -1,0 +1,84 @@
+// ServiceProcess: fork + execv of a service, its port read from its standard output.
+#include "couav/test/service_process.hpp"
+
+#include <fcntl.h>
+#include <gtest/gtest.h>
+#include <signal.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <chrono>
+#include <stdexcept>
+#include <thread>
+
+namespace couav::test {
+
+ServiceProcess::ServiceProcess(const std::string& binary, std::vector<std::string> args) {
+  int out[2];
+  if (pipe(out) != 0) throw std::runtime_error("pipe");
+  pid_ = fork();
+  if (pid_ == 0) {
+    dup2(out[1], STDOUT_FILENO);
+    close(out[0]);
+    close(out[1]);
+    const int devnull = open("/dev/null", O_WRONLY);
+    dup2(devnull, STDERR_FILENO);
+    std::vector<char*> argv;
+    std::string program = binary;
+    argv.push_back(program.data());
+    for (auto& a : args) argv.push_back(a.data());
+    argv.push_back(nullptr);
+    execv(program.c_str(), argv.data());
+    _exit(127);
+  }
+  close(out[1]);
+  stdout_ = fdopen(out[0], "r");
+  // The first line names the port: "<participant>: gRPC on port N, DDS domain D".
+  char line[512];
+  for (int lines = 0; lines < 3 && port_ == 0; ++lines) {
+    if (fgets(line, sizeof line, stdout_) == nullptr) break;
+    const std::string text(line);
+    const auto at = text.find("gRPC on port ");
+    if (at != std::string::npos) port_ = std::stoi(text.substr(at + 13));
+  }
+  if (port_ == 0) {
+    throw std::runtime_error("no port from " + binary + (args.empty() ? "" : " " + args.front()));
+  }
+}
+
+ServiceProcess::~ServiceProcess() {
+  if (pid_ > 0) {
+    // SIGTERM must end a service cleanly within seconds; one that hangs fails the test.
+    kill(pid_, SIGTERM);
+    int status = 0;
+    bool ended = false;
+    for (int i = 0; i < 200 && !ended; ++i) {
+      ended = waitpid(pid_, &status, WNOHANG) == pid_;
+      if (!ended) std::this_thread::sleep_for(std::chrono::milliseconds(50));
+    }
+    if (!ended) {
+      ADD_FAILURE() << "a service did not end within 10 s of SIGTERM";
+      kill(pid_, SIGKILL);
+      waitpid(pid_, &status, 0);
+    } else {
+      EXPECT_TRUE(WIFEXITED(status) && WEXITSTATUS(status) == 0) << "exit status " << status;
+    }
+  }
+  if (stdout_ != nullptr) fclose(stdout_);
+}
+
+void ServiceProcess::kill_hard() {
+  kill(pid_, SIGKILL);
+  int status = 0;
+  waitpid(pid_, &status, 0);
+  pid_ = -1;
+}
+
+int ServiceProcess::wait_exit() {
+  int status = 0;
+  waitpid(pid_, &status, 0);
+  pid_ = -1;
+  return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+}
+
+}  // namespace couav::test

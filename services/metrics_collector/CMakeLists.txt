@@ -4,7 +4,8 @@ find_package(SQLite3 REQUIRED)
 find_package(Threads REQUIRED)
 
 couav_add_library(metrics_collector_core
-  SOURCES src/store.cpp src/sqlite.cpp src/export.cpp src/http_server.cpp
+  SOURCES src/store_schema.cpp src/store_ingest.cpp src/store_queries.cpp src/sqlite.cpp
+          src/export.cpp src/http_server.cpp
   PUBLIC_DEPS couav::util Threads::Threads
   PRIVATE_DEPS SQLite::SQLite3)
 # The service's DDS/gRPC node over the core.

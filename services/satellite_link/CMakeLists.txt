@@ -1,7 +1,7 @@
 # The satellite link emulator's core (docs/SATELLITE_LINK.md): plain C++, no
 # middleware; the DDS/gRPC adapter and main.cpp of the satellite_link service build on it.
 couav_add_library(satellite_link_core
-  SOURCES src/impairments.cpp src/satellite_link.cpp
+  SOURCES src/impairments.cpp src/satellite_link.cpp src/link_transit.cpp src/link_control.cpp
   PUBLIC_DEPS couav::config couav::util)
 # The service's DDS/gRPC node over the core.
 couav_add_library(satellite_link_node

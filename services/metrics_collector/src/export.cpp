@@ -98,6 +98,109 @@ constexpr std::array<RoundGauge, 17> kRoundGauges = {{
 // Both directions are always exposed, so the counters exist (at 0) before any link traffic.
 constexpr std::array<std::string_view, 2> kDirections = {"downlink", "uplink"};
 
+// The rounds stored, then one gauge per metric of kRoundGauges: its last stored value.
+void add_round_families(Exposition& e, const Snapshot& snap) {
+  e.family("couav_rounds_total", "counter",
+           "Rounds (episodes) whose metrics are stored, by method and phase.");
+  for (const auto& [key, count] : snap.rounds) {
+    e.sample("couav_rounds_total", {{"method", key.first}, {"phase", key.second}},
+             std::to_string(count));
+  }
+
+  for (const RoundGauge& g : kRoundGauges) {
+    e.family(g.name, "gauge", g.help);
+    for (const auto& [key, value] : snap.last_round) {
+      const auto& [method, phase, metric] = key;
+      if (metric != g.metric) continue;
+      e.sample(g.name, {{"method", method}, {"phase", phase}}, prometheus_number(value));
+    }
+  }
+}
+
+// The satellite link's counters and latency histogram, by direction: both directions always.
+void add_link_families(Exposition& e, const Snapshot& snap) {
+  const Snapshot::LinkTotals none{0, 0, 0, 0.0, Histogram(snap.latency_buckets_s)};
+  auto totals = [&](std::string_view direction) -> const Snapshot::LinkTotals& {
+    const auto it = snap.links.find(std::string(direction));
+    return it == snap.links.end() ? none : it->second;
+  };
+  e.family("couav_satellite_messages_total", "counter",
+           "Messages offered to the satellite link, by direction.");
+  for (auto d : kDirections) {
+    e.sample("couav_satellite_messages_total", {{"direction", d}},
+             std::to_string(totals(d).messages));
+  }
+  e.family("couav_satellite_bytes_total", "counter",
+           "Bytes offered to the satellite link, by direction.");
+  for (auto d : kDirections) {
+    e.sample("couav_satellite_bytes_total", {{"direction", d}}, std::to_string(totals(d).bytes));
+  }
+  e.family("couav_satellite_cost_total", "counter",
+           "Satellite link cost (per byte and per message), in the configured cost unit.");
+  for (auto d : kDirections) {
+    e.sample("couav_satellite_cost_total", {{"direction", d}}, prometheus_number(totals(d).cost));
+  }
+  e.family("couav_satellite_lost_messages_total", "counter",
+           "Messages the satellite link dropped, by direction.");
+  for (auto d : kDirections) {
+    e.sample("couav_satellite_lost_messages_total", {{"direction", d}},
+             std::to_string(totals(d).lost));
+  }
+  e.family("couav_satellite_latency_seconds", "histogram",
+           "One-way latency of delivered satellite messages, simulated seconds.");
+  for (auto d : kDirections) {
+    const Histogram& h = totals(d).latency_s;
+    std::uint64_t cumulative = 0;
+    for (std::size_t i = 0; i < h.upper_bounds.size(); ++i) {
+      cumulative += h.counts[i];
+      e.sample("couav_satellite_latency_seconds_bucket",
+               {{"direction", d}, {"le", prometheus_number(h.upper_bounds[i])}},
+               std::to_string(cumulative));
+    }
+    e.sample("couav_satellite_latency_seconds_bucket", {{"direction", d}, {"le", "+Inf"}},
+             std::to_string(h.count));
+    e.sample("couav_satellite_latency_seconds_sum", {{"direction", d}}, prometheus_number(h.sum));
+    e.sample("couav_satellite_latency_seconds_count", {{"direction", d}}, std::to_string(h.count));
+  }
+}
+
+void add_training_family(Exposition& e, const Snapshot& snap) {
+  e.family("couav_training_last_value", "gauge",
+           "Training statistic (critic loss, alpha, ...) stored last, by method, station "
+           "(-1 central) and metric.");
+  for (const auto& [key, value] : snap.last_training) {
+    const auto& [method, station, metric] = key;
+    const std::string station_text = std::to_string(station);
+    e.sample("couav_training_last_value",
+             {{"method", method}, {"station", station_text}, {"metric", metric}},
+             prometheus_number(value));
+  }
+}
+
+// The collector's own counters: every (kind, outcome) pair, at 0 until it happens.
+void add_record_counters(Exposition& e, const Snapshot& snap) {
+  e.family("couav_collector_records_total", "counter",
+           "Records received since the collector started, by kind and outcome (duplicate: "
+           "already stored, ignored).");
+  const std::array<std::pair<std::string_view, const KindCounters*>, 3> kinds = {{
+      {"link", &snap.counters.links},
+      {"round", &snap.counters.rounds},
+      {"training", &snap.counters.training},
+  }};
+  for (const auto& [kind, c] : kinds) {
+    const std::array<std::pair<std::string_view, std::uint64_t>, 4> outcomes = {{
+        {"conflict", c->conflicts},
+        {"duplicate", c->duplicates},
+        {"inserted", c->inserted},
+        {"invalid", c->invalid},
+    }};
+    for (const auto& [outcome, n] : outcomes) {
+      e.sample("couav_collector_records_total", {{"kind", kind}, {"outcome", outcome}},
+               std::to_string(n));
+    }
+  }
+}
+
 }  // namespace
 
 std::span<const RoundGauge> prometheus_round_gauges() { return kRoundGauges; }
@@ -174,98 +277,10 @@ std::string prometheus_label_value(std::string_view text) {
 
 std::string render_prometheus(const Snapshot& snap) {
   Exposition e;
-
-  e.family("couav_rounds_total", "counter",
-           "Rounds (episodes) whose metrics are stored, by method and phase.");
-  for (const auto& [key, count] : snap.rounds) {
-    e.sample("couav_rounds_total", {{"method", key.first}, {"phase", key.second}},
-             std::to_string(count));
-  }
-
-  for (const RoundGauge& g : kRoundGauges) {
-    e.family(g.name, "gauge", g.help);
-    for (const auto& [key, value] : snap.last_round) {
-      const auto& [method, phase, metric] = key;
-      if (metric != g.metric) continue;
-      e.sample(g.name, {{"method", method}, {"phase", phase}}, prometheus_number(value));
-    }
-  }
-
-  const Snapshot::LinkTotals none{0, 0, 0, 0.0, Histogram(snap.latency_buckets_s)};
-  auto totals = [&](std::string_view direction) -> const Snapshot::LinkTotals& {
-    const auto it = snap.links.find(std::string(direction));
-    return it == snap.links.end() ? none : it->second;
-  };
-  e.family("couav_satellite_messages_total", "counter",
-           "Messages offered to the satellite link, by direction.");
-  for (auto d : kDirections) {
-    e.sample("couav_satellite_messages_total", {{"direction", d}},
-             std::to_string(totals(d).messages));
-  }
-  e.family("couav_satellite_bytes_total", "counter",
-           "Bytes offered to the satellite link, by direction.");
-  for (auto d : kDirections) {
-    e.sample("couav_satellite_bytes_total", {{"direction", d}}, std::to_string(totals(d).bytes));
-  }
-  e.family("couav_satellite_cost_total", "counter",
-           "Satellite link cost (per byte and per message), in the configured cost unit.");
-  for (auto d : kDirections) {
-    e.sample("couav_satellite_cost_total", {{"direction", d}}, prometheus_number(totals(d).cost));
-  }
-  e.family("couav_satellite_lost_messages_total", "counter",
-           "Messages the satellite link dropped, by direction.");
-  for (auto d : kDirections) {
-    e.sample("couav_satellite_lost_messages_total", {{"direction", d}},
-             std::to_string(totals(d).lost));
-  }
-  e.family("couav_satellite_latency_seconds", "histogram",
-           "One-way latency of delivered satellite messages, simulated seconds.");
-  for (auto d : kDirections) {
-    const Histogram& h = totals(d).latency_s;
-    std::uint64_t cumulative = 0;
-    for (std::size_t i = 0; i < h.upper_bounds.size(); ++i) {
-      cumulative += h.counts[i];
-      e.sample("couav_satellite_latency_seconds_bucket",
-               {{"direction", d}, {"le", prometheus_number(h.upper_bounds[i])}},
-               std::to_string(cumulative));
-    }
-    e.sample("couav_satellite_latency_seconds_bucket", {{"direction", d}, {"le", "+Inf"}},
-             std::to_string(h.count));
-    e.sample("couav_satellite_latency_seconds_sum", {{"direction", d}}, prometheus_number(h.sum));
-    e.sample("couav_satellite_latency_seconds_count", {{"direction", d}}, std::to_string(h.count));
-  }
-
-  e.family("couav_training_last_value", "gauge",
-           "Training statistic (critic loss, alpha, ...) stored last, by method, station "
-           "(-1 central) and metric.");
-  for (const auto& [key, value] : snap.last_training) {
-    const auto& [method, station, metric] = key;
-    const std::string station_text = std::to_string(station);
-    e.sample("couav_training_last_value",
-             {{"method", method}, {"station", station_text}, {"metric", metric}},
-             prometheus_number(value));
-  }
-
-  e.family("couav_collector_records_total", "counter",
-           "Records received since the collector started, by kind and outcome (duplicate: "
-           "already stored, ignored).");
-  const std::array<std::pair<std::string_view, const KindCounters*>, 3> kinds = {{
-      {"link", &snap.counters.links},
-      {"round", &snap.counters.rounds},
-      {"training", &snap.counters.training},
-  }};
-  for (const auto& [kind, c] : kinds) {
-    const std::array<std::pair<std::string_view, std::uint64_t>, 4> outcomes = {{
-        {"conflict", c->conflicts},
-        {"duplicate", c->duplicates},
-        {"inserted", c->inserted},
-        {"invalid", c->invalid},
-    }};
-    for (const auto& [outcome, n] : outcomes) {
-      e.sample("couav_collector_records_total", {{"kind", kind}, {"outcome", outcome}},
-               std::to_string(n));
-    }
-  }
+  add_round_families(e, snap);
+  add_link_families(e, snap);
+  add_training_family(e, snap);
+  add_record_counters(e, snap);
   return e.take();
 }
 

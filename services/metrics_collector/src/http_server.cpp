@@ -48,6 +48,92 @@ std::string plain(std::string_view status, std::string_view extra = {}) {
   return response(status, "text/plain; charset=utf-8", std::string(status) + "\n", false, extra);
 }
 
+// One accepted client socket (non-blocking) while it is answered: every wait ends at the
+// deadline of the request, or at once when stop() writes to the wake pipe.
+class Connection {
+ public:
+  Connection(int client, int wake_read, Clock::time_point deadline)
+      : client_(client), wake_read_(wake_read), deadline_(deadline) {}
+
+  // Waits until the client is ready for `events`; false on timeout, error or stop().
+  bool wait(short events, Clock::time_point until) const {
+    for (;;) {
+      const auto left =
+          std::chrono::duration_cast<std::chrono::milliseconds>(until - Clock::now()).count();
+      if (left <= 0) return false;
+      pollfd fds[2] = {{client_, events, 0}, {wake_read_, POLLIN, 0}};
+      const int n = ::poll(fds, 2, static_cast<int>(left));
+      if (n < 0 && errno == EINTR) continue;
+      if (n <= 0 || fds[1].revents != 0) return false;
+      return true;
+    }
+  }
+
+  // Sends all of `data`, or as much as the client takes by the deadline.
+  void send_all(const std::string& data) const {
+    std::size_t sent = 0;
+    while (sent < data.size()) {
+      const ssize_t n = ::send(client_, data.data() + sent, data.size() - sent, MSG_NOSIGNAL);
+      if (n >= 0) {
+        sent += static_cast<std::size_t>(n);
+      } else if (errno == EAGAIN || errno == EWOULDBLOCK) {
+        if (!wait(POLLOUT, deadline_)) return;
+      } else if (errno != EINTR) {
+        return;
+      }
+    }
+  }
+
+  // One recv into received(): the bytes read, or 0 when the client closed, failed, stayed
+  // silent until `until` or stop() was called.
+  std::size_t receive(Clock::time_point until) {
+    for (;;) {
+      const ssize_t n = ::recv(client_, buffer_, sizeof buffer_, 0);
+      if (n > 0) return static_cast<std::size_t>(n);
+      if (n < 0 && errno == EINTR) continue;
+      if (n < 0 && (errno == EAGAIN || errno == EWOULDBLOCK) && wait(POLLIN, until)) continue;
+      return 0;
+    }
+  }
+
+  const char* received() const { return buffer_; }
+
+ private:
+  int client_;
+  int wake_read_;
+  Clock::time_point deadline_;
+  char buffer_[4096];
+};
+
+// The answer to a whole request head: its request line (METHOD SP target SP HTTP-version)
+// checked, then the body of `render` for GET or HEAD of `path` (500 with the reason if it
+// throws).
+std::string answer_to(std::string_view request, const std::string& path,
+                      const std::function<std::string()>& render) {
+  const std::string_view line = request.substr(0, request.find("\r\n"));
+  const std::size_t sp1 = line.find(' ');
+  const std::size_t sp2 = sp1 == std::string_view::npos ? sp1 : line.find(' ', sp1 + 1);
+  if (sp1 == std::string_view::npos || sp2 == std::string_view::npos ||
+      line.find(' ', sp2 + 1) != std::string_view::npos || sp1 == 0 || sp2 == sp1 + 1) {
+    return plain("400 Bad Request");
+  }
+  const std::string_view method = line.substr(0, sp1);
+  std::string_view target = line.substr(sp1 + 1, sp2 - sp1 - 1);
+  const std::string_view version = line.substr(sp2 + 1);
+  target = target.substr(0, target.find('?'));
+  if (version.substr(0, 7) != "HTTP/1.") return plain("505 HTTP Version Not Supported");
+  if (target != path) return plain("404 Not Found");
+  if (method != "GET" && method != "HEAD") {
+    return plain("405 Method Not Allowed", "Allow: GET, HEAD\r\n");
+  }
+  try {
+    return response("200 OK", kPrometheusContentType, render(), method == "HEAD");
+  } catch (const std::exception& e) {
+    return response("500 Internal Server Error", "text/plain; charset=utf-8",
+                    std::string("500 Internal Server Error: ") + e.what() + "\n", false);
+  }
+}
+
 }  // namespace
 
 HttpServer::HttpServer(HttpServerOptions options, std::function<std::string()> render)
@@ -151,89 +237,22 @@ void HttpServer::serve() {
 
 void HttpServer::handle(int client) {
   const auto deadline = Clock::now() + std::chrono::milliseconds(options_.io_timeout_ms);
-  // Waits until `client` is ready for `events`; false on timeout, error or stop().
-  auto wait = [&](short events, Clock::time_point until) {
-    for (;;) {
-      const auto left =
-          std::chrono::duration_cast<std::chrono::milliseconds>(until - Clock::now()).count();
-      if (left <= 0) return false;
-      pollfd fds[2] = {{client, events, 0}, {wake_read_, POLLIN, 0}};
-      const int n = ::poll(fds, 2, static_cast<int>(left));
-      if (n < 0 && errno == EINTR) continue;
-      if (n <= 0 || fds[1].revents != 0) return false;
-      return true;
-    }
-  };
-  auto send_all = [&](const std::string& data) {
-    std::size_t sent = 0;
-    while (sent < data.size()) {
-      const ssize_t n = ::send(client, data.data() + sent, data.size() - sent, MSG_NOSIGNAL);
-      if (n >= 0) {
-        sent += static_cast<std::size_t>(n);
-      } else if (errno == EAGAIN || errno == EWOULDBLOCK) {
-        if (!wait(POLLOUT, deadline)) return;
-      } else if (errno != EINTR) {
-        return;
-      }
-    }
-  };
-
-  // One recv into `buffer`: the bytes read, or 0 when the client closed, failed, stayed silent
-  // until `until` or stop() was called.
-  char buffer[4096];
-  auto receive = [&](Clock::time_point until) -> std::size_t {
-    for (;;) {
-      const ssize_t n = ::recv(client, buffer, sizeof buffer, 0);
-      if (n > 0) return static_cast<std::size_t>(n);
-      if (n < 0 && errno == EINTR) continue;
-      if (n < 0 && (errno == EAGAIN || errno == EWOULDBLOCK) && wait(POLLIN, until)) continue;
-      return 0;
-    }
-  };
+  Connection connection(client, wake_read_, deadline);
 
   // The request head: up to the blank line.
   std::string request;
   std::size_t head_end = std::string::npos;
   while (head_end == std::string::npos) {
-    const std::size_t n = receive(deadline);
+    const std::size_t n = connection.receive(deadline);
     if (n == 0) return;  // closed (or silent) before a whole request
-    request.append(buffer, n);
+    request.append(connection.received(), n);
     head_end = request.find("\r\n\r\n");
     if (head_end == std::string::npos && request.size() > kMaxRequestHead) {
-      send_all(plain("431 Request Header Fields Too Large"));
+      connection.send_all(plain("431 Request Header Fields Too Large"));
       return;
     }
   }
-
-  // Request line: METHOD SP target SP HTTP-version.
-  const std::string_view line = std::string_view(request).substr(0, request.find("\r\n"));
-  const std::size_t sp1 = line.find(' ');
-  const std::size_t sp2 = sp1 == std::string_view::npos ? sp1 : line.find(' ', sp1 + 1);
-  std::string answer;
-  if (sp1 == std::string_view::npos || sp2 == std::string_view::npos ||
-      line.find(' ', sp2 + 1) != std::string_view::npos || sp1 == 0 || sp2 == sp1 + 1) {
-    answer = plain("400 Bad Request");
-  } else {
-    const std::string_view method = line.substr(0, sp1);
-    std::string_view target = line.substr(sp1 + 1, sp2 - sp1 - 1);
-    const std::string_view version = line.substr(sp2 + 1);
-    target = target.substr(0, target.find('?'));
-    if (version.substr(0, 7) != "HTTP/1.") {
-      answer = plain("505 HTTP Version Not Supported");
-    } else if (target != options_.path) {
-      answer = plain("404 Not Found");
-    } else if (method != "GET" && method != "HEAD") {
-      answer = plain("405 Method Not Allowed", "Allow: GET, HEAD\r\n");
-    } else {
-      try {
-        answer = response("200 OK", kPrometheusContentType, render_(), method == "HEAD");
-      } catch (const std::exception& e) {
-        answer = response("500 Internal Server Error", "text/plain; charset=utf-8",
-                          std::string("500 Internal Server Error: ") + e.what() + "\n", false);
-      }
-    }
-  }
-  send_all(answer);
+  connection.send_all(answer_to(request, options_.path, render_));
 
   // Lingering close: end our side, then read what the client still sends (a body we did not
   // want) until it closes, so the kernel does not reset the connection under the answer.
@@ -241,7 +260,7 @@ void HttpServer::handle(int client) {
   const auto drain_until = std::min(deadline, Clock::now() + std::chrono::milliseconds(500));
   std::size_t drained = 0;
   while (drained < kMaxDrain) {
-    const std::size_t n = receive(drain_until);
+    const std::size_t n = connection.receive(drain_until);
     if (n == 0) return;
     drained += n;
   }

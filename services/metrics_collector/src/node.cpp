@@ -110,6 +110,187 @@ control::Phase phase_of(const std::string& phase) {
   return phase == kEvalPhase ? control::PHASE_EVAL : control::PHASE_TRAIN;
 }
 
+// What is wrong with a Query request, "" when nothing is.
+std::string query_problem(const control::QueryRequest& request) {
+  // The filters are names the store holds (util/wire.hpp): anything else matches nothing
+  // and is refused as the mistake it is.
+  if (auto problem = filter_problem(request.run_id(), request.method(), request.metric());
+      !problem.empty()) {
+    return problem;
+  }
+  if (request.has_episode_to() && request.episode_to() < request.episode_from()) {
+    return "episode_to: below episode_from";
+  }
+  if (request.source() < control::METRIC_SOURCE_ALL ||
+      request.source() > control::METRIC_SOURCE_LINK) {
+    return "source: not a metric source";
+  }
+  // Episode numbers fit below the evaluation offset of the stored training episodes.
+  if (request.episode_from() >= static_cast<std::uint32_t>(kEvalEpisodeOffset) ||
+      (request.has_episode_to() &&
+       request.episode_to() >= static_cast<std::uint32_t>(kEvalEpisodeOffset))) {
+    return "episode_from / episode_to: at most " + std::to_string(kEvalEpisodeOffset - 1);
+  }
+  return {};
+}
+
+// A Query's reply against its limit (0: no limit).
+class QueryRows {
+ public:
+  QueryRows(const control::QueryRequest& request, control::QueryReply& reply)
+      : limit_(request.limit() == 0 ? std::numeric_limits<std::uint32_t>::max() : request.limit()),
+        reply_(reply) {}
+
+  [[nodiscard]] bool full() const {
+    return static_cast<std::uint32_t>(reply_.rows_size()) >= limit_;
+  }
+  // What is left of the limit, for the store to apply in SQL (a limit of 10 does not load
+  // a million rows first).
+  [[nodiscard]] std::size_t remaining() const {
+    return limit_ - static_cast<std::uint32_t>(reply_.rows_size());
+  }
+  control::MetricRow* add() { return reply_.add_rows(); }
+
+ private:
+  std::uint32_t limit_;
+  control::QueryReply& reply_;
+};
+
+// Training and link records number evaluation episodes from kEvalEpisodeOffset: a phase
+// and an episode range are one range of stored episodes, which the store filters in SQL.
+// Without a phase, a range is filtered after the store (and the limit too).
+struct StoredEpisodes {
+  std::optional<int> first;
+  std::optional<int> last;
+  bool filters_in_sql = false;
+};
+
+StoredEpisodes stored_episodes(const control::QueryRequest& request) {
+  const int from = static_cast<int>(request.episode_from());
+  StoredEpisodes stored;
+  stored.filters_in_sql = !request.has_episode_to() && from == 0;
+  if (request.has_phase()) {
+    const bool eval = request.phase() == control::PHASE_EVAL;
+    const int base = eval ? kEvalEpisodeOffset : 0;
+    stored.first = base + from;
+    if (request.has_episode_to()) {
+      stored.last = base + static_cast<int>(request.episode_to());
+    } else if (!eval) {
+      stored.last = kEvalEpisodeOffset - 1;
+    }
+    stored.filters_in_sql = true;
+  }
+  return stored;
+}
+
+// A stored training or link episode as the request names it: (phase is eval, episode), or
+// nullopt when the request's phase and episode range leave it out.
+std::optional<std::pair<bool, int>> requested_episode(const control::QueryRequest& request,
+                                                      int stored) {
+  const bool eval = stored >= kEvalEpisodeOffset;
+  const int episode = eval ? stored - kEvalEpisodeOffset : stored;
+  if (request.has_phase() && (request.phase() == control::PHASE_EVAL) != eval) return std::nullopt;
+  if (episode < static_cast<int>(request.episode_from())) return std::nullopt;
+  if (request.has_episode_to() && episode > static_cast<int>(request.episode_to())) {
+    return std::nullopt;
+  }
+  return std::pair(eval, episode);
+}
+
+void query_rounds(const MetricsStore& store, const control::QueryRequest& request,
+                  QueryRows& rows) {
+  RoundQuery q;
+  if (!request.run_id().empty()) q.run_id = request.run_id();
+  if (!request.method().empty()) q.method = request.method();
+  if (!request.metric().empty()) q.metric = request.metric();
+  if (request.has_phase()) {
+    q.phase = request.phase() == control::PHASE_EVAL ? kEvalPhase : kTrainPhase;
+  }
+  q.first_episode = static_cast<int>(request.episode_from());
+  if (request.has_episode_to()) q.last_episode = static_cast<int>(request.episode_to());
+  q.limit = rows.remaining();
+  for (const auto& row : store.rounds(q)) {
+    if (rows.full()) break;
+    auto* out = rows.add();
+    out->set_source(control::METRIC_SOURCE_EPISODE);
+    out->set_run_id(row.run_id);
+    out->set_method(row.method);
+    out->set_scale(row.scale);
+    out->set_seed(row.seed);
+    out->set_episode(static_cast<std::uint32_t>(row.episode));
+    out->set_phase(phase_of(row.phase));
+    out->set_station(-1);
+    out->set_step(-1);
+    out->set_metric(row.metric);
+    out->set_value(row.value);
+  }
+}
+
+void query_training(const MetricsStore& store, const control::QueryRequest& request,
+                    const StoredEpisodes& stored, QueryRows& rows) {
+  TrainingQuery q;
+  if (!request.run_id().empty()) q.run_id = request.run_id();
+  if (!request.method().empty()) q.method = request.method();
+  if (!request.metric().empty()) q.metric = request.metric();
+  if (stored.filters_in_sql) {
+    q.first_episode = stored.first;
+    q.last_episode = stored.last;
+    q.limit = rows.remaining();
+  }
+  for (const auto& row : store.training(q)) {
+    if (rows.full()) break;
+    const auto episode = requested_episode(request, row.episode);
+    if (!episode) continue;
+    auto* out = rows.add();
+    out->set_source(control::METRIC_SOURCE_TRAINING);
+    out->set_run_id(row.run_id);
+    out->set_method(row.method);
+    out->set_episode(static_cast<std::uint32_t>(episode->second));
+    out->set_phase(episode->first ? control::PHASE_EVAL : control::PHASE_TRAIN);
+    out->set_station(row.station);
+    out->set_step(-1);
+    out->set_metric(row.metric);
+    out->set_value(row.value);
+  }
+}
+
+void query_links(const MetricsStore& store, const control::QueryRequest& request,
+                 const StoredEpisodes& stored, QueryRows& rows) {
+  LinkQuery q;
+  if (!request.run_id().empty()) q.run_id = request.run_id();
+  const auto& wanted = request.metric();
+  // A link metric is "<direction>_<name>": only that direction's records can match.
+  if (!wanted.empty()) q.direction = wanted.substr(0, wanted.find('_'));
+  if (stored.filters_in_sql) {
+    q.first_episode = stored.first;
+    q.last_episode = stored.last;
+    q.limit = rows.remaining();  // a record gives at most four rows, one with a metric
+  }
+  for (const auto& rec : store.links(q)) {
+    const auto episode = requested_episode(request, rec.episode);
+    if (!episode) continue;
+    const std::pair<const char*, double> values[] = {
+        {"messages", static_cast<double>(rec.messages)},
+        {"bytes", static_cast<double>(rec.bytes)},
+        {"cost", rec.cost},
+        {"lost", static_cast<double>(rec.lost)}};
+    for (const auto& [name, value] : values) {
+      if (rows.full()) break;
+      const std::string metric = rec.direction + "_" + name;
+      if (!request.metric().empty() && request.metric() != metric) continue;
+      auto* out = rows.add();
+      out->set_source(control::METRIC_SOURCE_LINK);
+      out->set_run_id(rec.run_id);
+      out->set_episode(static_cast<std::uint32_t>(episode->second));
+      out->set_phase(episode->first ? control::PHASE_EVAL : control::PHASE_TRAIN);
+      out->set_station(-1);
+      out->set_step(rec.step);
+      out->set_metric(metric);
+      out->set_value(value);
+    }
+  }
+}
+
 }  // namespace
 
 struct MetricsCollectorNode::Impl final : service::ManagedNode {
@@ -226,150 +407,20 @@ class MetricsCollectorNode::Impl::QueryService final : public control::MetricsQu
 
   grpc::Status Query(grpc::ServerContext* /*context*/, const control::QueryRequest* request,
                      control::QueryReply* reply) override {
-    // The filters are names the store holds (util/wire.hpp): anything else matches nothing
-    // and is refused as the mistake it is.
-    if (auto problem = filter_problem(request->run_id(), request->method(), request->metric());
-        !problem.empty()) {
+    if (auto problem = query_problem(*request); !problem.empty()) {
       return {grpc::StatusCode::INVALID_ARGUMENT, problem};
     }
-    if (request->has_episode_to() && request->episode_to() < request->episode_from()) {
-      return {grpc::StatusCode::INVALID_ARGUMENT, "episode_to: below episode_from"};
-    }
-    if (request->source() < control::METRIC_SOURCE_ALL ||
-        request->source() > control::METRIC_SOURCE_LINK) {
-      return {grpc::StatusCode::INVALID_ARGUMENT, "source: not a metric source"};
-    }
-    // Episode numbers fit below the evaluation offset of the stored training episodes.
-    if (request->episode_from() >= static_cast<std::uint32_t>(kEvalEpisodeOffset) ||
-        (request->has_episode_to() &&
-         request->episode_to() >= static_cast<std::uint32_t>(kEvalEpisodeOffset))) {
-      return {grpc::StatusCode::INVALID_ARGUMENT,
-              "episode_from / episode_to: at most " + std::to_string(kEvalEpisodeOffset - 1)};
-    }
-    const auto limit =
-        request->limit() == 0 ? std::numeric_limits<std::uint32_t>::max() : request->limit();
-    auto full = [&] { return static_cast<std::uint32_t>(reply->rows_size()) >= limit; };
-    // What is left of the limit, for the store to apply in SQL (a limit of 10 does not load
-    // a million rows first).
-    auto remaining = [&]() -> std::size_t {
-      return limit - static_cast<std::uint32_t>(reply->rows_size());
-    };
-    // Training and link records number evaluation episodes from kEvalEpisodeOffset: a phase
-    // and an episode range are one range of stored episodes, which the store filters in SQL.
-    // Without a phase, a range is filtered here (and the limit too).
-    const int from = static_cast<int>(request->episode_from());
-    std::optional<int> first_stored;
-    std::optional<int> last_stored;
-    bool filters_in_sql = !request->has_episode_to() && from == 0;
-    if (request->has_phase()) {
-      const bool eval = request->phase() == control::PHASE_EVAL;
-      const int base = eval ? kEvalEpisodeOffset : 0;
-      first_stored = base + from;
-      if (request->has_episode_to()) {
-        last_stored = base + static_cast<int>(request->episode_to());
-      } else if (!eval) {
-        last_stored = kEvalEpisodeOffset - 1;
-      }
-      filters_in_sql = true;
-    }
+    QueryRows rows(*request, *reply);
+    const StoredEpisodes stored = stored_episodes(*request);
     const bool all = request->source() == control::METRIC_SOURCE_ALL;
     if (all || request->source() == control::METRIC_SOURCE_EPISODE) {
-      RoundQuery q;
-      if (!request->run_id().empty()) q.run_id = request->run_id();
-      if (!request->method().empty()) q.method = request->method();
-      if (!request->metric().empty()) q.metric = request->metric();
-      if (request->has_phase()) {
-        q.phase = request->phase() == control::PHASE_EVAL ? kEvalPhase : kTrainPhase;
-      }
-      q.first_episode = static_cast<int>(request->episode_from());
-      if (request->has_episode_to()) q.last_episode = static_cast<int>(request->episode_to());
-      q.limit = remaining();
-      for (const auto& row : impl_.store.rounds(q)) {
-        if (full()) break;
-        auto* out = reply->add_rows();
-        out->set_source(control::METRIC_SOURCE_EPISODE);
-        out->set_run_id(row.run_id);
-        out->set_method(row.method);
-        out->set_scale(row.scale);
-        out->set_seed(row.seed);
-        out->set_episode(static_cast<std::uint32_t>(row.episode));
-        out->set_phase(phase_of(row.phase));
-        out->set_station(-1);
-        out->set_step(-1);
-        out->set_metric(row.metric);
-        out->set_value(row.value);
-      }
+      query_rounds(impl_.store, *request, rows);
     }
     if (all || request->source() == control::METRIC_SOURCE_TRAINING) {
-      TrainingQuery q;
-      if (!request->run_id().empty()) q.run_id = request->run_id();
-      if (!request->method().empty()) q.method = request->method();
-      if (!request->metric().empty()) q.metric = request->metric();
-      if (filters_in_sql) {
-        q.first_episode = first_stored;
-        q.last_episode = last_stored;
-        q.limit = remaining();
-      }
-      for (const auto& row : impl_.store.training(q)) {
-        if (full()) break;
-        const bool eval = row.episode >= kEvalEpisodeOffset;
-        const int episode = eval ? row.episode - kEvalEpisodeOffset : row.episode;
-        if (request->has_phase() && (request->phase() == control::PHASE_EVAL) != eval) continue;
-        if (episode < static_cast<int>(request->episode_from())) continue;
-        if (request->has_episode_to() && episode > static_cast<int>(request->episode_to())) {
-          continue;
-        }
-        auto* out = reply->add_rows();
-        out->set_source(control::METRIC_SOURCE_TRAINING);
-        out->set_run_id(row.run_id);
-        out->set_method(row.method);
-        out->set_episode(static_cast<std::uint32_t>(episode));
-        out->set_phase(eval ? control::PHASE_EVAL : control::PHASE_TRAIN);
-        out->set_station(row.station);
-        out->set_step(-1);
-        out->set_metric(row.metric);
-        out->set_value(row.value);
-      }
+      query_training(impl_.store, *request, stored, rows);
     }
     if (all || request->source() == control::METRIC_SOURCE_LINK) {
-      LinkQuery q;
-      if (!request->run_id().empty()) q.run_id = request->run_id();
-      const auto& wanted = request->metric();
-      // A link metric is "<direction>_<name>": only that direction's records can match.
-      if (!wanted.empty()) q.direction = wanted.substr(0, wanted.find('_'));
-      if (filters_in_sql) {
-        q.first_episode = first_stored;
-        q.last_episode = last_stored;
-        q.limit = remaining();  // a record gives at most four rows, one with a metric
-      }
-      for (const auto& rec : impl_.store.links(q)) {
-        const bool eval = rec.episode >= kEvalEpisodeOffset;
-        const int episode = eval ? rec.episode - kEvalEpisodeOffset : rec.episode;
-        if (request->has_phase() && (request->phase() == control::PHASE_EVAL) != eval) continue;
-        if (episode < from) continue;
-        if (request->has_episode_to() && episode > static_cast<int>(request->episode_to())) {
-          continue;
-        }
-        const std::pair<const char*, double> values[] = {
-            {"messages", static_cast<double>(rec.messages)},
-            {"bytes", static_cast<double>(rec.bytes)},
-            {"cost", rec.cost},
-            {"lost", static_cast<double>(rec.lost)}};
-        for (const auto& [name, value] : values) {
-          if (full()) break;
-          const std::string metric = rec.direction + "_" + name;
-          if (!request->metric().empty() && request->metric() != metric) continue;
-          auto* out = reply->add_rows();
-          out->set_source(control::METRIC_SOURCE_LINK);
-          out->set_run_id(rec.run_id);
-          out->set_episode(static_cast<std::uint32_t>(episode));
-          out->set_phase(eval ? control::PHASE_EVAL : control::PHASE_TRAIN);
-          out->set_station(-1);
-          out->set_step(rec.step);
-          out->set_metric(metric);
-          out->set_value(value);
-        }
-      }
+      query_links(impl_.store, *request, stored, rows);
     }
     return grpc::Status::OK;
   }

@@ -33,6 +33,78 @@ void fill_fields(const std::vector<ImpairmentInfo>& infos,
   }
 }
 
+// Checked before anything changes: a bad request is refused whole.
+void check_uplinks(const msg::LinkRequest& request) {
+  for (std::size_t i = 0; i < request.uplinks().size(); ++i) {
+    const double bytes = request.uplinks()[i].payload_bytes();
+    if (!util::as_count(bytes)) {
+      throw std::invalid_argument("uplinks[" + std::to_string(i) + "].payload_bytes " +
+                                  std::to_string(bytes) + " is not a byte count");
+    }
+  }
+}
+
+// Messages on either hop between two readings of the stats.
+std::uint64_t messages_sent(const LinkStats& before, const LinkStats& after) {
+  return (after.uplink.submitted - before.uplink.submitted) +
+         (after.downlink.submitted - before.downlink.submitted);
+}
+
+// The answer to a request: its deliveries and the traffic of its step (all but idle).
+msg::LinkResponse response_to(const msg::LinkRequest& request,
+                              const std::vector<Delivery>& deliveries, const LinkStats& before,
+                              const LinkStats& after) {
+  msg::LinkResponse response;
+  response.run_id(request.run_id());
+  response.episode(request.episode());
+  response.phase(request.phase());
+  response.step(request.step());
+  for (const auto& d : deliveries) {
+    msg::Delivery out;
+    out.to_station(d.receiver);
+    out.delivery_step(request.step());
+    out.news(*std::static_pointer_cast<const msg::News>(d.payload));
+    response.deliveries().push_back(out);
+  }
+  response.messages(static_cast<std::uint32_t>(messages_sent(before, after)));
+  response.bytes(
+      static_cast<double>((after.uplink.bytes_submitted - before.uplink.bytes_submitted) +
+                          (after.downlink.bytes_submitted - before.downlink.bytes_submitted)));
+  response.cost(after.end_to_end.cost - before.end_to_end.cost);
+  response.lost(static_cast<std::uint32_t>(after.end_to_end.lost() - before.end_to_end.lost()));
+  return response;
+}
+
+// The step's traffic by direction and the latency of each delivery, for the metrics collector.
+msg::LinkMetrics link_metrics_of(const msg::LinkRequest& request,
+                                 const std::vector<Delivery>& deliveries, const LinkStats& before,
+                                 const LinkStats& after) {
+  msg::LinkMetrics m;
+  m.run_id(request.run_id());
+  m.episode(request.episode());
+  m.phase(request.phase());
+  m.step(request.step());
+  auto add = [&m](const char* name, double value) {
+    msg::Metric metric;
+    metric.name(name);
+    metric.value(value);
+    m.metrics().push_back(metric);
+  };
+  add("uplink_messages", static_cast<double>(after.uplink.submitted - before.uplink.submitted));
+  add("uplink_bytes",
+      static_cast<double>(after.uplink.bytes_submitted - before.uplink.bytes_submitted));
+  add("uplink_cost", after.uplink.cost - before.uplink.cost);
+  add("uplink_lost", static_cast<double>(after.uplink.lost() - before.uplink.lost()));
+  add("downlink_messages",
+      static_cast<double>(after.downlink.submitted - before.downlink.submitted));
+  add("downlink_bytes",
+      static_cast<double>(after.downlink.bytes_submitted - before.downlink.bytes_submitted));
+  add("downlink_cost", after.downlink.cost - before.downlink.cost);
+  add("downlink_lost", static_cast<double>(after.downlink.lost() - before.downlink.lost()));
+  for (const auto& d : deliveries) add("latency_s", d.delay_s());
+  return m;
+}
+
 }  // namespace
 
 struct SatelliteLinkNode::Impl final : service::ManagedNode {
@@ -71,28 +143,39 @@ struct SatelliteLinkNode::Impl final : service::ManagedNode {
   void on_stop() override { worker.stop(); }
 
   msg::LinkResponse handle(const msg::LinkRequest& request) {
-    // Checked before anything changes: a bad request is refused whole.
-    for (std::size_t i = 0; i < request.uplinks().size(); ++i) {
-      const double bytes = request.uplinks()[i].payload_bytes();
-      if (!util::as_count(bytes)) {
-        throw std::invalid_argument("uplinks[" + std::to_string(i) + "].payload_bytes " +
-                                    std::to_string(bytes) + " is not a byte count");
-      }
-    }
+    check_uplinks(request);
     const std::lock_guard lock(mutex);
-    const std::tuple<std::string, int, std::uint32_t> key{request.run_id(), request.phase(),
-                                                          request.episode()};
-    if (key != round) {
-      // Each round's random streams come from the run's seed and the round, so a round's
-      // impairments do not depend on what the link carried before it.
-      round = key;
-      link->begin_round(util::stream_seed(
-          cfg.seed, (static_cast<std::uint64_t>(request.phase()) << 32U) + request.episode()));
-      if (link->mode() == config::LinkMode::kWallClock) link->start_clock(Clock::now());
-    }
+    begin_round_of(request);
     last_step = request.step();
     const LinkStats before = link->stats();
     const bool wall = link->mode() == config::LinkMode::kWallClock;
+    const std::vector<Delivery> deliveries = relay(request, wall);
+    const LinkStats& after = link->stats();
+    msg::LinkResponse response = response_to(request, deliveries, before, after);
+    response.idle(!wall && !link->next_delivery_step().has_value());
+    if (messages_sent(before, after) > 0 || !deliveries.empty()) {
+      metrics_writer.write(link_metrics_of(request, deliveries, before, after));
+    }
+    return response;
+  }
+
+  // Starts the link's round when the request is of another round than the last one (under
+  // `mutex`).
+  void begin_round_of(const msg::LinkRequest& request) {
+    const std::tuple<std::string, int, std::uint32_t> key{request.run_id(), request.phase(),
+                                                          request.episode()};
+    if (key == round) return;
+    // Each round's random streams come from the run's seed and the round, so a round's
+    // impairments do not depend on what the link carried before it.
+    round = key;
+    link->begin_round(util::stream_seed(
+        cfg.seed, (static_cast<std::uint64_t>(request.phase()) << 32U) + request.episode()));
+    if (link->mode() == config::LinkMode::kWallClock) link->start_clock(Clock::now());
+  }
+
+  // The request's uplinks broadcast, then what the link delivers at its step (or now, on the
+  // wall clock); under `mutex`.
+  std::vector<Delivery> relay(const msg::LinkRequest& request, bool wall) {
     for (const auto& news : request.uplinks()) {
       Outgoing out;
       out.sender = news.from_station();
@@ -104,56 +187,7 @@ struct SatelliteLinkNode::Impl final : service::ManagedNode {
         link->broadcast(out, request.step());
       }
     }
-    const auto deliveries = wall ? link->collect(Clock::now()) : link->collect(request.step());
-    const LinkStats& after = link->stats();
-    msg::LinkResponse response;
-    response.run_id(request.run_id());
-    response.episode(request.episode());
-    response.phase(request.phase());
-    response.step(request.step());
-    for (const auto& d : deliveries) {
-      msg::Delivery out;
-      out.to_station(d.receiver);
-      out.delivery_step(request.step());
-      out.news(*std::static_pointer_cast<const msg::News>(d.payload));
-      response.deliveries().push_back(out);
-    }
-    const auto messages = (after.uplink.submitted - before.uplink.submitted) +
-                          (after.downlink.submitted - before.downlink.submitted);
-    response.messages(static_cast<std::uint32_t>(messages));
-    response.bytes(
-        static_cast<double>((after.uplink.bytes_submitted - before.uplink.bytes_submitted) +
-                            (after.downlink.bytes_submitted - before.downlink.bytes_submitted)));
-    response.cost(after.end_to_end.cost - before.end_to_end.cost);
-    response.lost(static_cast<std::uint32_t>(after.end_to_end.lost() - before.end_to_end.lost()));
-    response.idle(!wall && !link->next_delivery_step().has_value());
-    if (messages > 0 || !deliveries.empty()) {
-      msg::LinkMetrics m;
-      m.run_id(request.run_id());
-      m.episode(request.episode());
-      m.phase(request.phase());
-      m.step(request.step());
-      auto add = [&m](const char* name, double value) {
-        msg::Metric metric;
-        metric.name(name);
-        metric.value(value);
-        m.metrics().push_back(metric);
-      };
-      add("uplink_messages", static_cast<double>(after.uplink.submitted - before.uplink.submitted));
-      add("uplink_bytes",
-          static_cast<double>(after.uplink.bytes_submitted - before.uplink.bytes_submitted));
-      add("uplink_cost", after.uplink.cost - before.uplink.cost);
-      add("uplink_lost", static_cast<double>(after.uplink.lost() - before.uplink.lost()));
-      add("downlink_messages",
-          static_cast<double>(after.downlink.submitted - before.downlink.submitted));
-      add("downlink_bytes",
-          static_cast<double>(after.downlink.bytes_submitted - before.downlink.bytes_submitted));
-      add("downlink_cost", after.downlink.cost - before.downlink.cost);
-      add("downlink_lost", static_cast<double>(after.downlink.lost() - before.downlink.lost()));
-      for (const auto& d : deliveries) add("latency_s", d.delay_s());
-      metrics_writer.write(m);
-    }
-    return response;
+    return wall ? link->collect(Clock::now()) : link->collect(request.step());
   }
 
   void serve() {

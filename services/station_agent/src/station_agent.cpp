@@ -71,16 +71,9 @@ bool finite_state(const world::UavState& u) {
   return true;
 }
 
-}  // namespace
-
-std::vector<world::Action> StationAgent::on_observation(const ObservationData& obs) {
-  if (replica_) throw std::logic_error("the central agent takes global observations");
-  if (obs.station != station_) {
-    throw std::invalid_argument("observation.station " + std::to_string(obs.station) +
-                                " is not this agent's station " + std::to_string(station_));
-  }
-  begin_round_if_new(obs.episode, obs.training, obs.step, obs.scenario_seed);
-  const world::Scenario& scenario = *scenario_;
+// std::invalid_argument naming the field unless the observation's task count, UAVs and
+// rewards are those of `station` in `scenario`.
+void check_uavs(const ObservationData& obs, const world::Scenario& scenario, int station) {
   const auto tasks = static_cast<std::size_t>(scenario.num_tasks());
   if (obs.num_tasks != scenario.num_tasks()) {
     throw std::invalid_argument("observation.num_tasks " + std::to_string(obs.num_tasks) +
@@ -97,13 +90,13 @@ std::vector<world::Action> StationAgent::on_observation(const ObservationData& o
   for (std::size_t i = 0; i < obs.uavs.size(); ++i) {
     // The encoder finds a UAV by its offset from the station's first UAV, and the rewards are
     // stored by id: a wrong id would index past the arrays.
-    const int expected = station_ * scenario.uavs_per_station + static_cast<int>(i);
+    const int expected = station * scenario.uavs_per_station + static_cast<int>(i);
     const world::UavState& u = obs.uavs[i];
     const std::string field = "observation.uavs[" + std::to_string(i) + "]";
-    if (u.id != expected || u.station != station_) {
+    if (u.id != expected || u.station != station) {
       throw std::invalid_argument(
           field + ".id " + std::to_string(u.id) + " / station " + std::to_string(u.station) +
-          ": expected UAV " + std::to_string(expected) + " of station " + std::to_string(station_));
+          ": expected UAV " + std::to_string(expected) + " of station " + std::to_string(station));
     }
     if (!finite_state(u)) throw std::invalid_argument(field + ": a value is not finite");
     if (!std::isfinite(obs.previous_rewards[i])) {
@@ -111,6 +104,12 @@ std::vector<world::Action> StationAgent::on_observation(const ObservationData& o
                                   "] is not finite");
     }
   }
+}
+
+// std::invalid_argument naming the field unless the observation's knowledge, masks and
+// deciding UAVs fit `scenario` and `station`.
+void check_decisions(const ObservationData& obs, const world::Scenario& scenario, int station) {
+  const auto tasks = static_cast<std::size_t>(scenario.num_tasks());
   if (obs.knowledge.collected_since.size() != tasks ||
       obs.knowledge.claimed_since.size() != tasks ||
       obs.knowledge.last_heard_step.size() != scenario.stations.size()) {
@@ -130,23 +129,42 @@ std::vector<world::Action> StationAgent::on_observation(const ObservationData& o
   }
   for (std::size_t i = 0; i < obs.deciding_uavs.size(); ++i) {
     const int uav = obs.deciding_uavs[i];
-    if (uav < 0 || uav >= scenario.num_uavs() || scenario.station_of(uav) != station_) {
+    if (uav < 0 || uav >= scenario.num_uavs() || scenario.station_of(uav) != station) {
       throw std::invalid_argument("observation.deciding_uavs[" + std::to_string(i) + "] " +
                                   std::to_string(uav) + " is not a UAV of station " +
-                                  std::to_string(station_));
+                                  std::to_string(station));
     }
   }
-  if (obs.step > 0) {
-    world::StepResult result;
-    result.uav_rewards.assign(static_cast<std::size_t>(scenario.num_uavs()), 0.0);
-    result.rewards.assign(scenario.stations.size(), 0.0);
-    for (std::size_t i = 0; i < obs.uavs.size(); ++i) {
-      result.uav_rewards[static_cast<std::size_t>(obs.uavs[i].id)] = obs.previous_rewards[i];
-      result.rewards[static_cast<std::size_t>(station_)] += obs.previous_rewards[i];
-    }
-    result.done = obs.done;
-    learner_->after_step(result);
+}
+
+// The rewards of the step just played, as the learner takes them: per UAV, and summed for the
+// station (the other stations' entries stay 0).
+world::StepResult previous_step(const ObservationData& obs, const world::Scenario& scenario,
+                                int station) {
+  world::StepResult result;
+  result.uav_rewards.assign(static_cast<std::size_t>(scenario.num_uavs()), 0.0);
+  result.rewards.assign(scenario.stations.size(), 0.0);
+  for (std::size_t i = 0; i < obs.uavs.size(); ++i) {
+    result.uav_rewards[static_cast<std::size_t>(obs.uavs[i].id)] = obs.previous_rewards[i];
+    result.rewards[static_cast<std::size_t>(station)] += obs.previous_rewards[i];
   }
+  result.done = obs.done;
+  return result;
+}
+
+}  // namespace
+
+std::vector<world::Action> StationAgent::on_observation(const ObservationData& obs) {
+  if (replica_) throw std::logic_error("the central agent takes global observations");
+  if (obs.station != station_) {
+    throw std::invalid_argument("observation.station " + std::to_string(obs.station) +
+                                " is not this agent's station " + std::to_string(station_));
+  }
+  begin_round_if_new(obs.episode, obs.training, obs.step, obs.scenario_seed);
+  const world::Scenario& scenario = *scenario_;
+  check_uavs(obs, scenario, station_);
+  check_decisions(obs, scenario, station_);
+  if (obs.step > 0) learner_->after_step(previous_step(obs, scenario, station_));
   last_step_ = obs.step;
   std::vector<world::Action> actions;
   if (obs.done) {

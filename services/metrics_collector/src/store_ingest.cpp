@@ -1,0 +1,273 @@
+// Inserting batches: each record is validated, then stored inside the batch's transaction
+// under its own savepoint, so a rejected record (invalid, or a conflict with a stored value)
+// leaves the others stored; the aggregates change only when the batch commits. Exactly once:
+// a record already stored identically is a counted duplicate (store.hpp).
+#include <cmath>
+#include <set>
+
+#include "couav/metrics_collector/export.hpp"
+#include "couav/util/wire.hpp"
+#include "store_impl.hpp"
+
+namespace couav::metrics_collector {
+namespace {
+
+using detail::as_int64;
+using detail::as_uint64;
+using detail::encode;
+using detail::in_quotes;
+
+std::string number(double value) { return format_number(value); }
+
+std::string describe(const RoundRecord& r) {
+  return "round (run_id=" + in_quotes(r.run_id) + ", method=" + in_quotes(r.method) +
+         ", scale=" + std::to_string(r.scale) + ", seed=" + std::to_string(r.seed) +
+         ", phase=" + in_quotes(r.phase) + ", episode=" + std::to_string(r.episode) + ")";
+}
+
+std::string describe(const TrainingRecord& r) {
+  return "training (run_id=" + in_quotes(r.run_id) + ", method=" + in_quotes(r.method) +
+         ", station=" + std::to_string(r.station) + ", episode=" + std::to_string(r.episode) +
+         ", step=" + std::to_string(r.step) + ")";
+}
+
+std::string describe(const LinkRecord& r) {
+  return "link (run_id=" + in_quotes(r.run_id) + ", episode=" + std::to_string(r.episode) +
+         ", step=" + std::to_string(r.step) + ", direction=" + in_quotes(r.direction) +
+         ", station=" + std::to_string(r.station) + ")";
+}
+
+// Validation: the first defect as "field: reason", or "" when the record is valid.
+std::string check_metrics(const std::vector<Metric>& metrics) {
+  if (metrics.empty()) return "metrics: empty";
+  std::set<std::string_view> names;
+  for (const Metric& m : metrics) {
+    if (m.name.empty()) return "metrics: a metric has an empty name";
+    if (auto problem = util::name_problem(m.name, "metrics: a metric name"); !problem.empty()) {
+      return problem;
+    }
+    if (!names.insert(m.name).second) return "metrics: " + in_quotes(m.name) + " appears twice";
+    if (std::isnan(m.value)) return "metrics: " + in_quotes(m.name) + " is NaN";
+  }
+  return {};
+}
+
+std::string check(const RoundRecord& r) {
+  if (auto problem = util::run_id_problem(r.run_id); !problem.empty()) return problem;
+  if (auto problem = util::name_problem(r.method, "method"); !problem.empty()) return problem;
+  if (r.scale < 0) return "scale: negative";
+  if (r.episode < 0) return "episode: negative";
+  if (r.phase != kTrainPhase && r.phase != kEvalPhase) {
+    return "phase: must be \"train\" or \"eval\", got " + in_quotes(r.phase);
+  }
+  return check_metrics(r.metrics);
+}
+
+std::string check(const TrainingRecord& r) {
+  if (auto problem = util::run_id_problem(r.run_id); !problem.empty()) return problem;
+  if (auto problem = util::name_problem(r.method, "method"); !problem.empty()) return problem;
+  if (r.station < -1) return "station: must be >= -1 (-1 = central)";
+  if (r.episode < 0) return "episode: negative";
+  if (r.step < 0) return "step: negative";
+  return check_metrics(r.metrics);
+}
+
+std::string check(const LinkRecord& r) {
+  if (auto problem = util::run_id_problem(r.run_id); !problem.empty()) return problem;
+  if (r.episode < 0) return "episode: negative";
+  if (r.step < 0) return "step: negative";
+  if (r.direction != "uplink" && r.direction != "downlink") {
+    return "direction: must be \"uplink\" or \"downlink\", got " + in_quotes(r.direction);
+  }
+  if (r.station < 0) return "station: negative";
+  if (!(r.cost >= 0.0) || std::isinf(r.cost)) return "cost: must be finite and >= 0";
+  for (double latency : r.latency_s) {
+    if (!(latency >= 0.0) || std::isinf(latency)) return "latency_s: must be finite and >= 0";
+  }
+  return {};
+}
+
+}  // namespace
+
+std::string MetricsStore::Impl::put(const RoundRecord& r, Aggregates& next, bool& inserted) {
+  auto& s = statements;
+  s.find_round.reset();
+  s.find_round.bind_text(1, r.run_id).bind_text(2, r.method).bind_int64(3, r.scale);
+  s.find_round.bind_int64(4, as_int64(r.seed)).bind_text(5, r.phase).bind_int64(6, r.episode);
+  std::int64_t round_id = 0;
+  bool new_round = false;
+  if (s.find_round.step()) {
+    round_id = s.find_round.column_int64(0);
+  } else {
+    s.insert_round.reset();
+    s.insert_round.bind_text(1, r.run_id).bind_text(2, r.method).bind_int64(3, r.scale);
+    s.insert_round.bind_int64(4, as_int64(r.seed)).bind_text(5, r.phase).bind_int64(6, r.episode);
+    s.insert_round.run();
+    round_id = sqlite3_last_insert_rowid(db);
+    new_round = true;
+  }
+  s.find_round.reset();
+
+  std::vector<const Metric*> added;
+  for (const Metric& m : r.metrics) {
+    s.insert_round_value.reset();
+    s.insert_round_value.bind_int64(1, round_id).bind_text(2, m.name).bind_double(3, m.value);
+    s.insert_round_value.run();
+    if (sqlite3_changes(db) == 1) {
+      added.push_back(&m);
+      continue;
+    }
+    s.find_round_value.reset();
+    s.find_round_value.bind_int64(1, round_id).bind_text(2, m.name);
+    const double stored = s.find_round_value.step() ? s.find_round_value.column_double(0) : m.value;
+    s.find_round_value.reset();
+    if (stored != m.value) {
+      return describe(r) + ": metric " + in_quotes(m.name) + ": stored " + number(stored) +
+             ", received " + number(m.value);
+    }
+  }
+  inserted = !added.empty();
+  if (new_round) ++next.rounds[{r.method, r.phase}];
+  for (const Metric* m : added) {
+    auto& last = next.last_round[{r.method, r.phase, m->name}];
+    if (round_id >= last.first) last = {round_id, m->value};
+  }
+  return {};
+}
+
+std::string MetricsStore::Impl::put(const TrainingRecord& r, Aggregates& next, bool& inserted) {
+  auto& s = statements;
+  std::vector<std::pair<std::int64_t, const Metric*>> added;
+  for (const Metric& m : r.metrics) {
+    s.insert_training.reset();
+    s.insert_training.bind_text(1, r.run_id).bind_text(2, r.method).bind_int64(3, r.station);
+    s.insert_training.bind_int64(4, r.episode).bind_int64(5, r.step).bind_text(6, m.name);
+    s.insert_training.bind_double(7, m.value);
+    s.insert_training.run();
+    if (sqlite3_changes(db) == 1) {
+      added.emplace_back(sqlite3_last_insert_rowid(db), &m);
+      continue;
+    }
+    s.find_training.reset();
+    s.find_training.bind_text(1, r.run_id).bind_text(2, r.method).bind_int64(3, r.station);
+    s.find_training.bind_int64(4, r.episode).bind_int64(5, r.step).bind_text(6, m.name);
+    const double stored = s.find_training.step() ? s.find_training.column_double(0) : m.value;
+    s.find_training.reset();
+    if (stored != m.value) {
+      return describe(r) + ": metric " + in_quotes(m.name) + ": stored " + number(stored) +
+             ", received " + number(m.value);
+    }
+  }
+  inserted = !added.empty();
+  for (const auto& [id, m] : added) {
+    auto& last = next.last_training[{r.method, r.station, m->name}];
+    if (id >= last.first) last = {id, m->value};
+  }
+  return {};
+}
+
+std::string MetricsStore::Impl::put(const LinkRecord& r, Aggregates& next, bool& inserted) {
+  auto& s = statements;
+  const std::string latency = encode(r.latency_s);
+  s.insert_link.reset();
+  s.insert_link.bind_text(1, r.run_id).bind_int64(2, r.episode).bind_int64(3, r.step);
+  s.insert_link.bind_text(4, r.direction).bind_int64(5, r.station);
+  s.insert_link.bind_int64(6, as_int64(r.messages)).bind_int64(7, as_int64(r.bytes));
+  s.insert_link.bind_double(8, r.cost).bind_int64(9, as_int64(r.lost)).bind_blob(10, latency);
+  s.insert_link.run();
+  if (sqlite3_changes(db) == 1) {
+    inserted = true;
+    Snapshot::LinkTotals& totals = link_totals(next, r.direction);
+    totals.messages += r.messages;
+    totals.bytes += r.bytes;
+    totals.cost += r.cost;
+    totals.lost += r.lost;
+    for (double v : r.latency_s) totals.latency_s.observe(v);
+    return {};
+  }
+  s.find_link.reset();
+  s.find_link.bind_text(1, r.run_id).bind_int64(2, r.episode).bind_int64(3, r.step);
+  s.find_link.bind_text(4, r.direction).bind_int64(5, r.station);
+  if (!s.find_link.step()) fail("link record vanished during insert");
+  LinkRecord stored = r;
+  stored.messages = as_uint64(s.find_link.column_int64(0));
+  stored.bytes = as_uint64(s.find_link.column_int64(1));
+  stored.cost = s.find_link.column_double(2);
+  stored.lost = as_uint64(s.find_link.column_int64(3));
+  const bool same_latency = s.find_link.column_blob(4) == latency;
+  s.find_link.reset();
+  inserted = false;
+  if (stored.messages != r.messages || stored.bytes != r.bytes || stored.cost != r.cost ||
+      stored.lost != r.lost || !same_latency) {
+    return describe(r) + ": stored messages=" + std::to_string(stored.messages) +
+           " bytes=" + std::to_string(stored.bytes) + " cost=" + number(stored.cost) +
+           " lost=" + std::to_string(stored.lost) + (same_latency ? "" : " and other latencies") +
+           ", received messages=" + std::to_string(r.messages) +
+           " bytes=" + std::to_string(r.bytes) + " cost=" + number(r.cost) +
+           " lost=" + std::to_string(r.lost);
+  }
+  return {};
+}
+
+template <typename Record>
+InsertResult MetricsStore::Impl::insert_batch(std::span<const Record> records, KindCounters& kind) {
+  InsertResult result;
+  if (records.empty()) return result;
+  auto& s = statements;
+  Aggregates next = agg;
+  s.begin.reset();
+  s.begin.run();
+  try {
+    for (const Record& record : records) {
+      if (std::string defect = check(record); !defect.empty()) {
+        ++result.invalid;
+        result.errors.push_back(describe(record) + ": invalid: " + defect);
+        continue;
+      }
+      s.savepoint.reset();
+      s.savepoint.run();
+      bool inserted = false;
+      std::string conflict = put(record, next, inserted);
+      if (conflict.empty()) {
+        s.release.reset();
+        s.release.run();
+        ++(inserted ? result.inserted : result.duplicates);
+      } else {
+        s.rollback_to.reset();
+        s.rollback_to.run();
+        s.release.reset();
+        s.release.run();
+        ++result.conflicts;
+        result.errors.push_back(std::move(conflict) + " (conflict: record rejected)");
+      }
+    }
+    s.commit.reset();
+    s.commit.run();
+  } catch (...) {
+    sqlite3_exec(db, "ROLLBACK", nullptr, nullptr, nullptr);
+    throw;
+  }
+  agg = std::move(next);
+  kind.inserted += result.inserted;
+  kind.duplicates += result.duplicates;
+  kind.conflicts += result.conflicts;
+  kind.invalid += result.invalid;
+  return result;
+}
+
+InsertResult MetricsStore::insert(std::span<const RoundRecord> records) {
+  const std::lock_guard lock(impl_->mutex);
+  return impl_->insert_batch(records, impl_->counters.rounds);
+}
+
+InsertResult MetricsStore::insert(std::span<const TrainingRecord> records) {
+  const std::lock_guard lock(impl_->mutex);
+  return impl_->insert_batch(records, impl_->counters.training);
+}
+
+InsertResult MetricsStore::insert(std::span<const LinkRecord> records) {
+  const std::lock_guard lock(impl_->mutex);
+  return impl_->insert_batch(records, impl_->counters.links);
+}
+
+}  // namespace couav::metrics_collector

@@ -1,0 +1,228 @@
+// Reading the store: the filtered, ordered queries of store.hpp (each one SQL statement whose
+// WHERE clause binds the filters given, with the row limit in SQL), the per-run summary, and
+// the snapshot of the aggregates for the Prometheus exposition.
+#include <variant>
+
+#include "store_impl.hpp"
+
+namespace couav::metrics_collector {
+namespace {
+
+using detail::as_int64;
+using detail::as_uint64;
+using detail::decode;
+using detail::kRoundJoin;
+using detail::Statement;
+
+// A WHERE clause built from optional filters, bound in order.
+class Where {
+ public:
+  void text(std::string_view column, const std::optional<std::string>& value) {
+    if (value) add(column, " = ?", *value);
+  }
+  void integer(std::string_view column, const std::optional<std::int64_t>& value,
+               std::string_view op = " = ?") {
+    if (value) add(column, op, *value);
+  }
+  std::string sql() const { return clauses_.empty() ? "" : " WHERE " + clauses_; }
+  void bind(Statement& statement) const {
+    int index = 1;
+    for (const auto& arg : args_) {
+      if (const auto* s = std::get_if<std::string>(&arg)) {
+        statement.bind_text(index++, *s);
+      } else {
+        statement.bind_int64(index++, std::get<std::int64_t>(arg));
+      }
+    }
+  }
+
+ private:
+  void add(std::string_view column, std::string_view op,
+           std::variant<std::string, std::int64_t> v) {
+    if (!clauses_.empty()) clauses_ += " AND ";
+    clauses_ += std::string(column) + std::string(op);
+    args_.push_back(std::move(v));
+  }
+  std::string clauses_;
+  std::vector<std::variant<std::string, std::int64_t>> args_;
+};
+
+// " LIMIT n" for a query's row limit (a number of ours, not text from the wire).
+std::string limit_sql(const std::optional<std::size_t>& limit) {
+  return limit ? " LIMIT " + std::to_string(*limit) : std::string();
+}
+
+template <typename T>
+std::optional<std::int64_t> widen(const std::optional<T>& v) {
+  if (!v) return std::nullopt;
+  return static_cast<std::int64_t>(*v);
+}
+
+Where round_where(const RoundQuery& q) {
+  Where w;
+  w.text("r.run_id", q.run_id);
+  w.text("r.method", q.method);
+  w.integer("r.scale", widen(q.scale));
+  if (q.seed) w.integer("r.seed", as_int64(*q.seed));
+  w.text("r.phase", q.phase);
+  w.text("v.metric", q.metric);
+  w.integer("r.episode", widen(q.first_episode), " >= ?");
+  w.integer("r.episode", widen(q.last_episode), " <= ?");
+  return w;
+}
+
+}  // namespace
+
+std::vector<RoundRow> MetricsStore::rounds(const RoundQuery& query) const {
+  const std::lock_guard lock(impl_->mutex);
+  const Where where = round_where(query);
+  Statement s(impl_->db,
+              "SELECT r.run_id, r.method, r.scale, r.seed, r.episode, r.phase, v.metric, v.value" +
+                  std::string(kRoundJoin) + where.sql() +
+                  " ORDER BY r.run_id, r.method, r.scale, r.seed, r.phase, r.episode, v.metric" +
+                  limit_sql(query.limit));
+  where.bind(s);
+  std::vector<RoundRow> rows;
+  while (s.step()) {
+    rows.push_back({s.column_text(0), s.column_text(1), static_cast<int>(s.column_int64(2)),
+                    as_uint64(s.column_int64(3)), static_cast<int>(s.column_int64(4)),
+                    s.column_text(5), s.column_text(6), s.column_double(7)});
+  }
+  return rows;
+}
+
+RoundCounts MetricsStore::count_rounds(const RoundQuery& query) const {
+  const std::lock_guard lock(impl_->mutex);
+  const Where where = round_where(query);
+  Statement s(impl_->db,
+              "SELECT COUNT(DISTINCT r.id), COUNT(*)" + std::string(kRoundJoin) + where.sql());
+  where.bind(s);
+  RoundCounts counts;
+  if (s.step()) {
+    counts.rounds = as_uint64(s.column_int64(0));
+    counts.values = as_uint64(s.column_int64(1));
+  }
+  return counts;
+}
+
+std::vector<int> MetricsStore::episodes(const RoundQuery& query) const {
+  const std::lock_guard lock(impl_->mutex);
+  const Where where = round_where(query);
+  Statement s(impl_->db, "SELECT DISTINCT r.episode" + std::string(kRoundJoin) + where.sql() +
+                             " ORDER BY r.episode");
+  where.bind(s);
+  std::vector<int> out;
+  while (s.step()) out.push_back(static_cast<int>(s.column_int64(0)));
+  return out;
+}
+
+std::vector<TrainingRow> MetricsStore::training(const TrainingQuery& query) const {
+  const std::lock_guard lock(impl_->mutex);
+  Where where;
+  where.text("run_id", query.run_id);
+  where.text("method", query.method);
+  where.integer("station", widen(query.station));
+  where.text("metric", query.metric);
+  where.integer("episode", widen(query.first_episode), " >= ?");
+  where.integer("episode", widen(query.last_episode), " <= ?");
+  Statement s(impl_->db,
+              "SELECT run_id, method, station, episode, step, metric, value FROM training_values" +
+                  where.sql() + " ORDER BY run_id, method, station, episode, step, metric" +
+                  limit_sql(query.limit));
+  where.bind(s);
+  std::vector<TrainingRow> rows;
+  while (s.step()) {
+    rows.push_back({s.column_text(0), s.column_text(1), static_cast<int>(s.column_int64(2)),
+                    static_cast<int>(s.column_int64(3)), static_cast<int>(s.column_int64(4)),
+                    s.column_text(5), s.column_double(6)});
+  }
+  return rows;
+}
+
+std::vector<LinkRecord> MetricsStore::links(const LinkQuery& query) const {
+  const std::lock_guard lock(impl_->mutex);
+  Where where;
+  where.text("run_id", query.run_id);
+  where.text("direction", query.direction);
+  where.integer("station", widen(query.station));
+  where.integer("episode", widen(query.first_episode), " >= ?");
+  where.integer("episode", widen(query.last_episode), " <= ?");
+  Statement s(impl_->db,
+              "SELECT run_id, episode, step, direction, station, messages, bytes, cost, lost,"
+              " latency_s FROM links" +
+                  where.sql() + " ORDER BY run_id, episode, step, direction, station" +
+                  limit_sql(query.limit));
+  where.bind(s);
+  std::vector<LinkRecord> out;
+  while (s.step()) {
+    LinkRecord r;
+    r.run_id = s.column_text(0);
+    r.episode = static_cast<int>(s.column_int64(1));
+    r.step = static_cast<int>(s.column_int64(2));
+    r.direction = s.column_text(3);
+    r.station = static_cast<int>(s.column_int64(4));
+    r.messages = as_uint64(s.column_int64(5));
+    r.bytes = as_uint64(s.column_int64(6));
+    r.cost = s.column_double(7);
+    r.lost = as_uint64(s.column_int64(8));
+    r.latency_s = decode(s.column_blob(9));
+    out.push_back(std::move(r));
+  }
+  return out;
+}
+
+std::vector<RunInfo> MetricsStore::runs() const {
+  const std::lock_guard lock(impl_->mutex);
+  std::map<std::string, RunInfo> by_run;
+  auto info = [&](const std::string& run_id) -> RunInfo& {
+    RunInfo& r = by_run[run_id];
+    r.run_id = run_id;
+    return r;
+  };
+  {
+    Statement s(impl_->db, "SELECT r.run_id, COUNT(DISTINCT r.id), COUNT(*)" +
+                               std::string(kRoundJoin) + " GROUP BY r.run_id");
+    while (s.step()) {
+      RunInfo& r = info(s.column_text(0));
+      r.rounds = as_uint64(s.column_int64(1));
+      r.round_values = as_uint64(s.column_int64(2));
+    }
+  }
+  {
+    Statement s(impl_->db, "SELECT run_id, COUNT(*) FROM training_values GROUP BY run_id");
+    while (s.step()) info(s.column_text(0)).training_values = as_uint64(s.column_int64(1));
+  }
+  {
+    Statement s(impl_->db, "SELECT run_id, COUNT(*) FROM links GROUP BY run_id");
+    while (s.step()) info(s.column_text(0)).link_records = as_uint64(s.column_int64(1));
+  }
+  {
+    Statement s(impl_->db,
+                "SELECT run_id, method FROM rounds UNION SELECT run_id, method FROM"
+                " training_values ORDER BY 1, 2");
+    while (s.step()) info(s.column_text(0)).methods.push_back(s.column_text(1));
+  }
+  std::vector<RunInfo> out;
+  out.reserve(by_run.size());
+  for (auto& [id, r] : by_run) out.push_back(std::move(r));
+  return out;
+}
+
+Snapshot MetricsStore::snapshot() const {
+  const std::lock_guard lock(impl_->mutex);
+  Snapshot snap;
+  snap.rounds = impl_->agg.rounds;
+  for (const auto& [key, last] : impl_->agg.last_round) snap.last_round[key] = last.second;
+  snap.links = impl_->agg.links;
+  for (const auto& [key, last] : impl_->agg.last_training) snap.last_training[key] = last.second;
+  snap.counters = impl_->counters;
+  snap.latency_buckets_s = impl_->options.latency_buckets_s;
+  return snap;
+}
+
+Counters MetricsStore::counters() const {
+  const std::lock_guard lock(impl_->mutex);
+  return impl_->counters;
+}
+
+}  // namespace couav::metrics_collector

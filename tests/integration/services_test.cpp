@@ -1,12 +1,9 @@
 // The services over real DDS and gRPC: the embedded default (every service in this process) and
 // every service in its own process on loopback. Each test uses a DDS domain of its own and
 // waits on matched status and received data (inside the services), never on sleeps.
-#include <fcntl.h>
 #include <gtest/gtest.h>
-#include <signal.h>
 #include <sys/stat.h>
 #include <sys/types.h>
-#include <sys/wait.h>
 #include <unistd.h>
 
 #include <cstdio>
@@ -22,6 +19,9 @@
 #include "couav/agents/training.hpp"
 #include "couav/config/loader.hpp"
 #include "couav/methods/methods.hpp"
+#include "couav/test/configs.hpp"
+#include "couav/test/service_process.hpp"
+#include "couav/test/temp_dir.hpp"
 #include "couav/transport/dds.hpp"
 #include "couav/transport/grpc.hpp"
 #include "ctl.hpp"
@@ -29,6 +29,7 @@
 
 using couav::cli::ControlClient;
 using couav::cli::EmbeddedSystem;
+using couav::test::ServiceProcess;
 
 namespace {
 
@@ -36,17 +37,7 @@ namespace {
 // running in parallel never share one).
 std::uint32_t domain_for(int /*test*/) { return couav::transport::reserve_free_domain(10); }
 
-couav::config::Config small_config() {
-  couav::config::Config cfg;
-  cfg.seed = 5;
-  cfg.world.num_tasks = 40;
-  cfg.rl.hidden_units = 32;
-  cfg.rl.batch_size = 16;
-  cfg.rl.warmup_transitions = 32;
-  cfg.rl.replay_capacity = 4000;
-  cfg.sharing.sync_interval_steps = 5;
-  return cfg;
-}
+couav::config::Config small_config() { return couav::test::small_run_config(5); }
 
 using Rounds = std::map<std::pair<int, int>, std::map<std::string, double>>;  // (phase, episode)
 
@@ -149,83 +140,6 @@ void expect_world_metrics_equal(const Rounds& got, const Rounds& expected) {
   }
 }
 
-// A `couav <service>` child process whose stdout is read for its gRPC port.
-class ServiceProcess {
- public:
-  explicit ServiceProcess(std::vector<std::string> args) {
-    int out[2];
-    if (pipe(out) != 0) throw std::runtime_error("pipe");
-    pid_ = fork();
-    if (pid_ == 0) {
-      dup2(out[1], STDOUT_FILENO);
-      close(out[0]);
-      close(out[1]);
-      const int devnull = open("/dev/null", O_WRONLY);
-      dup2(devnull, STDERR_FILENO);
-      std::vector<char*> argv;
-      std::string binary = COUAV_BINARY;
-      argv.push_back(binary.data());
-      for (auto& a : args) argv.push_back(a.data());
-      argv.push_back(nullptr);
-      execv(binary.c_str(), argv.data());
-      _exit(127);
-    }
-    close(out[1]);
-    stdout_ = fdopen(out[0], "r");
-    // The first line names the port: "<participant>: gRPC on port N, DDS domain D".
-    char line[512];
-    for (int lines = 0; lines < 3 && port_ == 0; ++lines) {
-      if (fgets(line, sizeof line, stdout_) == nullptr) break;
-      const std::string text(line);
-      const auto at = text.find("gRPC on port ");
-      if (at != std::string::npos) port_ = std::stoi(text.substr(at + 13));
-    }
-    if (port_ == 0) throw std::runtime_error("no port from couav " + args.front());
-  }
-  ~ServiceProcess() {
-    if (pid_ > 0) {
-      // SIGTERM must end a service cleanly within seconds; one that hangs fails the test.
-      kill(pid_, SIGTERM);
-      int status = 0;
-      bool ended = false;
-      for (int i = 0; i < 200 && !ended; ++i) {
-        ended = waitpid(pid_, &status, WNOHANG) == pid_;
-        if (!ended) std::this_thread::sleep_for(std::chrono::milliseconds(50));
-      }
-      if (!ended) {
-        ADD_FAILURE() << "a service did not end within 10 s of SIGTERM";
-        kill(pid_, SIGKILL);
-        waitpid(pid_, &status, 0);
-      } else {
-        EXPECT_TRUE(WIFEXITED(status) && WEXITSTATUS(status) == 0) << "exit status " << status;
-      }
-    }
-    if (stdout_ != nullptr) fclose(stdout_);
-  }
-  ServiceProcess(const ServiceProcess&) = delete;
-  ServiceProcess& operator=(const ServiceProcess&) = delete;
-
-  [[nodiscard]] std::string target() const { return "127.0.0.1:" + std::to_string(port_); }
-  void kill_hard() {
-    kill(pid_, SIGKILL);
-    int status = 0;
-    waitpid(pid_, &status, 0);
-    pid_ = -1;
-  }
-  /// Waits for the process to end after a shutdown request; its exit status.
-  int wait_exit() {
-    int status = 0;
-    waitpid(pid_, &status, 0);
-    pid_ = -1;
-    return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-  }
-
- private:
-  pid_t pid_ = -1;
-  FILE* stdout_ = nullptr;
-  int port_ = 0;
-};
-
 // Every service of a distributed method in its own process.
 struct Deployment {
   std::vector<std::unique_ptr<ServiceProcess>> processes;
@@ -241,7 +155,7 @@ struct Deployment {
       return args;
     };
     auto add = [&](std::vector<std::string> args) {
-      processes.push_back(std::make_unique<ServiceProcess>(common(std::move(args))));
+      processes.push_back(std::make_unique<ServiceProcess>(COUAV_BINARY, common(std::move(args))));
       return processes.back().get();
     };
     metrics = add({"metrics_collector", "--db", ":memory:", "--http", "127.0.0.1:0"});
@@ -420,8 +334,8 @@ TEST(Services, AStationsFailureFailsTheRunWithItsReason) {
 // naming the path, and changes nothing (before: any path, written as the services' user).
 TEST(Services, ClientPathsStayInsideTheServicesOwnFolders) {
   namespace fs = std::filesystem;
-  const fs::path dir = fs::temp_directory_path() / ("couav-paths-" + std::to_string(::getpid()));
-  fs::remove_all(dir);
+  const couav::test::TempDir tmp;
+  const fs::path dir = tmp.path();
   fs::create_directories(dir / "models");
   auto options = embedded(domain_for(35), "sac");
   options.database_path = (dir / "metrics.sqlite").string();  // the export folder: dir
@@ -466,7 +380,6 @@ TEST(Services, ClientPathsStayInsideTheServicesOwnFolders) {
   refused([&] { bare.stations()[0].checkpoint("x.ckpt"); }, "--data-dir", "code 9");
   csv.set_path("x.csv");
   refused([&] { bare.metrics().export_csv(csv); }, "--data-dir", "code 9");
-  fs::remove_all(dir);
 }
 
 // A link sample whose count is not one (NaN, negative, 1e300: casting it to an integer was

@@ -25,8 +25,9 @@ std::string method_name(Method method) {
 
 Method parse_method(std::string_view name) {
   std::string lower;
-  for (char c : name)
+  for (char c : name) {
     lower.push_back(static_cast<char>(std::tolower(static_cast<unsigned char>(c))));
+  }
   if (lower == "couav-pro" || lower == "couavpro") return Method::kCoUavPro;
   if (lower == "masac") return Method::kMasac;
   if (lower == "sac") return Method::kSac;

@@ -1,5 +1,7 @@
 #include "couav/agents/training.hpp"
 
+#include <algorithm>
+
 #include "couav/util/rng.hpp"
 #include "couav/world/policy.hpp"
 
@@ -38,6 +40,7 @@ std::vector<world::RoundMetrics> evaluate(world::Policy& policy, const config::C
   if (learner != nullptr) learner->set_training(false);
   world::World world(cfg, world::WorldOptions{.information = policy.information()});
   std::vector<world::RoundMetrics> metrics;
+  metrics.reserve(static_cast<std::size_t>(std::max(rounds, 0)));
   for (int r = 0; r < rounds; ++r) {
     metrics.push_back(world::run_round(world, policy, evaluation_seed(cfg.seed, r)));
   }

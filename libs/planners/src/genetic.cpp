@@ -121,8 +121,9 @@ Individual crossover(const Individual& a, const Individual& b, util::Rng& rng,
     child.order[write] = task;
     write = (write + 1) % n;
   }
-  for (std::size_t m = 0; m < n; ++m)
+  for (std::size_t m = 0; m < n; ++m) {
     child.owner[m] = (rng.next() & 1U) != 0 ? a.owner[m] : b.owner[m];
+  }
   return child;
 }
 
@@ -211,8 +212,9 @@ Plan GeneticPlanner::plan(const RouteEvaluator& evaluator, std::uint64_t seed) c
   for (int generation = 0; generation < params_.ga_generations; ++generation) {
     std::stable_sort(population.begin(), population.end(), by_fitness);
     next.clear();
-    for (int e = 0; e < params_.ga_elites; ++e)
+    for (int e = 0; e < params_.ga_elites; ++e) {
       next.push_back(population[static_cast<std::size_t>(e)]);
+    }
     while (next.size() < population_size) {
       const Individual& a = tournament(population, params_.ga_tournament_size, rng);
       const Individual& b = tournament(population, params_.ga_tournament_size, rng);

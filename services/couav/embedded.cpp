@@ -5,8 +5,8 @@
 #include "couav/config/loader.hpp"
 #include "couav/fleet_sim/fleet_sim_node.hpp"
 #include "couav/methods/methods.hpp"
-#include "couav/metrics_collector/node.hpp"
-#include "couav/satellite_link/node.hpp"
+#include "couav/metrics_collector/metrics_collector_node.hpp"
+#include "couav/satellite_link/satellite_link_node.hpp"
 #include "couav/station_agent/station_agent_node.hpp"
 
 namespace couav::cli {

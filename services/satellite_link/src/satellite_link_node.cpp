@@ -1,4 +1,4 @@
-#include "couav/satellite_link/node.hpp"
+#include "couav/satellite_link/satellite_link_node.hpp"
 
 #include <atomic>
 #include <iostream>

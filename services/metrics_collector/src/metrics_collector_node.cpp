@@ -1,4 +1,4 @@
-#include "couav/metrics_collector/node.hpp"
+#include "couav/metrics_collector/metrics_collector_node.hpp"
 
 #include <atomic>
 #include <filesystem>

@@ -266,6 +266,35 @@ TEST(Services, AStationKilledMidRunIsCountedAndTheRunCompletes) {
   EXPECT_GT(missed, 0.0);
 }
 
+// A central agent paused past the step deadline (alive, only late) misses that episode's
+// remaining decisions and is waited for again at the next episode's first step, where it
+// rejoins: the later episodes have no missed decision. Before, with no live participant left
+// to wait for, fleet_sim raced through the rest of the run with every decision missed.
+TEST(Services, ACentralAgentPausedPastTheDeadlineRejoinsAtTheNextEpisode) {
+  const auto cfg = small_config();
+  Deployment d(domain_for(21), "greedy", 0, sets_of(cfg), /*step_deadline_ms=*/1000);
+  const ControlClient fleet(d.fleet->target());
+  const ControlClient metrics(d.metrics->target());
+  fleet.start(start_request("pause", "greedy", 0, 4, cfg.seed));
+  for (int i = 0; i < 400; ++i) {  // into the second episode (the status is polled over gRPC)
+    const auto s = fleet.status();
+    if ((s.episode() >= 1 && s.step() >= 3) || s.state() != couav::control::RUN_STATE_RUNNING) {
+      break;
+    }
+    std::this_thread::sleep_for(std::chrono::milliseconds(10));
+  }
+  d.stations[0]->pause_for(std::chrono::milliseconds(1500));
+  const auto status = couav::cli::wait_for_run(fleet, {});
+  ASSERT_EQ(status.state(), couav::control::RUN_STATE_DONE);
+  EXPECT_GT(status.missed_decisions(), 0U);
+  wait_for_samples(metrics, "pause", 4);
+  const Rounds rounds = rounds_of(metrics, "pause");
+  ASSERT_EQ(rounds.size(), 4U);
+  EXPECT_GT(rounds.at({1, 1}).at("missed_decisions"), 0.0);
+  EXPECT_EQ(rounds.at({1, 3}).at("missed_decisions"), 0.0) << "the agent did not rejoin";
+  EXPECT_GT(rounds.at({1, 3}).at("average_reward"), 0.0);
+}
+
 // A station that cannot decide (its learner diverged, say) says so in its Actions: the fleet
 // fails the run with its reason instead of carrying on without it. A failure sent for a station
 // that is not a participant of the run is ignored.

@@ -74,6 +74,12 @@ void ServiceProcess::kill_hard() {
   pid_ = -1;
 }
 
+void ServiceProcess::pause_for(std::chrono::milliseconds how_long) {
+  kill(pid_, SIGSTOP);
+  std::this_thread::sleep_for(how_long);  // the fault itself, not a wait for something
+  kill(pid_, SIGCONT);
+}
+
 int ServiceProcess::wait_exit() {
   int status = 0;
   waitpid(pid_, &status, 0);

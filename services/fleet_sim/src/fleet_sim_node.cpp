@@ -324,10 +324,16 @@ struct FleetSimNode::Impl final : service::ManagedNode {
     Replies replies;
     const auto deadline = Clock::now() + options.step_deadline;
     std::vector<msg::Actions> received;
+    // A silent participant is not waited for within an episode (a dead station would cost a
+    // deadline a step), but every one is waited for at an episode's first step: one that was
+    // only slow (paused, a burst of load) answers it and is live again. Without this a central
+    // agent that missed one deadline was never waited for again: fleet_sim raced through the
+    // rest of the run with every decision missed.
+    const bool first_step = sim.step() == 0;
     auto waiting = [&] {
       const std::lock_guard lock(mutex);
       for (int p : sim.participants()) {
-        if (!sim.has_submitted(p) && participants[p].live) return true;
+        if (!sim.has_submitted(p) && (participants[p].live || first_step)) return true;
       }
       return false;
     };

@@ -4,6 +4,7 @@
 
 #include <sys/types.h>
 
+#include <chrono>
 #include <cstdio>
 #include <string>
 #include <vector>
@@ -26,6 +27,9 @@ class ServiceProcess {
   [[nodiscard]] std::string target() const { return "127.0.0.1:" + std::to_string(port_); }
   /// SIGKILL and reap: a crash as the service sees it.
   void kill_hard();
+  /// SIGSTOP, `how_long`, then SIGCONT: a service that is alive but late (a paused container,
+  /// a starved process), as the others see it.
+  void pause_for(std::chrono::milliseconds how_long);
   /// Waits for the process to end after a shutdown request; its exit status (-1: a signal).
   int wait_exit();
 

@@ -3,8 +3,10 @@
 //   1. LinkRequest(step) with the sync's news -> satellite_link; wait for its LinkResponse.
 //   2. Observation(step) to each station agent (or GlobalObservation to the central agent).
 //   3. Wait for every live participant's Actions(step), at most the step deadline; a silent
-//      one is counted as missed (its deciding UAVs return home) and not waited for again until
-//      it answers in time.
+//      one is counted as missed (its deciding UAVs return home) and not waited for again in
+//      that episode unless it answers in time; at each episode's first step every participant
+//      is waited for again, so one that was only slow rejoins (a dead one costs a deadline per
+//      episode).
 //   4. Advance the world. At the end of an episode, the final observations (done) and the
 //      EpisodeMetrics for the metrics collector.
 // Deliveries and actions are matched by (run, phase, episode, step), never by arrival order.

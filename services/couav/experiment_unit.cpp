@@ -10,6 +10,7 @@
 #include <sstream>
 #include <stdexcept>
 #include <thread>
+#include <utility>
 
 #include "couav/agents/learner.hpp"
 #include "couav/config/loader.hpp"
@@ -42,34 +43,23 @@ std::string safe_name(const std::string& id) {
   return out;
 }
 
-UnitCsv run_unit(const config::Config& base, const ExperimentUnit& u, const std::string& run_id,
-                 const fs::path& models, const UnitProgress& progress) {
+namespace {
+
+// The unit's configuration: the base with its scale, its seed (0 keeps the base's) and its
+// overrides, validated.
+config::Config unit_config(const config::Config& base, const ExperimentUnit& u) {
   config::Config cfg = base;
   cfg.world.num_tasks = u.scale;
   if (u.seed != 0) cfg.seed = u.seed;
   for (const auto& o : u.overrides) config::apply_override(cfg, o);
   config::validate(cfg);
-  // The unit's own domain, released when the unit ends, so plans of any length run.
-  const transport::DomainLease domain(100);
-  EmbeddedOptions e;
-  e.domain_id = domain.id();
-  e.method = u.method;
-  const bool saves_models = methods::method_info(u.method).learns && u.train_episodes > 0;
-  if (saves_models) {
-    fs::create_directories(models);
-    e.station_data_dir = models.string();  // the checkpoints below are names inside it
-  }
-  EmbeddedSystem system(cfg, e);
-  const std::string unit_run = run_id + "/" + u.id;
-  control::StartRequest request =
-      start_request(unit_run, u.method, u.train_episodes, u.eval_episodes, cfg.seed);
-  // Every training seed is evaluated on the scenarios of the base configuration's seed: the
-  // same held-out scenarios for every method and seed, so results pair scenario by scenario.
-  request.set_eval_seed(base.seed);
-  system.run(request, [&](const control::StatusReply& s) {
-    if (progress) progress(s);
-  });
-  // Every round in the collector, exactly once, before the files are written.
+  return cfg;
+}
+
+// Waits until the collector holds every round of the run, exactly once, so that the files
+// written from it are complete.
+void wait_for_every_round(const EmbeddedSystem& system, const std::string& unit_run,
+                          const ExperimentUnit& u) {
   control::CountRequest count;
   count.set_run_id(unit_run);
   const auto expected = static_cast<std::uint64_t>(u.train_episodes + u.eval_episodes);
@@ -77,32 +67,46 @@ UnitCsv run_unit(const config::Config& base, const ExperimentUnit& u, const std:
     if (i > 400) throw std::runtime_error(u.id + ": the collector did not get every round");
     std::this_thread::sleep_for(std::chrono::milliseconds(25));
   }
-  // Trained models, one checkpoint per station agent, written atomically by the agents.
-  if (saves_models) {
-    for (std::size_t g = 0; g < system.stations().size(); ++g) {
-      const auto name = system.stations().size() == 1 ? std::string("central.ckpt")
-                                                      : "station_" + std::to_string(g) + ".ckpt";
-      system.stations()[g].checkpoint(name);
-    }
+}
+
+// Trained models, one checkpoint per station agent, written atomically by the agents.
+void save_checkpoints(const EmbeddedSystem& system) {
+  for (std::size_t g = 0; g < system.stations().size(); ++g) {
+    const auto name = system.stations().size() == 1 ? std::string("central.ckpt")
+                                                    : "station_" + std::to_string(g) + ".ckpt";
+    system.stations()[g].checkpoint(name);
   }
-  const std::string prefix = csv_field(run_id) + "," + csv_field(u.id) + "," + u.method + "," +
-                             std::to_string(u.scale) + "," + csv_field(u.variant) + ",";
-  const std::string curve_prefix = prefix + std::to_string(cfg.seed) + ",";
+}
+
+// Each training episode's round metrics, by metric name.
+using EpisodeValues = std::map<std::uint32_t, std::map<std::string, double>>;
+
+// Rows of metrics.csv: every round metric of the run, each after `prefix`. Fills
+// `train_values` with the training rounds' values, for the curves.
+std::string metrics_rows(const EmbeddedSystem& system, const std::string& unit_run,
+                         const std::string& prefix, EpisodeValues& train_values) {
   std::ostringstream metrics;
   control::QueryRequest q;
   q.set_run_id(unit_run);
   q.set_source(control::METRIC_SOURCE_EPISODE);
   const auto rows = system.metrics().query(q);
-  std::map<std::uint32_t, std::map<std::string, double>> train_values;
   for (const auto& r : rows.rows()) {
     metrics << prefix << r.seed() << "," << r.episode() << ","
             << (r.phase() == control::PHASE_EVAL ? "eval" : "train") << "," << csv_field(r.metric())
             << "," << number(r.value()) << "\n";
     if (r.phase() == control::PHASE_TRAIN) train_values[r.episode()][r.metric()] = r.value();
   }
-  // Training curves: the round's reward and rates, and the learners' statistics averaged over
-  // the station agents, by training episode (the step of every plot).
+  return metrics.str();
+}
+
+// Rows of training_curves.csv, each after `curve_prefix`: the round's reward and rates, and the
+// learners' statistics averaged over the station agents, by training episode (the step of
+// every plot).
+std::string curve_rows(const EmbeddedSystem& system, const std::string& unit_run,
+                       const std::string& curve_prefix, const EpisodeValues& train_values) {
   std::map<std::uint32_t, std::map<std::string, std::pair<double, int>>> learner_values;
+  control::QueryRequest q;
+  q.set_run_id(unit_run);
   q.set_source(control::METRIC_SOURCE_TRAINING);
   q.set_phase(control::PHASE_TRAIN);
   const auto training = system.metrics().query(q);
@@ -124,7 +128,43 @@ UnitCsv run_unit(const config::Config& base, const ExperimentUnit& u, const std:
              << number(sum_n.first / sum_n.second) << "\n";
     }
   }
-  return {metrics.str(), curves.str()};
+  return curves.str();
+}
+
+}  // namespace
+
+UnitCsv run_unit(const config::Config& base, const ExperimentUnit& u, const std::string& run_id,
+                 const fs::path& models, const UnitProgress& progress) {
+  const config::Config cfg = unit_config(base, u);
+  // The unit's own domain, released when the unit ends, so plans of any length run.
+  const transport::DomainLease domain(100);
+  EmbeddedOptions e;
+  e.domain_id = domain.id();
+  e.method = u.method;
+  const bool saves_models = methods::method_info(u.method).learns && u.train_episodes > 0;
+  if (saves_models) {
+    fs::create_directories(models);
+    e.station_data_dir = models.string();  // the checkpoints below are names inside it
+  }
+  EmbeddedSystem system(cfg, e);
+  const std::string unit_run = run_id + "/" + u.id;
+  control::StartRequest request =
+      start_request(unit_run, u.method, u.train_episodes, u.eval_episodes, cfg.seed);
+  // Every training seed is evaluated on the scenarios of the base configuration's seed: the
+  // same held-out scenarios for every method and seed, so results pair scenario by scenario.
+  request.set_eval_seed(base.seed);
+  system.run(request, [&](const control::StatusReply& s) {
+    if (progress) progress(s);
+  });
+  wait_for_every_round(system, unit_run, u);
+  if (saves_models) save_checkpoints(system);
+  const std::string prefix = csv_field(run_id) + "," + csv_field(u.id) + "," + u.method + "," +
+                             std::to_string(u.scale) + "," + csv_field(u.variant) + ",";
+  const std::string curve_prefix = prefix + std::to_string(cfg.seed) + ",";
+  EpisodeValues train_values;
+  std::string metrics = metrics_rows(system, unit_run, prefix, train_values);
+  std::string curves = curve_rows(system, unit_run, curve_prefix, train_values);
+  return {std::move(metrics), std::move(curves)};
 }
 
 namespace {

@@ -28,10 +28,34 @@
 #                `build prometheus`), scraping metrics_collector:9464/metrics with
 #                deploy/prometheus.yml; its UI on COUAV_PROMETHEUS_PORT (9090)
 # Multi-host / no multicast: add deploy/compose.discovery.yaml (Fast DDS Discovery Server).
-# Real packet delay between containers: deploy/netem.sh (satellite_link has NET_ADMIN).
+# Real packet delay between containers: deploy/netem.sh (a short-lived helper container in
+# the target's network namespace holds NET_ADMIN for the one `tc` call; no service does).
+#
+# Hardening (docs/SECURITY.md, "Containers"; figures in docs/DEPLOYMENT.md): every service runs
+# as the image's unprivileged user 10001, with no capability at all, no-new-privileges, a
+# read-only root filesystem (writable: the tmpfs /tmp for the healthcheck's mark, the results
+# volume for the collector's database and exports, Docker's own /dev/shm), and memory and pids
+# limits from measured use (COUAV_MEM_LIMIT, COUAV_STATION_MEM_LIMIT and
+# COUAV_PROMETHEUS_MEM_LIMIT override the memory ones).
+
+# What every container of the stack gets, prometheus too (which keeps its image's own user).
+x-hardening: &hardening
+  read_only: true
+  tmpfs:
+    - /tmp:size=16m,mode=1777,noexec,nosuid,nodev
+  cap_drop: [ALL]
+  security_opt: ["no-new-privileges:true"]
+  pids_limit: 256  # a number: docker-compose 1.29 refuses a string (so no ${VAR} here)
 
 x-couav: &couav
+  <<: *hardening
   image: ${COUAV_IMAGE:-couav:latest}
+  # The image's USER, stated again so that an image built without it still does not run as root.
+  user: "10001:10001"
+  # fleet_sim, satellite_link, metrics_collector: at most 88 MiB measured, the runner 3 MiB;
+  # pids: 25-28 at the peak on 2 cores, one more per core. memswap_limit equal: no swap.
+  mem_limit: ${COUAV_MEM_LIMIT:-384m}
+  memswap_limit: ${COUAV_MEM_LIMIT:-384m}
   build:
     context: .
     dockerfile: deploy/Dockerfile
@@ -57,9 +81,13 @@ x-couav: &couav
   stop_grace_period: 20s
   networks: [couav]
 
+# A station agent (or the central one) holds its learner and replay buffer: 240-259 MiB
+# measured, a planner 70 MiB (docs/DEPLOYMENT.md).
 x-station: &station
   <<: *couav
   profiles: [distributed]
+  mem_limit: ${COUAV_STATION_MEM_LIMIT:-1g}
+  memswap_limit: ${COUAV_STATION_MEM_LIMIT:-1g}
 
 services:
   fleet_sim:
@@ -73,7 +101,6 @@ services:
     <<: *couav
     command: [satellite_link, --grpc, "0.0.0.0:50051", --config, /etc/couav/config.yaml,
               --set, "seed=${COUAV_SEED:-1}"]
-    cap_add: [NET_ADMIN]  # deploy/netem.sh: tc netem on this container's eth0
 
   metrics_collector:
     <<: *couav
@@ -109,7 +136,7 @@ services:
               --set, "seed=${COUAV_SEED:-1}"]
 
   station_central:
-    <<: *couav
+    <<: *station
     profiles: [central]
     command: [station_agent, --central, --method, "${COUAV_METHOD:-sac}",
               --grpc, "0.0.0.0:50051", --config, /etc/couav/config.yaml,
@@ -159,13 +186,18 @@ services:
         $$metrics export "$$run.csv" --run-id "$$run"
         [ "$${n:-0}" -ge "$$expected" ]
 
+  # Runs as Debian's `prometheus` user (deploy/prometheus/Dockerfile); its TSDB on a volume.
   prometheus:
+    <<: *hardening
     image: ${COUAV_PROMETHEUS_IMAGE:-couav-prometheus:latest}
     build:
       context: deploy/prometheus
     profiles: [monitoring]
+    mem_limit: ${COUAV_PROMETHEUS_MEM_LIMIT:-512m}
+    memswap_limit: ${COUAV_PROMETHEUS_MEM_LIMIT:-512m}
     volumes:
       - ./deploy/prometheus.yml:/etc/prometheus/prometheus.yml:ro
+      - prometheus:/var/lib/prometheus
     ports:
       - "${COUAV_PUBLISH:-127.0.0.1}:${COUAV_PROMETHEUS_PORT-9090}:9090"
     depends_on:
@@ -177,3 +209,4 @@ networks:
 
 volumes:
   results: {}
+  prometheus: {}

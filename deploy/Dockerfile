@@ -18,7 +18,8 @@ FROM debian:bookworm-slim
 #   coinor-libcbc3, coinor-libclp1, coinor-libcoinutils3v5 (the exact MILP planner)
 # libopenblas0-pthread: libtorch links libblas.so.3, which is the reference BLAS (ten times
 # slower) unless OpenBLAS provides the alternative. iproute2: `tc netem` for
-# deploy/netem.sh (it needs the container's NET_ADMIN capability). fastdds-tools:
+# deploy/netem.sh (run by its short-lived helper container, the one that gets NET_ADMIN, in
+# the target's network namespace; no service holds that capability). fastdds-tools:
 # fast-discovery-server, the Discovery Server of deploy/compose.discovery.yaml.
 # deploy/build-image.sh derives the list from the binary again and passes it as this build
 # argument when it differs (a library added to the build), with a warning to update it here.
@@ -30,6 +31,17 @@ RUN apt-get update -q \
       ${COUAV_RUNTIME_PACKAGES} \
  && rm -rf /var/lib/apt/lists/*
 
+# The services run as this fixed unprivileged user, never as root (docs/SECURITY.md,
+# "Containers"): uid/gid 10001, outside the range a host's own accounts use, so that a file the
+# container writes on a bind mount belongs to no host user. The results folder is its own
+# before the VOLUME line below, so a new named or anonymous volume there is created with that
+# owner (Docker copies the folder's owner and mode into an empty volume) and is writable by it.
+# HOME is that folder too (the only writable place besides the tmpfs /tmp in compose.yaml).
+RUN groupadd --system --gid 10001 couav \
+ && useradd --system --uid 10001 --gid 10001 --home-dir /var/lib/couav --no-create-home \
+      --shell /usr/sbin/nologin couav \
+ && install -d -o 10001 -g 10001 -m 0750 /var/lib/couav
+
 COPY deploy/dds/profiles.xml /usr/local/share/couav/dds/profiles.xml
 COPY deploy/healthcheck.sh /usr/local/bin/couav-healthcheck
 ARG COUAV_BINARY=build/release/bin/couav
@@ -38,7 +50,11 @@ COPY ${COUAV_BINARY} /usr/local/bin/couav
 ARG COUAV_CTL_BINARY=build/release/bin/couavctl
 COPY ${COUAV_CTL_BINARY} /usr/local/bin/couavctl
 
-# Every library resolves, OpenBLAS is the libblas.so.3 in use, and the binary starts.
+# Numeric, so that a runtime can check it is not root without reading /etc/passwd.
+USER 10001:10001
+
+# Every library resolves, OpenBLAS is the libblas.so.3 in use, and the binary starts (as the
+# unprivileged user).
 RUN set -e; \
     if ldd /usr/local/bin/couav | grep "not found"; then exit 1; fi; \
     readlink -f /usr/lib/x86_64-linux-gnu/libblas.so.3 | grep -q openblas; \

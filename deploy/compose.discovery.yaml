@@ -12,6 +12,11 @@
 # 11811), set COUAV_DDS_DISCOVERY_SERVER=<that host>:11811 for the services on every host, and
 # give the containers addresses the other hosts can reach (network_mode: host, or an overlay
 # network): the locators a participant announces are its container's addresses.
+#
+# The server is hardened as compose.yaml's services are (docs/SECURITY.md, "Containers"): the
+# image's unprivileged user, no capability, no-new-privileges, a read-only root filesystem
+# with a tmpfs /tmp, memory and pids limits (a YAML anchor does not reach across files, so the
+# keys are repeated here); the services below keep compose.yaml's.
 x-discovery-client: &client
   environment:
     COUAV_DDS_PROFILE: couav_participant_client
@@ -24,6 +29,15 @@ services:
     image: ${COUAV_IMAGE:-couav:latest}
     entrypoint: [fast-discovery-server]
     command: [-i, "0", -l, "0.0.0.0", -p, "11811"]
+    user: "10001:10001"
+    read_only: true
+    tmpfs:
+      - /tmp:size=16m,mode=1777,noexec,nosuid,nodev
+    cap_drop: [ALL]
+    security_opt: ["no-new-privileges:true"]
+    mem_limit: ${COUAV_DISCOVERY_MEM_LIMIT:-64m}
+    memswap_limit: ${COUAV_DISCOVERY_MEM_LIMIT:-64m}
+    pids_limit: 64  # measured: 4 MiB, 9 tasks (docs/DEPLOYMENT.md)
     ports:
       - "${COUAV_DISCOVERY_PUBLISH:-127.0.0.1}:${COUAV_DISCOVERY_PORT-11811}:11811/udp"
     networks: [couav]

@@ -1,24 +1,29 @@
 #!/usr/bin/env bash
 # Real latency injection between containers: delays, jitters and drops the packets a compose
-# service's container sends on eth0, with `tc netem` (the image has iproute2; compose.yaml
-# gives satellite_link NET_ADMIN; other services need `cap_add: [NET_ADMIN]` too). This is the
-# second way beside the satellite link emulator (`couav ctl impair`): the emulator's latency is
-# simulated time, deterministic and changes results; netem delays real packets, which under
-# lockstep changes wall time, not results (docs/DEPLOYMENT.md, deploy/netem-experiment.sh).
+# service's container sends on eth0, with `tc netem`. This is the second way beside the
+# satellite link emulator (`couav ctl impair`): the emulator's latency is simulated time,
+# deterministic and changes results; netem delays real packets, which under lockstep changes
+# wall time, not results (docs/DEPLOYMENT.md, deploy/netem-experiment.sh).
 #
 #   deploy/netem.sh apply [--delay 50ms] [--jitter 10ms] [--loss 1%] [--service satellite_link]
 #   deploy/netem.sh clear [--service S]         deploy/netem.sh show [--service S]
 #   options: --project NAME (default $COMPOSE_PROJECT_NAME, else the directory's name), --dev eth0
 #
-# Kernels without sch_netem (CONFIG_NET_SCH_NETEM unset: `tc` says "Specified qdisc kind is
-# unknown"; CI's VM is one) get the same effect from an NFQUEUE rule in the container's network
-# namespace and deploy/nfqueue_delay.py on the host holding each packet (needs root on the
-# Docker host, nsenter, iptables and python3). --method netem|nfqueue forces one.
+# No service holds NET_ADMIN (compose.yaml drops every capability): `tc` runs in a short-lived
+# helper container of the target's own image that joins the target's network namespace
+# (docker run --rm --network container:ID --cap-drop ALL --cap-add NET_ADMIN, read-only, as
+# root with no-new-privileges) and exits; any service works with --service. Kernels without
+# sch_netem (CONFIG_NET_SCH_NETEM unset: `tc` says "Specified qdisc kind is unknown"; CI's VM
+# is one) get the same effect from an NFQUEUE rule in the container's network namespace and
+# deploy/nfqueue_delay.py on the host holding each packet (needs root on the Docker host,
+# nsenter, iptables and python3; no capability in any container). --method netem|nfqueue
+# forces one.
 set -euo pipefail
 here="$(cd "$(dirname "$0")" && pwd)"
 
 action="${1:-}"
 [ $# -gt 0 ] && shift
+case "$action" in -h|--help) set -- --help ;; esac
 service=satellite_link
 project="${COMPOSE_PROJECT_NAME:-$(basename "$(dirname "$here")" | tr -cd 'a-z0-9_-')}"
 dev=eth0
@@ -37,7 +42,7 @@ while [ $# -gt 0 ]; do
     --loss) loss="$2"; shift 2 ;;
     --method) method="$2"; shift 2 ;;
     --seed) seed="$2"; shift 2 ;;
-    -h|--help) sed -n '2,17p' "$0" | sed 's/^# \{0,1\}//'; exit 0 ;;
+    -h|--help) sed -n '2,20p' "$0" | sed 's/^# \{0,1\}//'; exit 0 ;;
     *) echo "netem.sh: unknown option '$1'" >&2; exit 2 ;;
   esac
 done
@@ -59,6 +64,17 @@ ms() {  # 50ms | 0.05s | 50 -> milliseconds
 }
 probability() { awk -v v="${1%\%}" 'BEGIN{print v/100}'; }
 state_file() { echo "/run/couav-netem-$1"; }
+
+# tc ARGS... in the helper container: the target's image (the same iproute2), its network
+# namespace, NET_ADMIN and nothing else, for the one call.
+helper_tc() {
+  local c="$1"
+  shift
+  docker run --rm --network "container:${c}" --user 0:0 --cap-drop ALL --cap-add NET_ADMIN \
+    --security-opt no-new-privileges:true --read-only --memory 64m --memory-swap 64m \
+    --pids-limit 16 --label couav.netem-helper=true --entrypoint tc \
+    "$(docker inspect -f '{{.Image}}' "$c")" "$@"
+}
 
 apply_nfqueue() {
   local c="$1" pid queue
@@ -89,7 +105,11 @@ apply_nfqueue() {
 
 clear_one() {
   local c="$1" pid queue
-  docker exec "$c" tc qdisc del dev "$dev" root >/dev/null 2>&1 || true
+  # Reading the qdisc needs no capability (docker exec as the service's user); only a netem
+  # qdisc this script set is removed, by the helper.
+  if docker exec "$c" tc qdisc show dev "$dev" 2>/dev/null | grep -q netem; then
+    helper_tc "$c" qdisc del dev "$dev" root >/dev/null 2>&1 || true
+  fi
   if [ -f "$(state_file "$c")" ]; then
     read -r pid queue <"$(state_file "$c")"
     kill "$pid" 2>/dev/null || true
@@ -116,7 +136,7 @@ for c in $containers; do
       args=(delay "$delay")
       [ "$(ms "$jitter")" != 0 ] && args+=("$jitter")
       [ "$(probability "$loss")" != 0 ] && args+=(loss "$loss")
-      if [ "$method" != nfqueue ] && err=$(docker exec "$c" tc qdisc replace dev "$dev" root netem "${args[@]}" 2>&1); then
+      if [ "$method" != nfqueue ] && err=$(helper_tc "$c" qdisc replace dev "$dev" root netem "${args[@]}" 2>&1); then
         echo "netem.sh: ${service} (${c}): tc netem ${args[*]} on ${dev}"
       elif [ "$method" = netem ]; then
         echo "netem.sh: tc netem failed in ${service}: ${err}" >&2

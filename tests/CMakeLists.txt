@@ -65,8 +65,10 @@ endif()
 
 # End-to-end (label e2e): the compose stack in Docker, from the couav built here. The script
 # installs docker.io, docker-compose and debootstrap and starts dockerd when they are missing
-# (root or sudo; without either it is skipped), builds the images, runs a short experiment
-# through the gRPC client and compares it with the embedded run. RUN_SERIAL: seven containers
+# (root or sudo; without either it is skipped), builds the images, checks the containers'
+# hardening (non-root, no capabilities, no-new-privileges, read-only root, memory and pids
+# limits; netem through its helper), runs a short experiment through the gRPC client and
+# compares it with the embedded run. RUN_SERIAL: seven containers
 # on a 2-core machine would disturb the timing-sensitive tests beside it.
 if(NOT CMAKE_CXX_FLAGS MATCHES "-fsanitize")
   add_test(NAME e2e_compose COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/e2e/compose_test.sh $<TARGET_FILE:couav>)

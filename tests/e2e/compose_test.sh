@@ -7,7 +7,12 @@
 # couav ctl start / wait / count / export), checks the collector from the host through its
 # published gRPC port (every episode sample once, no duplicates, /metrics served), checks that
 # the same seed gives the same episode metrics as the embedded `couav run`, and brings the
-# stack down, leaving no container, network or volume of the project behind.
+# stack down, leaving no container, network or volume of the project behind. On the way it
+# checks the containers' hardening (docs/SECURITY.md, "Containers"): `docker inspect` of every
+# service container and of the runner shows a non-root user, CapDrop ALL and no CapAdd,
+# no-new-privileges, a read-only root filesystem, a memory and a pids limit, and each running
+# service's process has no effective capability; deploy/netem.sh still delays packets
+# (its helper container holds NET_ADMIN, no service does).
 #
 #   tests/e2e/compose_test.sh [COUAV_BINARY]     (root, or sudo for apt-get and docker)
 #
@@ -78,6 +83,7 @@ cleanup() {
     echo "e2e: failed; the services' logs:"
     compose logs --no-color --tail 40 2>&1 | tail -200
   fi
+  $SUDO "${root}/deploy/netem.sh" clear --project "$project" >/dev/null 2>&1
   compose down -v --remove-orphans --timeout 20 >/dev/null 2>&1
   local left
   left="$(docker ps -aq --filter "label=com.docker.compose.project=${project}")"
@@ -128,10 +134,81 @@ if [ "$healthy" -lt "${#services[@]}" ]; then
 fi
 log "stack up (${#services[@]} services healthy) in $(elapsed "$t") s"
 
-# The experiment, driven through the gRPC client in the one-shot runner.
+# --- the containers' hardening ----------------------------------------------------------------
+# hardening CONTAINER: prints what CONTAINER's `docker inspect` lacks of compose.yaml's
+# hardening (nothing when it has all of it); for a running one also what its main process
+# has: a non-root uid, no effective capability, NoNewPrivs.
+hardening() {
+  local c="$1" name user capdrop capadd secopt ro mem pids state
+  IFS='|' read -r name user capdrop capadd secopt ro mem pids state < <(docker inspect -f \
+    '{{.Name}}|{{.Config.User}}|{{json .HostConfig.CapDrop}}|{{json .HostConfig.CapAdd}}|{{json .HostConfig.SecurityOpt}}|{{.HostConfig.ReadonlyRootfs}}|{{.HostConfig.Memory}}|{{.HostConfig.PidsLimit}}|{{.State.Running}}' "$c")
+  case "${user%%:*}" in ""|0|root) echo "${name#/}: runs as root (User '${user}')" ;; esac
+  grep -qiE '"(cap_)?all"' <<<"$capdrop" ||
+    echo "${name#/}: CapDrop ${capdrop}, not ALL"
+  [ "$capadd" = null ] || [ "$capadd" = "[]" ] || echo "${name#/}: CapAdd ${capadd}"
+  grep -qE '"no-new-privileges(:true|=true)?"' <<<"$secopt" ||
+    echo "${name#/}: SecurityOpt ${secopt}, no no-new-privileges"
+  [ "$ro" = true ] || echo "${name#/}: root filesystem not read-only"
+  [[ "$mem" =~ ^[1-9][0-9]*$ ]] || echo "${name#/}: no memory limit (${mem})"
+  [[ "$pids" =~ ^[1-9][0-9]*$ ]] || echo "${name#/}: no pids limit (${pids})"
+  if [ "$state" = true ]; then
+    local status
+    status="$(docker exec "$c" cat /proc/1/status)"
+    awk '$1 == "Uid:" && $2 == 0 {found=1} END {exit !found}' <<<"$status" &&
+      echo "${name#/}: its process runs as uid 0"
+    awk '$1 == "CapEff:" && $2 !~ /^0+$/ {found=1} END {exit !found}' <<<"$status" &&
+      echo "${name#/}: its process has capabilities ($(grep CapEff <<<"$status"))"
+    grep -qE '^NoNewPrivs:[[:space:]]*1' <<<"$status" || echo "${name#/}: NoNewPrivs not set"
+  fi
+  return 0
+}
 t=$(date +%s.%N)
-compose run --rm -T runner | tee "${work}/runner.log"
-log "experiment through the runner in $(elapsed "$t") s"
+checked=0
+: >"${work}/hardening"
+for c in $(docker ps -q --filter "label=com.docker.compose.project=${project}"); do
+  hardening "$c" >>"${work}/hardening"
+  checked=$((checked + 1))
+done
+if [ -s "${work}/hardening" ] || [ "$checked" -lt "${#services[@]}" ]; then
+  echo "e2e: FAIL: the containers are not hardened as compose.yaml should make them" \
+       "(${checked} checked):"
+  cat "${work}/hardening"
+  exit 1
+fi
+log "hardening: ${checked} service containers non-root, CapDrop ALL, no CapAdd," \
+    "no-new-privileges, read-only root, memory and pids limits ($(elapsed "$t") s)"
+
+# Real packet delay with no capability in any service: deploy/netem.sh's helper container
+# (NET_ADMIN, in satellite_link's network namespace) applies tc netem, or where the kernel has
+# no sch_netem its NFQUEUE stand-in takes over after tc's "unknown qdisc" (which the kernel
+# says only to a caller that has NET_ADMIN: without it, "Operation not permitted").
+# The stand-in needs root on the host (nsenter): with only access to a Docker engine, skipped.
+t=$(date +%s.%N)
+if [ "$(id -u)" -ne 0 ] && [ -z "$SUDO" ]; then
+  log "netem: not checked (not root, no sudo: deploy/netem.sh's NFQUEUE way needs root)"
+else
+  netem_out="$($SUDO "${root}/deploy/netem.sh" apply --project "$project" --delay 5ms 2>&1)" ||
+    { echo "e2e: FAIL: deploy/netem.sh apply:"; echo "$netem_out"; exit 1; }
+  echo "$netem_out"
+  if grep -q "not permitted" <<<"$netem_out" ||
+     ! grep -qE "tc netem delay 5ms|nfqueue delay 5ms" <<<"$netem_out"; then
+    echo "e2e: FAIL: deploy/netem.sh did not delay satellite_link's packets through its helper"
+    exit 1
+  fi
+  $SUDO "${root}/deploy/netem.sh" clear --project "$project"
+  log "netem: applied through the helper and cleared in $(elapsed "$t") s"
+fi
+
+# The experiment, driven through the gRPC client in the one-shot runner (kept until its
+# hardening is checked, then removed).
+t=$(date +%s.%N)
+compose run --name "${project}-runner" -T runner | tee "${work}/runner.log"
+hardening "${project}-runner" >"${work}/hardening"
+docker rm "${project}-runner" >/dev/null
+if [ -s "${work}/hardening" ]; then
+  echo "e2e: FAIL: the runner is not hardened:"; cat "${work}/hardening"; exit 1
+fi
+log "experiment through the runner in $(elapsed "$t") s (runner hardened as the services)"
 
 # The collector, checked from the host through its published gRPC port.
 metrics_target="$(compose port metrics_collector 50051)"

@@ -29,6 +29,10 @@
 // Not a unit test: a plain program that times whole runs (docs/PERFORMANCE.md, "Services: one
 // lockstep step"). Exit status 0 when both targets are met, 1 when one is missed, 2 on errors.
 
+#include <CLI/CLI.hpp>
+#include <limits>
+
+#include "command_line.hpp"
 #include "lockstep/common.hpp"
 #include "lockstep/deployments.hpp"
 #include "lockstep/hops.hpp"
@@ -142,70 +146,72 @@ struct Options {
   bool trivial = true;
   bool hops = true;
   std::vector<std::string> overrides;
+  // This program as a child of its own set-ups (hidden options).
+  std::vector<std::string> echo;             // DOMAIN PROFILE: echo samples back (hops.hpp)
+  std::vector<std::string> trivial_station;  // G DOMAIN: one trivial station
 };
 
-constexpr const char* kUsage =
-    R"(usage: lockstep_bench [--couav PATH] [--method M] [--episodes N] [--repetitions R]
-                      [--train-episodes E] [--only embedded|processes] [--stations agents|trivial]
-                      [--no-hops] [--set KEY=VALUE]...
-  --couav PATH        the couav binary of the processes set-up (default: ../bin/couav next to
-                      this program)
-  --method M          a distributed method (default couav-pro), its stations in evaluation
-  --episodes N        evaluation episodes per run (default 10, about 55 steps each)
-  --repetitions R     runs of each set-up, interleaved (default 3)
-  --train-episodes E  episodes of the CoUAV-Pro training run that measures the middleware's
-                      share of a run (default 10; 0: none)
-  --only S            one services set-up only
-  --stations S        only the method's station agents, or only trivial stations
-  --no-hops           skip the round-trip floor (one sample through DDS and back)
-  --set KEY=VALUE     configuration override, as couav --set (every set-up gets it)
-)";
+constexpr const char* kDescription =
+    "lockstep_bench: one lockstep step of the services (4 stations), in one process and across\n"
+    "processes, against the middleware-free core (docs/PERFORMANCE.md). Exit status 0 when\n"
+    "both targets are met, 1 when one is missed, 2 on errors.";
 
-Options parse(int argc, char** argv) {
-  Options o;
+void add_options(CLI::App& app, Options& o, std::string& only, std::string& stations) {
+  using couav::cli::add_number_option;
+  constexpr int kMax = std::numeric_limits<int>::max();
+  app.add_option("--couav", o.couav,
+                 "the couav binary of the processes set-up (default: ../bin/couav\n"
+                 "next to this program)")
+      ->type_name("PATH");
+  app.add_option("--method", o.method,
+                 "a distributed method (default couav-pro), its stations in\nevaluation")
+      ->type_name("M");
+  add_number_option(app, "--episodes", o.episodes, 1, kMax,
+                    "evaluation episodes per run (default 10, about 55 steps each)");
+  add_number_option(app, "--repetitions", o.repetitions, 1, kMax,
+                    "runs of each set-up, interleaved (default 3)");
+  add_number_option(app, "--train-episodes", o.train_episodes, 0, kMax,
+                    "episodes of the CoUAV-Pro training run that measures the\n"
+                    "middleware's share of a run (default 10; 0: none)")
+      ->type_name("E");
+  app.add_option("--only", only, "one services set-up only")
+      ->type_name("embedded|processes")
+      ->check(CLI::IsMember({"embedded", "processes"}).description(""));
+  app.add_option("--stations", stations,
+                 "only the method's station agents, or only trivial stations")
+      ->type_name("agents|trivial")
+      ->check(CLI::IsMember({"agents", "trivial"}).description(""));
+  app.add_flag_callback(
+      "--no-hops", [&o] { o.hops = false; },
+      "skip the round-trip floor (one sample through DDS and back)");
+  app.add_option("--set", o.overrides,
+                 "configuration override, as couav --set (every set-up gets it)")
+      ->type_name("KEY=VALUE")
+      ->allow_extra_args(false);
+  app.add_option("--echo", o.echo)->expected(2)->group("");
+  app.add_option("--trivial-station", o.trivial_station)->expected(2)->group("");
+}
+
+// The options of `argv`, or the exit status to end with (after --help or a usage error).
+std::optional<int> parse(int argc, char** argv, Options& o) {
   o.self = std::filesystem::absolute(argv[0]).string();
   o.couav = (std::filesystem::path(o.self).parent_path() / ".." / "bin" / "couav").string();
-  for (int i = 1; i < argc; ++i) {
-    const std::string flag = argv[i];
-    auto value = [&]() -> std::string {
-      if (i + 1 >= argc) throw std::invalid_argument(flag + ": missing value");
-      return argv[++i];
-    };
-    if (flag == "--couav") {
-      o.couav = value();
-    } else if (flag == "--method") {
-      o.method = value();
-    } else if (flag == "--episodes") {
-      o.episodes = std::stoi(value());
-    } else if (flag == "--repetitions") {
-      o.repetitions = std::stoi(value());
-    } else if (flag == "--train-episodes") {
-      o.train_episodes = std::stoi(value());
-    } else if (flag == "--only") {
-      const std::string s = value();
-      o.embedded = s == "embedded";
-      o.processes = s == "processes";
-      if (!o.embedded && !o.processes) throw std::invalid_argument("--only: embedded|processes");
-    } else if (flag == "--stations") {
-      const std::string s = value();
-      o.agents = s == "agents";
-      o.trivial = s == "trivial";
-      if (!o.agents && !o.trivial) throw std::invalid_argument("--stations: agents|trivial");
-    } else if (flag == "--set") {
-      o.overrides.push_back(value());
-    } else if (flag == "--no-hops") {
-      o.hops = false;
-    } else if (flag == "-h" || flag == "--help") {
-      std::cout << kUsage;
-      std::exit(0);
-    } else {
-      throw std::invalid_argument("unknown option " + flag + "\n" + kUsage);
-    }
+  CLI::App app(kDescription, "lockstep_bench");
+  couav::cli::use_conventions(app);
+  std::string only;
+  std::string stations;
+  add_options(app, o, only, stations);
+  const std::vector<std::string_view> args(argv + 1, argv + argc);
+  if (const auto exit = couav::cli::parse_or_exit(app, args, std::cout, std::cerr)) return exit;
+  if (!only.empty()) {
+    o.embedded = only == "embedded";
+    o.processes = only == "processes";
   }
-  if (o.episodes < 1 || o.repetitions < 1 || o.train_episodes < 0) {
-    throw std::invalid_argument("--episodes and --repetitions must be >= 1");
+  if (!stations.empty()) {
+    o.agents = stations == "agents";
+    o.trivial = stations == "trivial";
   }
-  return o;
+  return std::nullopt;
 }
 
 using couav::cli::start_request;
@@ -314,62 +320,55 @@ void print_training_share(const Options& o, const couav::config::Config& cfg,
   std::cout << std::flush;
 }
 
-int run(const Options& o) {
-  couav::config::Config cfg;
-  for (const auto& assignment : o.overrides) couav::config::apply_override(cfg, assignment);
-  couav::config::validate(cfg);
-  const auto& info = couav::methods::method_info(o.method);
-  if (!info.distributed) {
-    throw std::invalid_argument("lockstep_bench: " + info.name +
-                                " is centralised (one central agent, not 4 stations)");
-  }
-  // Domains 226..230, above those of the tests (10..160) and of `couav run` (100..199); a
-  // participant of another program on one of them would show as rounds differing from core.
-  constexpr std::uint32_t kEmbedded = 226, kEmbeddedTrivial = 227, kHops = 228, kProcesses = 229,
-                          kProcessesTrivial = 230;
+// Domains 226..230, above those of the tests (10..160) and of `couav run` (100..199); a
+// participant of another program on one of them would show as rounds differing from core.
+constexpr std::uint32_t kEmbedded = 226, kEmbeddedTrivial = 227, kHops = 228, kProcesses = 229,
+                        kProcessesTrivial = 230;
 
-  std::cout << "lockstep_bench: " << info.name << " in evaluation, " << cfg.world.num_tasks
-            << " tasks, " << cfg.world.num_stations << " stations x " << cfg.world.uavs_per_station
-            << " UAVs, " << o.episodes << " episodes per run, " << o.repetitions
-            << " repetitions, seed " << cfg.seed << ", " << std::thread::hardware_concurrency()
-            << " cores\n"
-            << std::flush;
-  if (o.hops) hops(o.self, cfg, kHops);
-
+// The services set-ups of the options, started.
+std::vector<Setup> start_setups(const Options& o, const couav::config::Config& cfg,
+                                const std::string& method) {
   std::vector<Setup> setups;
   const auto s0 = Clock::now();
   for (const bool trivial : {false, true}) {
     if (trivial ? !o.trivial : !o.agents) continue;
     if (o.embedded) {
-      setups.push_back({"embedded",
-                        trivial,
-                        std::make_unique<Embedded>(cfg, info.name,
-                                                   trivial ? kEmbeddedTrivial : kEmbedded, trivial),
-                        {}});
+      setups.push_back(
+          {"embedded",
+           trivial,
+           std::make_unique<Embedded>(cfg, method, trivial ? kEmbeddedTrivial : kEmbedded, trivial),
+           {}});
     }
     if (o.processes) {
-      setups.push_back({"processes",
-                        trivial,
-                        std::make_unique<Processes>(
-                            o.couav, o.self, o.overrides, info.name, cfg.world.num_stations,
-                            trivial ? kProcessesTrivial : kProcesses, trivial),
-                        {}});
+      setups.push_back(
+          {"processes",
+           trivial,
+           std::make_unique<Processes>(o.couav, o.self, o.overrides, method, cfg.world.num_stations,
+                                       trivial ? kProcessesTrivial : kProcesses, trivial),
+           {}});
     }
   }
   std::cout << "services up in " << fixed(seconds(Clock::now() - s0), 1) << " s\n" << std::flush;
+  return setups;
+}
 
+// The repetitions, interleaved: the cores' reps (by trivial), the set-ups' in `setups`.
+std::map<bool, std::vector<Rep>> play_repetitions(const Options& o,
+                                                  const couav::config::Config& cfg,
+                                                  const std::string& method,
+                                                  std::vector<Setup>& setups) {
   std::map<bool, std::vector<Rep>> core_reps;  // by trivial
   for (int r = 0; r < o.repetitions; ++r) {
     std::map<bool, CoreRun> cores;
     for (const bool trivial : {false, true}) {
       if (trivial ? !o.trivial : !o.agents) continue;
-      cores[trivial] = play_core(cfg, RunSpec{"core", info.name, 0, o.episodes, cfg.seed}, trivial);
+      cores[trivial] = play_core(cfg, RunSpec{"core", method, 0, o.episodes, cfg.seed}, trivial);
       core_reps[trivial].push_back(rep_of(cores[trivial]));
     }
     for (auto& s : setups) {
       const auto request =
           start_request("lockstep-" + s.name + (s.trivial ? "-trivial-" : "-") + std::to_string(r),
-                        info.name, 0, o.episodes, cfg.seed);
+                        method, 0, o.episodes, cfg.seed);
       const ServicesRun services = run_services(*s.deployment, request);
       s.reps.push_back(rep_of(services, cores[s.trivial]));
     }
@@ -382,7 +381,38 @@ int run(const Options& o) {
     }
     std::cout << "\n" << std::flush;
   }
+  return core_reps;
+}
 
+// One set-up's row of the step table; true when it meets its target.
+bool print_setup_row(const Setup& s, const std::vector<Rep>& core, const std::string& stations) {
+  const auto& v = s.reps;
+  std::vector<double> ratio, overhead;
+  int differ = 0;
+  for (std::size_t i = 0; i < v.size(); ++i) {
+    ratio.push_back(v[i].p50 / std::max(core[i].p50, 0.1));
+    overhead.push_back(v[i].p50 - core[i].p50);
+    differ += v[i].differ;
+  }
+  const double target = s.name == "embedded" ? kTargetEmbeddedUs : kTargetProcessesUs;
+  const double p50 = med(v, &Rep::p50);
+  std::cout << "| " << s.name << " | " << stations << " | " << fixed(med(v, &Rep::steps), 0)
+            << " | " << fixed(p50, 1) << " | " << fixed(med(v, &Rep::p90), 1) << " | "
+            << fixed(median(ratio), 0) << " | " << fixed(median(overhead), 1) << " | "
+            << fixed(med(v, &Rep::compute_p50), 1) << " / " << fixed(med(v, &Rep::compute_p90), 1)
+            << " | " << fixed(med(v, &Rep::raw_p50), 1) << " | " << fixed(med(v, &Rep::link_p50), 1)
+            << " | " << fixed(med(v, &Rep::observe_p50), 1) << " | "
+            << fixed(med(v, &Rep::actions_p50), 1) << " | " << fixed(med(v, &Rep::advance_p50), 1)
+            << " | " << fixed(med(v, &Rep::episode_end_mean), 0) << " | "
+            << fixed(med(v, &Rep::cpu_per_step_us), 0) << " | " << differ << " | "
+            << (p50 <= target ? "met" : "MISSED") << " (<= " << fixed(target, 0) << ") |\n";
+  return p50 <= target;
+}
+
+// The step table, core rows first; true when every set-up meets its target.
+bool print_step_table(const Options& o, const std::string& method,
+                      const std::map<bool, std::vector<Rep>>& core_reps,
+                      const std::vector<Setup>& setups) {
   std::cout
       << "\nOne lockstep step, medians over " << o.repetitions
       << " runs of each set-up's per-run quantiles (us; compute = the slowest station's,"
@@ -393,10 +423,8 @@ int run(const Options& o) {
          " core | target |\n"
       << "|---|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---|\n";
   bool met = true;
-  for (const bool trivial : {false, true}) {
-    if (!core_reps.contains(trivial)) continue;
-    const auto& core = core_reps[trivial];
-    const std::string stations = trivial ? "trivial" : info.name + " (eval)";
+  for (const auto& [trivial, core] : core_reps) {
+    const std::string stations = trivial ? "trivial" : method + " (eval)";
     std::cout << "| core (no middleware) | " << stations << " | "
               << fixed(med(core, &Rep::steps), 0) << " | " << fixed(med(core, &Rep::p50), 1)
               << " | " << fixed(med(core, &Rep::p90), 1) << " | 1 | 0 | "
@@ -406,30 +434,7 @@ int run(const Options& o) {
               << fixed(med(core, &Rep::advance_p50), 1) << " | | "
               << fixed(med(core, &Rep::cpu_per_step_us), 0) << " | | |\n";
     for (const auto& s : setups) {
-      if (s.trivial != trivial) continue;
-      const auto& v = s.reps;
-      std::vector<double> ratio, overhead;
-      int differ = 0;
-      for (std::size_t i = 0; i < v.size(); ++i) {
-        ratio.push_back(v[i].p50 / std::max(core[i].p50, 0.1));
-        overhead.push_back(v[i].p50 - core[i].p50);
-        differ += v[i].differ;
-      }
-      const double target = s.name == "embedded" ? kTargetEmbeddedUs : kTargetProcessesUs;
-      const double p50 = med(v, &Rep::p50);
-      met = met && p50 <= target;
-      std::cout << "| " << s.name << " | " << stations << " | " << fixed(med(v, &Rep::steps), 0)
-                << " | " << fixed(p50, 1) << " | " << fixed(med(v, &Rep::p90), 1) << " | "
-                << fixed(median(ratio), 0) << " | " << fixed(median(overhead), 1) << " | "
-                << fixed(med(v, &Rep::compute_p50), 1) << " / "
-                << fixed(med(v, &Rep::compute_p90), 1) << " | " << fixed(med(v, &Rep::raw_p50), 1)
-                << " | " << fixed(med(v, &Rep::link_p50), 1) << " | "
-                << fixed(med(v, &Rep::observe_p50), 1) << " | "
-                << fixed(med(v, &Rep::actions_p50), 1) << " | "
-                << fixed(med(v, &Rep::advance_p50), 1) << " | "
-                << fixed(med(v, &Rep::episode_end_mean), 0) << " | "
-                << fixed(med(v, &Rep::cpu_per_step_us), 0) << " | " << differ << " | "
-                << (p50 <= target ? "met" : "MISSED") << " (<= " << fixed(target, 0) << ") |\n";
+      if (s.trivial == trivial) met = print_setup_row(s, core, stations) && met;
     }
   }
   std::cout << "per-run step p50:";
@@ -444,7 +449,28 @@ int run(const Options& o) {
     std::cout << "]";
   }
   std::cout << "\n" << std::flush;
+  return met;
+}
 
+int run(const Options& o) {
+  couav::config::Config cfg;
+  for (const auto& assignment : o.overrides) couav::config::apply_override(cfg, assignment);
+  couav::config::validate(cfg);
+  const auto& info = couav::methods::method_info(o.method);
+  if (!info.distributed) {
+    throw std::invalid_argument("lockstep_bench: " + info.name +
+                                " is centralised (one central agent, not 4 stations)");
+  }
+  std::cout << "lockstep_bench: " << info.name << " in evaluation, " << cfg.world.num_tasks
+            << " tasks, " << cfg.world.num_stations << " stations x " << cfg.world.uavs_per_station
+            << " UAVs, " << o.episodes << " episodes per run, " << o.repetitions
+            << " repetitions, seed " << cfg.seed << ", " << std::thread::hardware_concurrency()
+            << " cores\n"
+            << std::flush;
+  if (o.hops) hops(o.self, cfg, kHops);
+  std::vector<Setup> setups = start_setups(o, cfg, info.name);
+  const auto core_reps = play_repetitions(o, cfg, info.name, setups);
+  const bool met = print_step_table(o, info.name, core_reps, setups);
   if (o.train_episodes > 0 && o.agents) print_training_share(o, cfg, setups);
   return met ? 0 : 1;
 }
@@ -452,15 +478,19 @@ int run(const Options& o) {
 }  // namespace
 
 int main(int argc, char** argv) {
+  using couav::cli::parse_number;
   try {
-    if (argc == 4 && std::string(argv[1]) == "--echo") {
-      return echo(static_cast<std::uint32_t>(std::stoul(argv[2])), argv[3]);
+    Options o;
+    if (const auto exit = parse(argc, argv, o)) return *exit;
+    if (!o.echo.empty()) {
+      return echo(parse_number<std::uint32_t>(o.echo[0], "--echo", 0, 232), o.echo[1]);
     }
-    if (argc == 4 && std::string(argv[1]) == "--trivial-station") {
-      return trivial_station_process(std::stoi(argv[2]),
-                                     static_cast<std::uint32_t>(std::stoul(argv[3])));
+    if (!o.trivial_station.empty()) {
+      return trivial_station_process(
+          parse_number<int>(o.trivial_station[0], "--trivial-station", -1, 255),
+          parse_number<std::uint32_t>(o.trivial_station[1], "--trivial-station", 0, 232));
     }
-    return run(parse(argc, argv));
+    return run(o);
   } catch (const std::exception& e) {
     std::cerr << "lockstep_bench: " << e.what() << "\n";
     return 2;

@@ -4,13 +4,17 @@
 // scale (16 UAVs, 110/150/170 tasks), where no optimum is known: mean objective, collection and
 // completion rates per method. Deterministic (iteration caps, no clocks): the same build prints
 // the same tables, except the planning times. Usage: planners_gaps [seeds]  (default 10)
+#include <CLI/CLI.hpp>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
-#include <cstdlib>
+#include <iostream>
+#include <limits>
 #include <string>
+#include <string_view>
 #include <vector>
 
+#include "command_line.hpp"
 #include "couav/planners/alns.hpp"
 #include "couav/planners/baselines.hpp"
 #include "couav/planners/genetic.hpp"
@@ -115,11 +119,13 @@ void print_scale(int seeds) {
 }  // namespace
 
 int main(int argc, char** argv) {
-  const int seeds = argc > 1 ? std::atoi(argv[1]) : 10;
-  if (seeds < 1) {
-    std::fprintf(stderr, "usage: planners_gaps [seeds >= 1]\n");
-    return 2;
-  }
+  CLI::App app("planners_gaps: the optimality-gap tables of docs/PLANNERS.md", "planners_gaps");
+  couav::cli::use_conventions(app);
+  int seeds = 10;
+  couav::cli::add_number_option(app, "seeds", seeds, 1, std::numeric_limits<int>::max(),
+                                "seeds 1..N of every mean (default 10)");
+  const std::vector<std::string_view> args(argv + 1, argv + argc);
+  if (const auto exit = couav::cli::parse_or_exit(app, args, std::cout, std::cerr)) return *exit;
   std::printf("planners_gaps: objective in the world and %% gap to the MILP optimum, seeds 1..%d\n",
               seeds);
   print_family(12, 35e3, seeds);  // selective: not every task fits the batteries

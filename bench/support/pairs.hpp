@@ -16,18 +16,23 @@
 
 #include <valgrind/callgrind.h>
 
+#include <CLI/CLI.hpp>
 #include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
+#include <filesystem>
 #include <functional>
 #include <iostream>
+#include <limits>
 #include <map>
 #include <regex>
 #include <string>
+#include <string_view>
 #include <vector>
 
+#include "command_line.hpp"
 #include "couav/config/config.hpp"
 #include "couav/world/scenario.hpp"
 
@@ -202,61 +207,45 @@ struct Options {
   bool serve = false;
 };
 
-inline int usage(const char* program, int status) {
-  (status == 0 ? std::cout : std::cerr)
-      << "usage: " << program
-      << " [--pairs N] [--batch-ms MS] [--warmup-ms MS] [--filter REGEX] [--json FILE]\n"
-         "       [--callgrind] [--list] [--serve]\n"
-         "  Times each kernel against the reference kernel in pairs and prints the median of\n"
-         "  the per-pair ratios with its spread (docs/PERFORMANCE.md). --callgrind counts\n"
-         "  instructions instead (run it under valgrind; bench/callgrind_gate.py does).\n"
-         "  --serve reads lines 'KERNEL N' on stdin and answers each with the measured seconds\n"
-         "  of N iterations, so that another program (bench/rl_vs_pytorch.py) can pair its own\n"
-         "  run with this one's.\n";
-  return status;
+inline constexpr const char* kHarnessHelp =
+    "Times each kernel against the reference kernel in pairs and prints the median of the\n"
+    "per-pair ratios with its spread (docs/PERFORMANCE.md).";
+
+/// The harness's options on `app` (`o` holds the program's defaults); batch_ms and warmup_ms
+/// receive --batch-ms and --warmup-ms.
+inline void add_options(CLI::App& app, Options& o, double& batch_ms, double& warmup_ms) {
+  couav::cli::add_number_option(app, "--pairs", o.pairs, 1, std::numeric_limits<int>::max(),
+                                "pairs per kernel (default " + std::to_string(o.pairs) + ")");
+  app.add_option("--batch-ms", batch_ms, "length of one batch of a pair (default 10)")
+      ->type_name("MS");
+  app.add_option("--warmup-ms", warmup_ms, "each kernel's warm-up (default 300)")->type_name("MS");
+  app.add_option("--filter", o.filter, "only the kernels whose name matches")->type_name("REGEX");
+  app.add_option("--json", o.json, "also write the ratios to FILE")->type_name("FILE");
+  app.add_flag("--callgrind", o.callgrind,
+               "count instructions instead (run it under valgrind;\n"
+               "bench/callgrind_gate.py does)");
+  app.add_flag("--list", o.list, "print the kernels' names and exit");
+  app.add_flag("--serve", o.serve,
+               "read lines 'KERNEL N' on stdin and answer each with the measured\n"
+               "seconds of N iterations, so that another program\n"
+               "(bench/rl_vs_pytorch.py) can pair its own run with this one's");
 }
 
+/// Parses argv into `o`: false when the program should end with `status` (0 after --help, 2
+/// after a usage error).
 inline bool parse(int argc, char** argv, Options& o, int& status) {
-  for (int i = 1; i < argc; ++i) {
-    const std::string a = argv[i];
-    auto value = [&]() -> std::string {
-      if (i + 1 >= argc) throw std::invalid_argument(a + " needs a value");
-      return argv[++i];
-    };
-    try {
-      if (a == "--pairs") {
-        o.pairs = std::stoi(value());
-      } else if (a == "--batch-ms") {
-        o.batch_s = std::stod(value()) / 1e3;
-      } else if (a == "--warmup-ms") {
-        o.warmup_s = std::stod(value()) / 1e3;
-      } else if (a == "--filter") {
-        o.filter = value();
-      } else if (a == "--json") {
-        o.json = value();
-      } else if (a == "--callgrind") {
-        o.callgrind = true;
-      } else if (a == "--list") {
-        o.list = true;
-      } else if (a == "--serve") {
-        o.serve = true;
-      } else if (a == "--help" || a == "-h") {
-        status = usage(argv[0], 0);
-        return false;
-      } else {
-        throw std::invalid_argument("unknown option " + a);
-      }
-    } catch (const std::exception& e) {
-      std::cerr << argv[0] << ": " << e.what() << '\n';
-      status = usage(argv[0], 2);
-      return false;
-    }
-  }
-  if (o.pairs < 1) {
-    std::cerr << argv[0] << ": --pairs must be at least 1\n";
-    status = 2;
+  CLI::App app(kHarnessHelp, std::filesystem::path(argv[0]).filename().string());
+  couav::cli::use_conventions(app);
+  double batch_ms = o.batch_s * 1e3;
+  double warmup_ms = o.warmup_s * 1e3;
+  add_options(app, o, batch_ms, warmup_ms);
+  const std::vector<std::string_view> args(argv + 1, argv + argc);
+  if (const auto exit = couav::cli::parse_or_exit(app, args, std::cout, std::cerr)) {
+    status = *exit;
     return false;
   }
+  o.batch_s = batch_ms / 1e3;
+  o.warmup_s = warmup_ms / 1e3;
   return true;
 }
 

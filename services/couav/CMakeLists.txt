@@ -1,10 +1,17 @@
 # The `couav` command line: the in-process commands (simulate, train, calibrate, config), the
 # services (one command each), the embedded default (`run`), experiments, and the gRPC client
 # (`ctl`), which is also built alone as `couavctl` (no torch: it starts in milliseconds).
+
+# What every command line shares (couav, couavctl, the benchmarks): the usage error and CLI11.
+add_library(couav_command_line command_line.cpp)
+add_library(couav::command_line ALIAS couav_command_line)
+target_include_directories(couav_command_line PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(couav_command_line PUBLIC CLI11::CLI11 PRIVATE couav::warnings)
+
 add_library(couav_ctl control_client.cpp ctl.cpp progress.cpp service_options.cpp)
 add_library(couav::ctl ALIAS couav_ctl)
 target_include_directories(couav_ctl PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
-target_link_libraries(couav_ctl PUBLIC couav::control_proto couav::config
+target_link_libraries(couav_ctl PUBLIC couav::control_proto couav::config couav::command_line
   PRIVATE couav::warnings couav::transport)
 
 add_library(couav_cli cli.cpp services_cli.cpp embedded.cpp experiment.cpp

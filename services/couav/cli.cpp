@@ -1,5 +1,7 @@
 #include "cli.hpp"
 
+#include <CLI/CLI.hpp>
+#include <functional>
 #include <limits>
 #include <memory>
 #include <ostream>
@@ -7,54 +9,29 @@
 #include <string>
 #include <vector>
 
+#include "command_line.hpp"
 #include "couav/agents/training.hpp"
 #include "couav/config/loader.hpp"
 #include "couav/methods/methods.hpp"
 #include "couav/planners/baselines.hpp"
 #include "couav/util/table.hpp"
 #include "couav/world/policy.hpp"
+#include "ctl.hpp"
 #include "experiment.hpp"
-#include "service_options.hpp"
 #include "services_cli.hpp"
 
 namespace couav::cli {
 namespace {
 
-constexpr std::string_view kUsage = R"(usage: couav <command> [options]
+constexpr const char* kDescription =
+    "couav: the services of the paper's system, the embedded default (run), experiments, and\n"
+    "the in-process tools.";
 
-commands:
-  run        the embedded default: every service in one process over DDS and gRPC, a training
-             and evaluation run of a method, then its results table (`couav run --help`)
-  fleet_sim, station_agent, satellite_link, metrics_collector
-             start one service; `couav ctl` calls their control RPCs (`couav ctl --help`)
-  experiment run an experiment preset (quickstart, paper, latency-sweep) or plan through the
-             services, write results/<run-id>/ and its report (`couav experiment --help`)
-  simulate   simulate rounds with a baseline policy in this process and print the round metrics
-  train      train a learning method (couav-pro, masac, sac, dqn) in one process, with
-             per-episode metrics and checkpoints, then evaluate it on unseen scenarios
-  calibrate  collection and completion rates of RND and greedy at 110, 150, 170 tasks, and
-             greedy's collection rate as the flight battery varies (docs/CALIBRATION.md)
-  config     print the effective configuration as YAML (defaults, file and --set applied)
+constexpr const char* kFooter =
+    "`couav <command> --help` lists a command's options; docs/SERVICES.md, docs/EXPERIMENTS.md.\n";
 
-options (simulate, calibrate, train, config):
-  --config FILE     YAML configuration (see docs/CONFIGURATION.md); defaults are Table I
-  --set KEY=VALUE   override one key, e.g. --set world.num_tasks=150 (repeatable)
-options (config):
-  --keys-table      print the table of every key (docs/CONFIGURATION.md) instead
-options (simulate):
-  --policy NAME     any method: greedy (default), rnd, ga, alns, or a learner (untrained)
-  --rounds N        number of rounds (default 5; calibrate: 20); round r uses seed `seed + r`
-options (train):
-  --method NAME       couav-pro (default), masac, sac or dqn
-  --episodes N        training episodes (default rl.episodes, 400)
-  --checkpoint FILE   save the learner here (atomically) every 10 episodes and at the end
-  --resume            continue from --checkpoint (its episode count) instead of starting anew
-  --eval-rounds N     evaluation rounds on unseen scenarios afterwards (default 20)
-  -h, --help        this help
-)";
-
+// The options of simulate, calibrate, train and config (each takes its own).
 struct Options {
-  std::string command;
   std::string config_file;
   std::vector<std::string> overrides;
   std::string policy = "greedy";
@@ -66,49 +43,6 @@ struct Options {
   int eval_rounds = 20;
   int rounds = 0;  // 0: the command's default
 };
-
-int parse_positive(std::string_view text, std::string_view flag) {
-  return parse_number<int>(text, flag, 1, std::numeric_limits<int>::max());
-}
-
-Options parse(std::span<const std::string_view> args) {
-  Options options;
-  if (args.empty()) throw UsageError("missing command");
-  options.command = args[0];
-  for (std::size_t i = 1; i < args.size(); ++i) {
-    const std::string_view flag = args[i];
-    auto value = [&]() -> std::string_view {
-      if (i + 1 >= args.size()) throw UsageError(std::string(flag) + ": missing value");
-      return args[++i];
-    };
-    if (flag == "-h" || flag == "--help") {
-      options.command = "help";
-    } else if (flag == "--config") {
-      options.config_file = value();
-    } else if (flag == "--set") {
-      options.overrides.emplace_back(value());
-    } else if (flag == "--method") {
-      options.method = value();
-    } else if (flag == "--episodes") {
-      options.episodes = parse_positive(value(), flag);
-    } else if (flag == "--checkpoint") {
-      options.checkpoint = value();
-    } else if (flag == "--resume") {
-      options.resume = true;
-    } else if (flag == "--eval-rounds") {
-      options.eval_rounds = parse_positive(value(), flag);
-    } else if (flag == "--keys-table") {
-      options.keys_table = true;
-    } else if (flag == "--policy") {
-      options.policy = value();
-    } else if (flag == "--rounds") {
-      options.rounds = parse_positive(value(), flag);
-    } else {
-      throw UsageError("unknown option '" + std::string(flag) + "'");
-    }
-  }
-  return options;
-}
 
 config::Config load(const Options& options) {
   config::Config cfg = options.config_file.empty() ? config::Config{}
@@ -222,8 +156,7 @@ int train_method(const Options& options, std::ostream& out) {
   const agents::Method method = agents::parse_method(options.method);
   agents::Learner learner(method, cfg, cfg.seed);
   int first = 0;
-  if (options.resume) {
-    if (options.checkpoint.empty()) throw UsageError("--resume needs --checkpoint FILE");
+  if (options.resume) {  // the command line gives --checkpoint with it
     learner.load(options.checkpoint);
     first = static_cast<int>(learner.stats().episodes);
     out << "resumed " << options.checkpoint << " after episode " << first << '\n';
@@ -253,18 +186,18 @@ int train_method(const Options& options, std::ostream& out) {
   return 0;
 }
 
-int run_rounds(Options options, std::ostream& out) {
-  if (options.rounds == 0) options.rounds = 5;
+int run_rounds(const Options& options, std::ostream& out) {
+  const int rounds = options.rounds > 0 ? options.rounds : 5;
   const config::Config cfg = load(options);
   auto policy = make_policy(options.policy, cfg);
   world::World world(cfg, world::WorldOptions{.information = policy->information()});
   out << "couav simulate: policy " << policy->name() << ", " << cfg.world.num_tasks << " tasks, "
       << cfg.world.num_stations * cfg.world.uavs_per_station << " UAVs, seed " << cfg.seed << ", "
-      << options.rounds << " rounds\n\n";
+      << rounds << " rounds\n\n";
   util::TextTable table({"round", "reward", "collect", "complete", "time_s", "energy_kJ", "util",
                          "dup", "enc", "steps"});
   world::RoundMetrics sum;
-  for (int r = 0; r < options.rounds; ++r) {
+  for (int r = 0; r < rounds; ++r) {
     const auto m = world::run_round(world, *policy, cfg.seed + static_cast<std::uint64_t>(r));
     table.add_row({std::to_string(r), util::format_fixed(m.average_reward, 3),
                    util::format_fixed(m.collection_rate, 3),
@@ -280,7 +213,7 @@ int run_rounds(Options options, std::ostream& out) {
     sum.energy_per_uav_j += m.energy_per_uav_j;
     sum.uav_utilisation += m.uav_utilisation;
   }
-  const double n = options.rounds;
+  const double n = rounds;
   table.add_row({"mean", util::format_fixed(sum.average_reward / n, 3),
                  util::format_fixed(sum.collection_rate / n, 3),
                  util::format_fixed(sum.completion_rate / n, 3),
@@ -291,43 +224,113 @@ int run_rounds(Options options, std::ostream& out) {
   return 0;
 }
 
+int print_config(const Options& options, std::ostream& out) {
+  out << (options.keys_table ? config::keys_markdown_table() : config::dump_yaml(load(options)));
+  return 0;
+}
+
+// The in-process commands' errors: a bad name (method, policy) is a usage error too.
+int run_in_process(const std::string& name, std::ostream& err, const std::function<int()>& body) {
+  return run_reporting_errors(name, err, [&] {
+    try {
+      return body();
+    } catch (const std::invalid_argument& e) {
+      err << name << ": " << e.what() << '\n';
+      return kUsageExitStatus;
+    } catch (const config::ConfigError& e) {
+      err << name << ": configuration error: " << e.what() << '\n';
+      return 1;
+    }
+  });
+}
+
+using InProcessBody = int (*)(const Options&, std::ostream&);
+
+CLI::App* add_in_process(CLI::App& couav, const std::string& name, const std::string& description,
+                         Options& options, InProcessBody body, std::vector<Command>& commands) {
+  CLI::App* app = couav.add_subcommand(name, description);
+  add_config_options(*app, options.config_file, options.overrides);
+  commands.push_back({app, [&options, body, name](std::ostream& out, std::ostream& err) {
+                        return run_in_process("couav " + name, err,
+                                              [&] { return body(options, out); });
+                      }});
+  return app;
+}
+
+void add_in_process_commands(CLI::App& couav, Options& o, std::vector<Command>& commands) {
+  constexpr int kMax = std::numeric_limits<int>::max();
+  CLI::App* simulate =
+      add_in_process(couav, "simulate",
+                     "simulate rounds with a baseline policy in this process and print\n"
+                     "the round metrics",
+                     o, run_rounds, commands);
+  simulate
+      ->add_option("--policy", o.policy,
+                   "any method: greedy (default), rnd, ga, alns, or a learner\n"
+                   "(untrained)")
+      ->type_name("NAME");
+  add_number_option(*simulate, "--rounds", o.rounds, 1, kMax,
+                    "number of rounds (default 5); round r uses seed `seed + r`");
+  CLI::App* train =
+      add_in_process(couav, "train",
+                     "train a learning method (couav-pro, masac, sac, dqn) in one\n"
+                     "process, with per-episode metrics and checkpoints, then evaluate\n"
+                     "it on unseen scenarios",
+                     o, train_method, commands);
+  train->add_option("--method", o.method, "couav-pro (default), masac, sac or dqn")
+      ->type_name("NAME");
+  add_number_option(*train, "--episodes", o.episodes, 1, kMax,
+                    "training episodes (default rl.episodes, 400)");
+  auto* checkpoint =
+      train
+          ->add_option("--checkpoint", o.checkpoint,
+                       "save the learner here (atomically) every 10 episodes and at\n"
+                       "the end")
+          ->type_name("FILE");
+  train->add_flag("--resume", o.resume, "continue from --checkpoint (its episode count)")
+      ->needs(checkpoint);
+  add_number_option(*train, "--eval-rounds", o.eval_rounds, 1, kMax,
+                    "evaluation rounds on unseen scenarios afterwards (default 20)");
+  CLI::App* calibrate_app =
+      add_in_process(couav, "calibrate",
+                     "collection and completion rates of RND and greedy at 110, 150 and\n"
+                     "170 tasks, and greedy's as the batteries vary\n"
+                     "(docs/CALIBRATION.md)",
+                     o, calibrate, commands);
+  add_number_option(*calibrate_app, "--rounds", o.rounds, 1, kMax,
+                    "rounds per mean (default 20); round r uses seed `seed + r`");
+  CLI::App* config =
+      add_in_process(couav, "config",
+                     "print the effective configuration as YAML (defaults, file and\n"
+                     "--set applied)",
+                     o, print_config, commands);
+  config->add_flag("--keys-table", o.keys_table,
+                   "print the table of every key (docs/CONFIGURATION.md) instead");
+}
+
 }  // namespace
 
 int run_command_line(std::span<const std::string_view> args, std::ostream& out, std::ostream& err) {
-  if (!args.empty() && (args[0] == "-h" || args[0] == "--help" || args[0] == "help")) {
-    out << kUsage;
-    return 0;
+  CLI::App couav(kDescription, "couav");
+  use_conventions(couav);
+  couav.require_subcommand(1);
+  std::vector<Command> commands = add_service_commands(couav);
+  commands.push_back(add_ctl_command(couav));
+  commands.push_back(add_experiment_command(couav));
+  Options options;
+  add_in_process_commands(couav, options, commands);
+  CLI::App* help = couav.add_subcommand("help", "this list of commands (as couav --help)");
+  commands.push_back({help, [&couav](std::ostream& o, std::ostream&) {
+                        o << couav.get_formatter()->make_help(&couav, "couav",
+                                                              CLI::AppFormatMode::Normal);
+                        return 0;
+                      }});
+  couav.footer(kFooter);  // after the subcommands, which would inherit it
+  if (const auto exit = parse_or_exit(couav, args, out, err)) return *exit;
+  for (const auto& command : commands) {
+    if (command.app->parsed()) return command.run(out, err);
   }
-  if (!args.empty() && is_service_command(args[0])) return run_service_command(args, out, err);
-  if (!args.empty() && args[0] == "experiment") return experiment_command(args, out, err);
-  try {
-    const Options options = parse(args);
-    if (options.command == "help") {
-      out << kUsage;
-      return 0;
-    }
-    if (options.command == "simulate") return run_rounds(options, out);
-    if (options.command == "calibrate") return calibrate(options, out);
-    if (options.command == "train") return train_method(options, out);
-    if (options.command == "config") {
-      out << (options.keys_table ? config::keys_markdown_table()
-                                 : config::dump_yaml(load(options)));
-      return 0;
-    }
-    throw UsageError("unknown command '" + options.command + "'");
-  } catch (const UsageError& e) {
-    err << "couav: " << e.what() << "\n\n" << kUsage;
-    return 2;
-  } catch (const std::invalid_argument& e) {
-    err << "couav: " << e.what() << '\n';
-    return 2;
-  } catch (const config::ConfigError& e) {
-    err << "couav: configuration error: " << e.what() << '\n';
-    return 1;
-  } catch (const std::exception& e) {
-    err << "couav: " << e.what() << '\n';
-    return 1;
-  }
+  return usage_error_exit("couav", "missing command", err);
 }
 
 }  // namespace couav::cli

@@ -6,9 +6,11 @@
 #include <span>
 #include <string_view>
 
+#include "command_line.hpp"
+
 namespace couav::cli {
 
-/// The verbs of `couav ctl`, for its usage and for `couav run --help`.
+/// The verbs of `couav ctl`, for its help and for `couav run --help`.
 inline constexpr std::string_view kCtlVerbsHelp =
     R"(ctl verbs (--target HOST:PORT of the service):
   health | state | configure [--config F] [--set K=V] (reconfigure and activate) | activate |
@@ -23,5 +25,8 @@ inline constexpr std::string_view kCtlVerbsHelp =
 
 /// args[0] is "ctl" (or the program name); returns the exit code.
 int ctl_main(std::span<const std::string_view> args, std::ostream& out, std::ostream& err);
+
+/// Adds `ctl` to the `couav` command line.
+Command add_ctl_command(CLI::App& couav);
 
 }  // namespace couav::cli

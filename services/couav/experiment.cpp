@@ -1,9 +1,11 @@
-// `couav experiment`: options, which units to run (resuming complete ones), running them on
+// `couav experiment`: its command line, which units to run (resuming complete ones), running them
+// on
 // --jobs threads, and gathering their files into the results folder.
 #include "experiment.hpp"
 
 #include <unistd.h>
 
+#include <CLI/CLI.hpp>
 #include <algorithm>
 #include <atomic>
 #include <chrono>
@@ -12,6 +14,7 @@
 #include <filesystem>
 #include <iostream>
 #include <limits>
+#include <memory>
 #include <mutex>
 #include <set>
 #include <sstream>
@@ -19,12 +22,12 @@
 #include <thread>
 
 #include "build_info.hpp"
+#include "command_line.hpp"
 #include "couav/config/loader.hpp"
 #include "couav/util/files.hpp"
 #include "couav/util/table.hpp"
 #include "experiment_unit.hpp"
 #include "process.hpp"
-#include "service_options.hpp"
 
 #ifndef COUAV_SOURCE_DIR
 #define COUAV_SOURCE_DIR "."
@@ -34,10 +37,11 @@ namespace couav::cli {
 namespace fs = std::filesystem;
 namespace {
 
-constexpr std::string_view kUsage =
-    R"(usage: couav experiment (--preset NAME | --plan FILE) [options]
+constexpr const char* kDescription =
+    "run an experiment preset or plan through the services, write\n"
+    "results/<run-id>/ and its report; rerunning resumes it";
 
-presets:
+constexpr const char* kPresetsHelp = R"(presets:
   quickstart     CoUAV-Pro, SAC, MASAC, DQN (60 training episodes), GA, RND and the ALNS
                  references (the §IV objective's and the reward's) at |Tk| = 110, 10 evaluation
                  episodes each, and the MILP gaps on 5 small instances (about two minutes)
@@ -48,19 +52,6 @@ presets:
   paper-quick    the paper preset at |Tk| = 110 only, with 3 seeds
   latency-sweep  CoUAV-Pro under the GEO, MEO and LEO link profiles, loss 0 / 10 / 30 % (GEO) and
                  T0 in {1, 5, 10, 20, 50} (GEO), with MASAC (no link) and SAC (every step)
-
-options:
-  --results DIR        where results/<run-id> goes (default results)
-  --run-id ID          default: the preset's or plan's name; rerunning resumes it
-  --episodes N         override every learner's training episodes
-  --eval-episodes N    override every unit's evaluation episodes
-  --seeds N            train every learner with seeds 1..N, N <= 1000 (default: the
-                       preset's or plan's)
-  --jobs N             units run at once (1..64), each with its own services and DDS
-                       domain (default: the number of cores); the results do not depend on it
-  --config FILE, --set KEY=VALUE   base configuration of every unit
-  --no-report          do not run scripts/report afterwards
-  --quiet              no progress line
 )";
 
 struct Options {
@@ -81,50 +72,29 @@ struct Options {
 // Each running unit leases a DDS domain of its own (ids 100..232).
 constexpr int kMaxJobs = 64;
 
-int parse_count(std::string_view text, std::string_view flag, int min = 0) {
-  return parse_number<int>(text, flag, min, std::numeric_limits<int>::max());
-}
-
-Options parse(std::span<const std::string_view> args) {
-  Options o;
-  for (std::size_t i = 1; i < args.size(); ++i) {
-    const std::string_view flag = args[i];
-    auto value = [&]() -> std::string {
-      if (i + 1 >= args.size()) throw UsageError(std::string(flag) + ": missing value");
-      return std::string(args[++i]);
-    };
-    if (flag == "--preset") {
-      o.preset = value();
-    } else if (flag == "--plan") {
-      o.plan_file = value();
-    } else if (flag == "--results") {
-      o.results = value();
-    } else if (flag == "--run-id") {
-      o.run_id = value();
-    } else if (flag == "--episodes") {
-      o.episodes = parse_count(value(), flag);
-    } else if (flag == "--eval-episodes") {
-      o.eval_episodes = parse_count(value(), flag);
-    } else if (flag == "--seeds") {
-      o.seeds = parse_number<int>(value(), flag, 1, 1000);  // as a plan file's seeds
-    } else if (flag == "--jobs") {
-      o.jobs = parse_number<int>(value(), flag, 1, kMaxJobs);
-    } else if (flag == "--config") {
-      o.config_file = value();
-    } else if (flag == "--set") {
-      o.overrides.push_back(value());
-    } else if (flag == "--no-report") {
-      o.report = false;
-    } else if (flag == "--quiet") {
-      o.quiet = true;
-    } else if (flag == "-h" || flag == "--help") {
-      throw UsageError("");
-    } else {
-      throw UsageError("unknown option '" + std::string(flag) + "'");
-    }
-  }
-  if (o.preset.empty() == o.plan_file.empty()) throw UsageError("give --preset or --plan");
-  return o;
+void add_experiment_options(CLI::App& app, Options& o) {
+  constexpr int kMax = std::numeric_limits<int>::max();
+  app.add_option("--preset", o.preset, "a preset (below)")->type_name("NAME");
+  app.add_option("--plan", o.plan_file, "a plan of one's own (docs/EXPERIMENTS.md)")
+      ->type_name("FILE");
+  app.add_option("--results", o.results, "where results/<run-id> goes (default results)")
+      ->type_name("DIR");
+  app.add_option("--run-id", o.run_id, "default: the preset's or plan's name; rerunning resumes it")
+      ->type_name("ID");
+  add_number_option(app, "--episodes", o.episodes, 0, kMax,
+                    "override every learner's training episodes");
+  add_number_option(app, "--eval-episodes", o.eval_episodes, 0, kMax,
+                    "override every unit's evaluation episodes");
+  add_number_option(app, "--seeds", o.seeds, 1, 1000,  // as a plan file's seeds
+                    "train every learner with seeds 1..N (default: the plan's)");
+  add_number_option(app, "--jobs", o.jobs, 1, kMaxJobs,
+                    "units run at once, each with its own services and DDS domain\n"
+                    "(default: the number of cores); the results do not depend on it");
+  add_config_options(app, o.config_file, o.overrides);
+  app.add_flag_callback(
+      "--no-report", [&o] { o.report = false; }, "do not run scripts/report afterwards");
+  app.add_flag("--quiet", o.quiet, "no progress line");
+  app.footer(kPresetsHelp);
 }
 
 // A unit is complete when its CSVs exist and match the checksums of its .done file.
@@ -323,20 +293,9 @@ int run_report(const fs::path& dir, std::ostream& out, std::ostream& err) {
   return 0;
 }
 
-}  // namespace
-
-int experiment_command(std::span<const std::string_view> args, std::ostream& out,
-                       std::ostream& err) {
-  Options o;
-  try {
-    o = parse(args);
-  } catch (const UsageError& e) {
-    if (std::string(e.what()).empty()) {
-      out << kUsage;
-      return 0;
-    }
-    err << "couav experiment: " << e.what() << "\n\n" << kUsage;
-    return 2;
+int run_experiment(const Options& o, std::ostream& out, std::ostream& err) {
+  if (o.preset.empty() == o.plan_file.empty()) {
+    return usage_error_exit("couav experiment", "give --preset or --plan", err);
   }
   try {
     const ExperimentPlan plan = plan_of(o);
@@ -390,6 +349,27 @@ int experiment_command(std::span<const std::string_view> args, std::ostream& out
     err << "couav experiment: " << e.what() << "\n";
     return 1;
   }
+}
+
+}  // namespace
+
+int experiment_command(std::span<const std::string_view> args, std::ostream& out,
+                       std::ostream& err) {
+  CLI::App app(kDescription, "couav experiment");
+  use_conventions(app);
+  Options o;
+  add_experiment_options(app, o);
+  if (const auto exit = parse_or_exit(app, args.empty() ? args : args.subspan(1), out, err)) {
+    return *exit;
+  }
+  return run_experiment(o, out, err);
+}
+
+Command add_experiment_command(CLI::App& couav) {
+  CLI::App* app = couav.add_subcommand("experiment", kDescription);
+  auto o = std::make_shared<Options>();
+  add_experiment_options(*app, *o);
+  return {app, [o](std::ostream& out, std::ostream& err) { return run_experiment(*o, out, err); }};
 }
 
 }  // namespace couav::cli

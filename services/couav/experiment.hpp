@@ -11,6 +11,8 @@
 #include <string_view>
 #include <vector>
 
+#include "command_line.hpp"
+
 namespace couav::cli {
 
 struct ExperimentUnit {
@@ -53,7 +55,10 @@ ExperimentPlan preset_plan(std::string_view name);
 /// and line.
 ExperimentPlan load_plan(const std::string& path);
 
+/// `couav experiment` alone: args[0] is "experiment"; returns the exit code.
 int experiment_command(std::span<const std::string_view> args, std::ostream& out,
                        std::ostream& err);
+/// Adds `experiment` to the `couav` command line.
+Command add_experiment_command(CLI::App& couav);
 
 }  // namespace couav::cli

@@ -1,26 +1,18 @@
-// The command-line options shared by the service commands and `couav ctl` / `couavctl`.
+// The command-line options of the service commands (`couav run`, `couav fleet_sim`, ...) and of
+// `couav ctl` / `couavctl`, and the CLI11 helpers that add the ones they share to an App.
 #pragma once
 
 #include <cstdint>
 #include <optional>
-#include <span>
-#include <stdexcept>
 #include <string>
-#include <string_view>
 #include <vector>
 
+#include "command_line.hpp"
 #include "couav/config/config.hpp"
 
 namespace couav::cli {
 
-class UsageError : public std::runtime_error {
- public:
-  using std::runtime_error::runtime_error;
-};
-
 struct ServiceOptions {
-  std::string command;
-  std::vector<std::string> positional;
   std::string config_file;
   std::vector<std::string> overrides;
   std::optional<std::uint32_t> domain;
@@ -34,13 +26,16 @@ struct ServiceOptions {
   std::string csv;
   std::string http = "127.0.0.1:9464";
   bool quiet = false;
-  int station = -2;  // -2: not given
+  int station = -1;  // station_agent: -1 when not given
+  bool central = false;
   std::string checkpoint;
   std::string data_dir;  // station_agent, metrics_collector: the folder of files named over RPC
   int step_deadline_ms = 10000;
   int startup_timeout_ms = 30000;
   // ctl
   std::string target;
+  std::string verb;
+  std::string verb_argument;  // checkpoint FILE, restore FILE, mode train|eval, export FILE
   std::string run_id;
   std::string profile;
   std::vector<std::string> fields;
@@ -48,12 +43,20 @@ struct ServiceOptions {
   std::string phase;
   std::string source;
   int scale = 0;
-  bool help = false;
 };
 
-template <class T>
-T parse_number(std::string_view text, std::string_view flag, T min, T max);
-ServiceOptions parse_service_options(std::span<const std::string_view> args);
+/// What `couav run` and every service share: --config, --set, --domain, --dds-profile.
+void add_participant_options(CLI::App& app, ServiceOptions& o);
+/// The options of every service: the participant's and --grpc HOST:PORT.
+void add_service_options(CLI::App& app, ServiceOptions& o);
+/// --method NAME, with what it means to the command.
+void add_method_option(CLI::App& app, ServiceOptions& o, const std::string& description);
+/// --episodes N and --eval-episodes N (0..10^7), with their meaning to the command.
+void add_episode_options(CLI::App& app, ServiceOptions& o, const std::string& episodes,
+                         const std::string& eval_episodes);
+/// --seed N (1 or more), with its meaning to the command.
+void add_seed_option(CLI::App& app, ServiceOptions& o, const std::string& description);
+
 config::Config load(const ServiceOptions& o);
 std::uint32_t domain_of(const ServiceOptions& o);
 

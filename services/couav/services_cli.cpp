@@ -2,25 +2,27 @@
 
 #include <unistd.h>
 
-#include <charconv>
+#include <CLI/CLI.hpp>
 #include <cmath>
 #include <condition_variable>
 #include <filesystem>
 #include <iostream>
 #include <map>
+#include <memory>
 #include <mutex>
 #include <optional>
 #include <ostream>
 #include <stdexcept>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "control_client.hpp"
 #include "couav/config/loader.hpp"
 #include "couav/fleet_sim/fleet_sim_node.hpp"
 #include "couav/methods/methods.hpp"
-#include "couav/metrics_collector/node.hpp"
-#include "couav/satellite_link/node.hpp"
+#include "couav/metrics_collector/metrics_collector_node.hpp"
+#include "couav/satellite_link/satellite_link_node.hpp"
 #include "couav/service/lifecycle.hpp"
 #include "couav/station_agent/station_agent_node.hpp"
 #include "couav/transport/dds.hpp"
@@ -34,7 +36,9 @@ namespace couav::cli {
 namespace fs = std::filesystem;
 namespace {
 
-constexpr std::string_view kServicesUsage = R"(service commands:
+// The footer of `couav run --help`: the other service commands and the verbs of `couav ctl`.
+constexpr std::string_view kServicesHelp =
+    R"(service commands (`couav <command> --help` for their options):
   run                the embedded default: every service in this process (each with its own DDS
                      participant and gRPC server on loopback), driven through the control APIs;
                      a progress bar, then the evaluation results table
@@ -44,29 +48,7 @@ constexpr std::string_view kServicesUsage = R"(service commands:
   metrics_collector  metrics store, /metrics over HTTP          (MetricsQuery, Lifecycle)
   ctl                call a control RPC: couav ctl --target HOST:PORT <verb> [options]
 
-options (run and the services):
-  --config FILE, --set KEY=VALUE   configuration (a service configures itself with it and
-                                   activates; ctl configure replaces it later)
-  --domain N                       DDS domain id (default $COUAV_DDS_DOMAIN, else 0; run: a
-                                   domain of its own, the first free from 100)
-  --dds-profile NAME               participant profile (default $COUAV_DDS_PROFILE)
-  --grpc HOST:PORT                 gRPC address of the service (default 127.0.0.1:0 = any port;
-                                   the bound address is printed)
-options (run):
-  --method NAME        couav-pro (default), masac, sac, dqn, ga, rnd, greedy, alns
-  --episodes N         training episodes (default 20; planners: none)
-  --eval-episodes N    evaluation episodes on unseen scenarios (default 5)
-  --seed N             the run's seed (default: the config's)
-  --db FILE            the collector's SQLite database (default in memory)
-  --csv FILE           also export the run's metrics as CSV (long format)
-  --quiet              no progress bar
-options (fleet_sim):  --step-deadline-ms N (default 10000), --startup-timeout-ms N (30000)
-options (station_agent): --station N | --central, --method NAME, --checkpoint FILE (saved after
-                     every training episode), --data-dir DIR (where ctl checkpoint / restore
-                     names its files; without it those calls are refused)
-options (metrics_collector): --db FILE (default couav-metrics.sqlite), --http HOST:PORT
-                     (default 127.0.0.1:9464), --data-dir DIR (where ctl export names its
-                     files; default the database's folder)
+A service configures itself with --config and --set and activates; ctl configure replaces it.
 
 )";
 
@@ -92,7 +74,7 @@ int serve(Node& node, const ServiceOptions& o, const std::string& name, std::ost
   return 0;
 }
 
-int fleet_sim_command(const ServiceOptions& o, std::ostream& out) {
+int fleet_sim_command(const ServiceOptions& o, std::ostream& out, std::ostream& /*err*/) {
   fleet_sim::FleetSimNode node({.domain_id = domain_of(o),
                                 .grpc_address = o.grpc,
                                 .step_deadline = std::chrono::milliseconds(o.step_deadline_ms),
@@ -101,26 +83,29 @@ int fleet_sim_command(const ServiceOptions& o, std::ostream& out) {
   return serve(node, o, "fleet_sim", out);
 }
 
-int station_agent_command(const ServiceOptions& o, std::ostream& out) {
-  if (o.station == -2) throw UsageError("station_agent: give --station N or --central");
+int station_agent_command(const ServiceOptions& o, std::ostream& out, std::ostream& /*err*/) {
+  if ((o.station >= 0) == o.central) {
+    throw UsageError(o.central ? "give --station N or --central, not both"
+                               : "give --station N or --central");
+  }
   station_agent::StationAgentNode node(
       {.domain_id = domain_of(o),
        .grpc_address = o.grpc,
        .method = methods::method_info(o.method.empty() ? "couav-pro" : o.method).name,
-       .station = o.station,
+       .station = o.central ? -1 : o.station,
        .participant_profile = o.dds_profile,
        .checkpoint_path = o.checkpoint,
        .data_dir = o.data_dir});
   return serve(node, o, node.participant_name(), out);
 }
 
-int satellite_link_command(const ServiceOptions& o, std::ostream& out) {
+int satellite_link_command(const ServiceOptions& o, std::ostream& out, std::ostream& /*err*/) {
   satellite_link::SatelliteLinkNode node(
       {.domain_id = domain_of(o), .grpc_address = o.grpc, .participant_profile = o.dds_profile});
   return serve(node, o, "satellite_link", out);
 }
 
-int metrics_collector_command(const ServiceOptions& o, std::ostream& out) {
+int metrics_collector_command(const ServiceOptions& o, std::ostream& out, std::ostream& /*err*/) {
   metrics_collector::MetricsCollectorNode node(
       {.domain_id = domain_of(o),
        .grpc_address = o.grpc,
@@ -206,35 +191,115 @@ int run_command(const ServiceOptions& o, std::ostream& out, std::ostream& err) {
   return 0;
 }
 
-}  // namespace
+// --- Their command lines --------------------------------------------------------------------
 
-bool is_service_command(std::string_view command) {
-  return command == "run" || command == "fleet_sim" || command == "station_agent" ||
-         command == "satellite_link" || command == "metrics_collector" || command == "ctl";
+using ServiceBody = int (*)(const ServiceOptions&, std::ostream& out, std::ostream& err);
+
+// `name` on the `couav` command line: its App, with options bound to a ServiceOptions of its
+// own that `body` gets once parsed.
+std::pair<Command, ServiceOptions*> service_command(CLI::App& couav, const std::string& name,
+                                                    const std::string& description,
+                                                    ServiceBody body) {
+  auto o = std::make_shared<ServiceOptions>();
+  CLI::App* app = couav.add_subcommand(name, description);
+  const std::string command = "couav " + name;
+  auto run = [o, body, command](std::ostream& out, std::ostream& err) {
+    return run_reporting_errors(command, err, [&] { return body(*o, out, err); });
+  };
+  return {Command{app, run}, o.get()};
 }
 
-int run_service_command(std::span<const std::string_view> args, std::ostream& out,
-                        std::ostream& err) {
-  try {
-    if (args[0] == "ctl") return ctl_main(args, out, err);
-    const ServiceOptions o = parse_service_options(args);
-    if (o.help) {
-      out << kServicesUsage << kCtlVerbsHelp;
-      return 0;
-    }
-    if (o.command == "run") return run_command(o, out, err);
-    if (o.command == "fleet_sim") return fleet_sim_command(o, out);
-    if (o.command == "station_agent") return station_agent_command(o, out);
-    if (o.command == "satellite_link") return satellite_link_command(o, out);
-    if (o.command == "metrics_collector") return metrics_collector_command(o, out);
-    return ctl_main(args, out, err);
-  } catch (const UsageError& e) {
-    err << "couav " << args[0] << ": " << e.what() << "\n\n" << kServicesUsage << kCtlVerbsHelp;
-    return 2;
-  } catch (const std::exception& e) {
-    err << "couav " << args[0] << ": " << e.what() << "\n";
-    return 1;
-  }
+void add_step_deadline_option(CLI::App& app, ServiceOptions& o) {
+  add_number_option(app, "--step-deadline-ms", o.step_deadline_ms, 1, 86'400'000,
+                    "how long a step waits for the stations' actions and the link\n"
+                    "(default 10000)");
+}
+
+void add_data_dir_option(CLI::App& app, ServiceOptions& o, const std::string& description) {
+  app.add_option("--data-dir", o.data_dir, description)->type_name("DIR");
+}
+
+Command add_run_command(CLI::App& couav) {
+  auto [command, o] =
+      service_command(couav, "run",
+                      "the embedded default: every service in one process, a training\n"
+                      "and evaluation run of a method, then its results table",
+                      run_command);
+  CLI::App& app = *command.app;
+  add_participant_options(app, *o);
+  add_method_option(app, *o, "couav-pro (default), masac, sac, dqn, ga, rnd, greedy, alns");
+  add_episode_options(app, *o, "training episodes (default 20; planners: none)",
+                      "evaluation episodes on unseen scenarios (default 5)");
+  add_seed_option(app, *o, "the run's seed (default: the config's)");
+  app.add_option("--run-id", o->run_id, "the run's id (default <method>-<seed>)")->type_name("ID");
+  app.add_option("--db", o->db, "the collector's SQLite database (default in memory)")
+      ->type_name("FILE");
+  app.add_option("--csv", o->csv, "also export the run's metrics as CSV (long format)")
+      ->type_name("FILE");
+  app.add_flag("--quiet", o->quiet, "no progress bar");
+  add_step_deadline_option(app, *o);
+  app.footer(std::string(kServicesHelp) + std::string(kCtlVerbsHelp));
+  return command;
+}
+
+Command add_fleet_sim_command(CLI::App& couav) {
+  auto [command, o] = service_command(couav, "fleet_sim",
+                                      "start the fleet simulator: the world and the lockstep clock",
+                                      fleet_sim_command);
+  add_service_options(*command.app, *o);
+  add_step_deadline_option(*command.app, *o);
+  add_number_option(*command.app, "--startup-timeout-ms", o->startup_timeout_ms, 1, 86'400'000,
+                    "how long a run waits, after start, for every participant\n"
+                    "(default 30000)");
+  return command;
+}
+
+Command add_station_agent_command(CLI::App& couav) {
+  auto [command, o] = service_command(couav, "station_agent",
+                                      "start one station's agent (--station N) or the central one",
+                                      station_agent_command);
+  CLI::App& app = *command.app;
+  add_service_options(app, *o);
+  add_number_option(app, "--station", o->station, 0, 255,
+                    "the station of a distributed method (0..3)");
+  app.add_flag("--central", o->central, "the agent of a centralised method");
+  add_method_option(app, *o, "the method the run starts (default couav-pro)");
+  app.add_option("--checkpoint", o->checkpoint,
+                 "save the learner here after every training episode")
+      ->type_name("FILE");
+  add_data_dir_option(app, *o,
+                      "where ctl checkpoint and restore name their files (without it\n"
+                      "they are refused)");
+  return command;
+}
+
+Command add_satellite_link_command(CLI::App& couav) {
+  auto [command, o] = service_command(
+      couav, "satellite_link", "start the satellite link emulator (settings: satellite.* keys)",
+      satellite_link_command);
+  add_service_options(*command.app, *o);
+  return command;
+}
+
+Command add_metrics_collector_command(CLI::App& couav) {
+  auto [command, o] = service_command(
+      couav, "metrics_collector", "start the metrics collector: its store and /metrics over HTTP",
+      metrics_collector_command);
+  CLI::App& app = *command.app;
+  add_service_options(app, *o);
+  app.add_option("--db", o->db, "the SQLite database (default couav-metrics.sqlite; :memory:)")
+      ->type_name("FILE");
+  app.add_option("--http", o->http, "Prometheus /metrics (default 127.0.0.1:9464; port 0 = any)")
+      ->type_name("HOST:PORT");
+  add_data_dir_option(app, *o, "where ctl export names its files (default: the database's folder)");
+  return command;
+}
+
+}  // namespace
+
+std::vector<Command> add_service_commands(CLI::App& couav) {
+  return {add_run_command(couav), add_fleet_sim_command(couav), add_station_agent_command(couav),
+          add_satellite_link_command(couav), add_metrics_collector_command(couav)};
 }
 
 }  // namespace couav::cli

@@ -64,7 +64,7 @@ def main(argv):
         sys.stderr.write(f"report: {folder}: not a directory\n")
         return 2
     data = Data(folder)
-    for t in (data.metrics, data.curves_table, data.gaps, data.units):
+    for t in (data.metrics, data.curves_table, data.gaps, data.units, data.methods_table):
         for p in t.problems:
             sys.stderr.write(f"report: {p}\n")
     report_path = os.path.join(folder, "report.md")
@@ -94,7 +94,7 @@ def main(argv):
 def ignored_inputs(data):
     """What report.md lists as ignored: whole optional files, and counts of ignored rows."""
     ignored = []
-    for t in (data.curves_table, data.gaps, data.units):
+    for t in (data.curves_table, data.gaps, data.units, data.methods_table):
         if t.status == "unusable":
             ignored.append(f"{t.name} (whole file: {t.reason})")  # details under Inputs
         elif t.status == "missing" and t.name != "gaps.csv":

@@ -386,6 +386,10 @@ def build_claims(data, claims, notes):
     """Runs every claim of CLAIMS; returns (pairwise table of the ordering, reasons to
     explain)."""
     ctx = ClaimContext(data, claims, notes)
+    if not data.methods_known:
+        claims.add(NOTRUN, "methods", "no claim is assessed: without methods.csv the report "
+                                      "does not know which method is which.")
+        return ctx.pair_tables, ctx.reasons
     for claim in CLAIMS:
         claim(ctx)
     return ctx.pair_tables, ctx.reasons

@@ -6,11 +6,11 @@ import math
 import re
 from collections import defaultdict
 
-from report.inputs import (CURVES_COLUMNS, GAPS_COLUMNS, GAPS_OPTIONAL_COLUMNS, METRICS_COLUMNS,
-                           OPTIONAL_COLUMNS,
-                           UNITS_COLUMNS, flatten_yaml, read_table, read_text,
-                           validate_curve_row, validate_metric_row)
-from report.methods import METRIC_ORDER, method_sort_key, norm_method
+from report.inputs import (CURVES_COLUMNS, GAPS_COLUMNS, GAPS_OPTIONAL_COLUMNS,
+                           METHODS_COLUMNS, METRICS_COLUMNS, OPTIONAL_COLUMNS, UNITS_COLUMNS,
+                           Problem, flatten_yaml, read_table, read_text, validate_curve_row,
+                           validate_metric_row)
+from report.methods import METRIC_ORDER, method_sort_key, norm_method, use_methods
 from report.output import fmt_ci
 from report.seeds import run_sort_key, seed_summary
 
@@ -23,6 +23,7 @@ class Data:
                                        validate_curve_row, OPTIONAL_COLUMNS)
         self.gaps = read_table(folder, "gaps.csv", GAPS_COLUMNS, optional=GAPS_OPTIONAL_COLUMNS)
         self.units = read_table(folder, "units.csv", UNITS_COLUMNS, optional=OPTIONAL_COLUMNS)
+        self.methods_table = read_table(folder, "methods.csv", METHODS_COLUMNS)
         self.plan = read_text(folder, "plan.txt")
         self.versions = read_text(folder, "versions.txt")
         config_text = read_text(folder, "config.yaml")
@@ -42,8 +43,25 @@ class Data:
         self.curves = defaultdict(dict)
         if self.curves_table.status == "ok":
             self._index_curves()
+        self._use_methods()
         self._summaries = {}
         self._multi_seed = None
+
+    def _use_methods(self):
+        """The method lists of report.methods from methods.csv; without it, the methods found
+        in metrics.csv by name only (none of the paper's, a learner or central), and no claim is
+        assessed (Inputs and Claims say why)."""
+        rows = self.methods_table.rows if self.methods_table.status == "ok" else []
+        self.methods_known = bool(rows)
+        if not rows:
+            found = sorted({m for (_, m, _, _) in self.values})
+            rows = [{"name": m, "label": m, "learns": False, "distributed": True,
+                     "in_paper": False} for m in found]
+            self.methods_table.problems.append(Problem(
+                "methods.csv", 0, "no method table: methods are shown by name, and none counts "
+                                  "as one of the paper's methods, a learner or a central method "
+                                  "(no claim is assessed)"))
+        use_methods(rows)
 
     def _index_metrics(self):
         seen = {}

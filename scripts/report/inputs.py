@@ -27,6 +27,15 @@ GAPS_COLUMNS = [("instance", str), ("seed", int), ("tasks", int), ("uavs", int),
                 ("gap_percent", float), ("unit", str), ("training", str)]
 UNITS_COLUMNS = [("unit", str), ("method", str), ("scale", int), ("variant", str),
                  ("seed", opt_int), ("status", str), ("wall_s", float)]
+def flag(cell):
+    """methods.csv's yes/no columns: 1 or 0."""
+    if cell not in ("0", "1"):
+        raise ValueError("not 0 or 1")
+    return cell == "1"
+
+
+METHODS_COLUMNS = [("name", str), ("label", str), ("learns", flag), ("distributed", flag),
+                   ("in_paper", flag)]
 OPTIONAL_COLUMNS = ("seed",)  # of CURVES_COLUMNS and UNITS_COLUMNS
 GAPS_OPTIONAL_COLUMNS = ("unit", "training")  # absent before training seeds
 
@@ -193,14 +202,14 @@ def _typed_row(t, start, end, row, header, columns, index, bad_lines):
             rec[c] = cell
             continue
         try:
-            if typ in (int, opt_int):
+            if typ in (int, opt_int, flag):
                 rec[c] = typ(cell)
             else:
                 if cell == "":
                     raise ValueError
                 rec[c] = float(cell)
         except ValueError:
-            kind = "an integer" if typ in (int, opt_int) else "a number"
+            kind = {int: "an integer", opt_int: "an integer", flag: "0 or 1"}.get(typ, "a number")
             t.problem(start, f"column '{c}': '{printable(cell, 40)}' is not {kind}; row ignored")
             return None
     return rec

@@ -1,17 +1,24 @@
 """What the report compares: the methods (lists, display names, colours, sort order), the
-scales and the paper's six criteria with the labels of every metric. The only place these
-lists are defined; every other module imports them from here."""
+scales and the paper's six criteria with the labels of every metric. Every other module
+imports them from here.
+
+The methods themselves are not listed here: `couav experiment` writes them into the results
+folder (methods.csv: name, label, learner or planner, distributed or central, one of the
+paper's methods or not, in couav's order), and use_methods() fills the lists below from it
+before anything reads them."""
 
 # The paper's claimed ordering, best first: SAC >~ CoUAV-Pro > MASAC > DQN > GA > RND (§VI-B).
+# A claim of the paper, not a list of methods.
 PAPER_ORDER = ["sac", "couav-pro", "masac", "dqn", "ga", "rnd"]
-PAPER_METHODS = ["couav-pro", "sac", "masac", "dqn", "ga", "rnd"]  # plotting order
-DRL_METHODS = ["couav-pro", "sac", "masac", "dqn"]
-CENTRAL_METHODS = ["sac", "dqn", "ga", "rnd"]
-REFERENCE = "alns"
-KNOWN_METHODS = PAPER_METHODS + ["alns", "alns-reward", "greedy"]
+REFERENCE = "alns"  # the §IV objective's planner the claims compare against
 PAPER_SCALES = [110, 150, 170]
-NAMES = {"couav-pro": "CoUAV-Pro", "sac": "SAC", "masac": "MASAC", "dqn": "DQN", "ga": "GA",
-         "rnd": "RND", "alns": "ALNS", "alns-reward": "ALNS (reward)", "greedy": "Greedy"}
+
+# Filled in place by use_methods() (modules import the objects, so they are never rebound).
+KNOWN_METHODS = []    # every method of methods.csv, in couav's order (the sort order)
+PAPER_METHODS = []    # the paper's methods (plotting order)
+DRL_METHODS = []      # the learners
+CENTRAL_METHODS = []  # one central agent (not one per station)
+NAMES = {}            # name -> label
 COLOURS = {"couav-pro": "tab:red", "sac": "tab:blue", "masac": "tab:orange", "dqn": "tab:green",
            "ga": "tab:purple", "rnd": "tab:gray", "alns": "black", "alns-reward": "tab:olive",
            "greedy": "tab:brown"}
@@ -53,6 +60,24 @@ COMM_METRICS = [("duplicate_visits", "Duplicate visits per round"),
                 ("satellite_messages", "Satellite messages per round"),
                 ("satellite_bytes", "Satellite bytes per round"),
                 ("satellite_cost", "Satellite cost per round (cost units)")]
+
+
+def use_methods(rows):
+    """Fills the method lists from methods.csv's rows (dicts with name, label, learns,
+    distributed, in_paper), in their order."""
+    for target in (KNOWN_METHODS, PAPER_METHODS, DRL_METHODS, CENTRAL_METHODS):
+        target.clear()
+    NAMES.clear()
+    for r in rows:
+        m = norm_method(r["name"])
+        KNOWN_METHODS.append(m)
+        NAMES[m] = r["label"]
+        if r["in_paper"]:
+            PAPER_METHODS.append(m)
+        if r["learns"]:
+            DRL_METHODS.append(m)
+        if not r["distributed"]:
+            CENTRAL_METHODS.append(m)
 
 
 def name_of(method):

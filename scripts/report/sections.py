@@ -283,7 +283,7 @@ def config_lines(data):
 
 def section_inputs(data, ignored):
     out = ["## Inputs and problems", ""]
-    for t in (data.metrics, data.curves_table, data.gaps, data.units):
+    for t in (data.metrics, data.curves_table, data.gaps, data.units, data.methods_table):
         if t.status == "ok":
             state = "used"
             if t.ignored_rows:
@@ -340,7 +340,7 @@ def write_report(data, figs, claims, pair_tables, reasons, notes, ignored, out_p
     lines += ["## Claims", "", CLAIMS_INTRO + (CLAIMS_SEEDS if data.multi_seed else ""), ""]
     lines += claims.markdown()
     lines.append("")
-    lines += section_pairs(data, pair_tables)
+    lines += section_pairs(data, pair_tables) if pair_tables else []
     lines += section_reasons(data, reasons)
     lines += ["## Ambiguities in the paper and how they are treated", ""]
     lines += [f"- {a}" for a in ambiguities(data.multi_seed)]

@@ -202,17 +202,4 @@ control::StatusReply wait_for_run(
   }
 }
 
-void print_progress(const control::StatusReply& s, std::ostream& err) {
-  const std::uint32_t total = s.episodes() + s.eval_episodes();
-  if (total == 0) return;
-  const std::uint32_t done = (s.phase() == control::PHASE_EVAL ? s.episodes() : 0) + s.episode();
-  constexpr int kWidth = 30;
-  const int filled = static_cast<int>(kWidth * static_cast<double>(done) / total);
-  err << "\r[" << std::string(static_cast<std::size_t>(filled), '#')
-      << std::string(static_cast<std::size_t>(kWidth - filled), '.') << "] "
-      << (s.phase() == control::PHASE_EVAL ? "eval " : "train") << " episode " << s.episode() + 1
-      << "/" << (s.phase() == control::PHASE_EVAL ? s.eval_episodes() : s.episodes()) << " step "
-      << s.step() << "   " << std::flush;
-}
-
 }  // namespace couav::cli

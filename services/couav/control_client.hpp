@@ -68,7 +68,4 @@ class ControlClient {
 control::StatusReply wait_for_run(const ControlClient& fleet,
                                   const std::function<void(const control::StatusReply&)>& progress);
 
-/// A one-line progress bar of a run's status (carriage return, no newline).
-void print_progress(const control::StatusReply& status, std::ostream& err);
-
 }  // namespace couav::cli

@@ -8,6 +8,7 @@
 
 #include "control_client.hpp"
 #include "couav/config/loader.hpp"
+#include "progress.hpp"
 #include "service_options.hpp"
 
 namespace couav::cli {
@@ -75,10 +76,11 @@ void start(const VerbCall& v) {
 }
 
 void wait(const VerbCall& v) {
+  ProgressLine progress(v.err, stderr_is_terminal());
   const auto status = wait_for_run(v.client, [&](const control::StatusReply& s) {
-    if (!v.o.quiet) print_progress(s, v.err);
+    if (!v.o.quiet) progress.update(s);
   });
-  if (!v.o.quiet) v.err << "\n";
+  progress.finish();
   v.out << status.DebugString();
 }
 

@@ -24,10 +24,12 @@
 #include "build_info.hpp"
 #include "command_line.hpp"
 #include "couav/config/loader.hpp"
+#include "couav/methods/methods.hpp"
 #include "couav/util/files.hpp"
 #include "couav/util/table.hpp"
 #include "experiment_unit.hpp"
 #include "process.hpp"
+#include "progress.hpp"
 
 #ifndef COUAV_SOURCE_DIR
 #define COUAV_SOURCE_DIR "."
@@ -206,14 +208,11 @@ void run_units(const std::vector<const ExperimentUnit*>& todo, int jobs, const E
       const ExperimentUnit& u = *todo[i];
       try {
         const auto start = std::chrono::steady_clock::now();
+        // One unit at a time: its progress (in place on a terminal, a line per tenth of its
+        // episodes in a log); with several, the line per finished unit below.
+        ProgressLine line(err, stderr_is_terminal(), "  " + u.id + ": ");
         UnitProgress progress;
-        if (!quiet && jobs == 1) {
-          progress = [&](const control::StatusReply& s) {
-            err << "\r  " << u.id << ": " << (s.phase() == control::PHASE_EVAL ? "eval " : "train")
-                << " episode " << s.episode() + 1 << " step " << s.step() << "        "
-                << std::flush;
-          };
-        }
+        if (!quiet && jobs == 1) progress = [&](const control::StatusReply& s) { line.update(s); };
         const UnitCsv csv = run_unit(base, u, run_id, dir / "models" / safe_name(u.id), progress);
         const double wall =
             std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
@@ -226,7 +225,7 @@ void run_units(const std::vector<const ExperimentUnit*>& todo, int jobs, const E
         util::write_file_atomically(f.done, done.str());  // last: marks the unit complete
         const std::lock_guard lock(print_mutex);
         gather(plan, run_now, dir);
-        if (progress) err << "\n";
+        line.finish();
         out << "  " << u.id << ": " << util::format_fixed(wall, 1) << " s (" << ++finished << " of "
             << todo.size() << ")\n"
             << std::flush;
@@ -279,6 +278,9 @@ void write_plan_files(const ExperimentPlan& plan, const config::Config& base, co
   util::write_file_atomically(dir / "plan.txt", plan_now);
   util::write_file_atomically(dir / "config.yaml", config_now);
   util::write_file_atomically(dir / "versions.txt", versions_text());
+  // Which method is which (label, learner, central or distributed, the paper's or not): the
+  // report reads it here instead of keeping its own list.
+  util::write_file_atomically(dir / "methods.csv", methods::methods_csv());
 }
 
 int run_report(const fs::path& dir, std::ostream& out, std::ostream& err) {

@@ -29,6 +29,7 @@
 #include "couav/util/table.hpp"
 #include "ctl.hpp"
 #include "embedded.hpp"
+#include "progress.hpp"
 #include "service_options.hpp"
 
 namespace couav::cli {
@@ -141,10 +142,11 @@ int run_command(const ServiceOptions& o, std::ostream& out, std::ostream& err) {
       << request.episodes() << " training + " << request.eval_episodes()
       << " evaluation episodes, seed " << cfg.seed << ", DDS domain " << e.domain_id << "\n"
       << std::flush;
+  ProgressLine progress(err, stderr_is_terminal());
   const auto status = system.run(request, [&](const control::StatusReply& s) {
-    if (!o.quiet) print_progress(s, err);
+    if (!o.quiet) progress.update(s);
   });
-  if (!o.quiet) err << "\n";
+  progress.finish();
   // The results come back from the metrics collector, as they would from a deployment.
   control::CountRequest count;
   count.set_run_id(status.run_id());

@@ -74,6 +74,13 @@ TEST(Experiment, APlanOfOnesOwnRunsAndResumesFromItsCompletedUnits) {
             std::string::npos);
   EXPECT_TRUE(fs::exists(run / "models" / "masac_20" / "station_3.ckpt"));
   EXPECT_TRUE(fs::exists(run / "versions.txt"));
+  // The method table the report reads (it keeps no list of its own).
+  const std::string methods = couav::util::read_file(run / "methods.csv");
+  EXPECT_EQ(methods.rfind("name,label,learns,distributed,in_paper\ncouav-pro,CoUAV-Pro,1,1,1\n", 0),
+            0U)
+      << methods;
+  EXPECT_NE(methods.find("\nsac,SAC,1,0,1\n"), std::string::npos) << methods;
+  EXPECT_NE(methods.find("\nalns-reward,ALNS (reward),0,0,0\n"), std::string::npos) << methods;
   // The MILP optimum bounds every method on the small instances, the trained MASACs included:
   // the one trained on the small instances (in distribution, a unit of its own) and the one
   // trained at |Tk| = 20 (transfer), each row saying which.

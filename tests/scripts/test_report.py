@@ -96,6 +96,18 @@ def value(metric, scale, method, episode):
     return mean + DEV[episode] * STEP[metric] if mean else 0.0  # zero stays zero (duplicates)
 
 
+# What `couav experiment` writes as methods.csv (the method table of libs/methods).
+METHODS_CSV = ("name,label,learns,distributed,in_paper\n"
+               "couav-pro,CoUAV-Pro,1,1,1\nsac,SAC,1,0,1\nmasac,MASAC,1,1,1\ndqn,DQN,1,0,1\n"
+               "ga,GA,0,0,1\nrnd,RND,0,0,1\ngreedy,Greedy,0,0,0\nalns,ALNS,0,0,0\n"
+               "alns-reward,ALNS (reward),0,0,0\n")
+
+
+def write_methods(folder):
+    with open(os.path.join(folder, "methods.csv"), "w") as f:
+        f.write(METHODS_CSV)
+
+
 def write_results(folder, truncate_metrics=True):
     """Writes the synthetic folder; returns {'truncated_line': n, 'bad_curve_line': m}."""
     rows = []
@@ -114,6 +126,7 @@ def write_results(folder, truncate_metrics=True):
                               ("duplicate_visits", 10.0 / f)):
                 rows.append(f"r1,couav-pro@110:{variant},couav-pro,110,{variant},7,{ep},eval,"
                             f"{metric},{v + 0.01 * DEV[ep]!r}\n")
+    write_methods(folder)
     with open(os.path.join(folder, "metrics.csv"), "w") as f:
         f.write(METRICS_HEADER)
         f.writelines(rows)
@@ -348,6 +361,7 @@ class SweepOnlyTest(unittest.TestCase):
                 for ep in range(len(DEV)):
                     rows.append(f"r1,{method}@110:{variant},{method},110,{variant},7,{ep},eval,"
                                 f"average_reward,{reward + 0.01 * DEV[ep]!r}\n")
+            write_methods(folder)
             with open(os.path.join(folder, "metrics.csv"), "w") as f:
                 f.write(METRICS_HEADER)
                 f.writelines(rows)
@@ -405,6 +419,7 @@ def seeds_of(method):
 
 
 def write_seed_results(folder):
+    write_methods(folder)
     with open(os.path.join(folder, "metrics.csv"), "w") as f:
         f.write(METRICS_HEADER)
         for method, scale in ((m, sc) for m in ("sac", "couav-pro", "alns") for sc in (110, 150)):
@@ -590,6 +605,36 @@ class SeedsReportTest(unittest.TestCase):
         self.assertEqual(rows[0][:5], ["unit", "method", r"\|Tk\|", "variant", "seed"])
         self.assertEqual(rows[2][:5], ["sac@110/seed1", "SAC", "110", "default", "1"])
         self.assertIn("Total wall time of the units: 12.5 s", self.report)
+
+
+class MethodsTableTest(unittest.TestCase):
+    """The methods, their labels and kinds come from the results folder's methods.csv."""
+
+    def report_of(self, methods_csv):
+        with tempfile.TemporaryDirectory() as folder:
+            write_results(folder)
+            path = os.path.join(folder, "methods.csv")
+            if methods_csv is None:
+                os.remove(path)
+            else:
+                with open(path, "w") as f:
+                    f.write(methods_csv)
+            proc = run_report(folder)
+            self.assertEqual(proc.returncode, 0, proc.stderr)
+            with open(os.path.join(folder, "report.md"), encoding="utf-8") as f:
+                return f.read()
+
+    def test_labels_are_the_tables(self):
+        report = self.report_of(METHODS_CSV.replace("sac,SAC,", "sac,Soft actor-critic,"))
+        self.assertIn("| Soft actor-critic |", report)
+        self.assertNotIn("| SAC |", report)
+
+    def test_without_the_table_methods_are_names_and_no_claim_is_assessed(self):
+        report = self.report_of(None)
+        self.assertIn("methods.csv: no method table", report)
+        self.assertIn("| sac |", report)
+        self.assertEqual(list(claims_of(report)), ["methods"])
+        self.assertEqual(claims_of(report)["methods"][0], "NOT RUN")
 
 
 class UnusableMetricsTest(unittest.TestCase):

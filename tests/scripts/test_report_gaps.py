@@ -13,10 +13,18 @@ sys.dont_write_bytecode = True
 SCRIPTS = os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "..", "scripts")
 sys.path.insert(0, SCRIPTS)
 
-from report import beyond, inputs  # noqa: E402
+from report import beyond, inputs, methods  # noqa: E402
+from test_report import write_methods  # noqa: E402
 
 NEW_HEADER = "instance,seed,tasks,uavs,method,objective,optimum,gap_percent,unit,training\n"
 OLD_HEADER = "instance,seed,tasks,uavs,method,objective,optimum,gap_percent\n"
+
+
+def setUpModule():
+    """The method table as couav writes it into methods.csv (the gap table labels planners)."""
+    with tempfile.TemporaryDirectory() as folder:
+        write_methods(folder)
+        methods.use_methods(inputs.read_table(folder, "methods.csv", inputs.METHODS_COLUMNS).rows)
 
 
 def row(i, method, gap, unit="", training=None):

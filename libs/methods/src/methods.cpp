@@ -23,17 +23,36 @@ std::string lower(std::string_view s) {
 const std::vector<MethodInfo>& all_methods() {
   using world::InformationMode;
   static const std::vector<MethodInfo> methods = {
-      {"couav-pro", true, true, InformationMode::kShared},
-      {"sac", true, false, InformationMode::kGlobal},
-      {"masac", true, true, InformationMode::kOwn},
-      {"dqn", true, false, InformationMode::kGlobal},
-      {"ga", false, false, InformationMode::kGlobal},
-      {"rnd", false, false, InformationMode::kGlobal},
-      {"greedy", false, false, InformationMode::kGlobal},
-      {"alns", false, false, InformationMode::kGlobal},
-      {"alns-reward", false, false, InformationMode::kGlobal},
+      {.name = "couav-pro",
+       .label = "CoUAV-Pro",
+       .learns = true,
+       .distributed = true,
+       .in_paper = true,
+       .information = InformationMode::kShared},
+      {.name = "sac", .label = "SAC", .learns = true, .in_paper = true},
+      {.name = "masac",
+       .label = "MASAC",
+       .learns = true,
+       .distributed = true,
+       .in_paper = true,
+       .information = InformationMode::kOwn},
+      {.name = "dqn", .label = "DQN", .learns = true, .in_paper = true},
+      {.name = "ga", .label = "GA", .in_paper = true},
+      {.name = "rnd", .label = "RND", .in_paper = true},
+      {.name = "greedy", .label = "Greedy"},
+      {.name = "alns", .label = "ALNS"},
+      {.name = "alns-reward", .label = "ALNS (reward)"},
   };
   return methods;
+}
+
+std::string methods_csv() {
+  std::string csv = "name,label,learns,distributed,in_paper\n";
+  for (const MethodInfo& m : all_methods()) {
+    csv += m.name + "," + m.label + "," + (m.learns ? "1" : "0") + "," +
+           (m.distributed ? "1" : "0") + "," + (m.in_paper ? "1" : "0") + "\n";
+  }
+  return csv;
 }
 
 const MethodInfo& method_info(std::string_view name) {

@@ -16,13 +16,19 @@ namespace couav::methods {
 
 struct MethodInfo {
   std::string name;  // canonical: "couav-pro", "masac", "sac", "dqn", "ga", "alns", "greedy", "rnd"
+  std::string label;         // how tables and figures name it: "CoUAV-Pro", "ALNS (reward)"
   bool learns = false;       // a Learner: trains, checkpoints
   bool distributed = false;  // one agent per station (otherwise one central agent)
+  bool in_paper = false;     // one of the paper's six methods (§VI), not a reference beyond it
   world::InformationMode information = world::InformationMode::kGlobal;
 };
 
 /// All methods in the paper's order, then the references.
 const std::vector<MethodInfo>& all_methods();
+/// The method table as the results folder's methods.csv holds it (name, label, learns,
+/// distributed, in_paper; 1 or 0), in all_methods()'s order: what the report reads instead of
+/// keeping its own list.
+std::string methods_csv();
 /// Looks a method up by name (case-insensitive; "random" = "rnd", "heuristic" = "alns");
 /// throws std::invalid_argument listing the valid names.
 const MethodInfo& method_info(std::string_view name);

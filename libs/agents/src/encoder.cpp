@@ -2,6 +2,10 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstddef>
+#include <cstdint>
+#include <utility>
+#include <vector>
 
 #include "couav/knowledge/decay.hpp"
 
@@ -10,6 +14,116 @@ namespace couav::agents {
 DecisionEncoder::DecisionEncoder(const config::Config& cfg, int candidates)
     : cfg_(cfg), candidates_(candidates), horizon_s_(cfg.world.max_steps * cfg.world.dt_s) {}
 
+namespace {
+
+using Ranked = std::vector<std::pair<double, int>>;
+
+// The decision being encoded: the deciding UAV, what its station knows, where it decides from.
+struct Decision {
+  const world::Scenario& scenario;
+  const world::CostModel& costs;
+  const world::StationObservation& obs;
+  const world::UavState& uav;
+  const world::StationKnowledge& known;
+  world::DecisionPoint from;
+  int tasks;
+};
+
+struct Counts {
+  int feasible = 0;         // tasks the world's mask allows and nobody took this step
+  int known_collected = 0;  // tasks the station knows were collected
+};
+
+// Candidates: feasible, not handed out this step, ranked by the energy to go and collect.
+// With sharing.claim_avoid_belief, tasks another station probably holds (a duplicate visit
+// costs a flight leg for nothing) wait behind the others and are offered only if none is left.
+// Leaves (energy, task) in `ranked`, its first `k` sorted.
+Counts rank_candidates(const config::Config& cfg, const Decision& d,
+                       const std::vector<std::uint8_t>& world_mask, const world::StepClaims& taken,
+                       int candidates, Ranked& ranked, Ranked& held, std::size_t& k) {
+  const auto& costs = d.costs;
+  const auto& known = d.known;
+  ranked.clear();
+  held.clear();
+  Counts counts;
+  const double avoid = cfg.sharing.claim_avoid_belief;
+  for (int m = 0; m < d.tasks; ++m) {
+    counts.known_collected += known.collected_since[static_cast<std::size_t>(m)] >= 0 ? 1 : 0;
+    if (world_mask[static_cast<std::size_t>(m)] == 0 || !taken.is_free(m, d.obs.station)) continue;
+    ++counts.feasible;
+    const double energy =
+        costs.flight_energy_j(costs.leg_distance_m(d.from, m)) + costs.collection_energy_j(m);
+    const bool probably_held =
+        avoid > 0.0 && knowledge::belief(known.claimed_since[static_cast<std::size_t>(m)],
+                                         d.obs.step, cfg.sharing.decay_lambda) >= avoid;
+    (probably_held ? held : ranked).emplace_back(energy, m);
+  }
+  if (ranked.empty()) ranked.swap(held);
+  k = std::min<std::size_t>(ranked.size(), static_cast<std::size_t>(candidates));
+  std::partial_sort(ranked.begin(), ranked.begin() + static_cast<std::ptrdiff_t>(k), ranked.end());
+  return counts;
+}
+
+// The deciding UAV's features: budgets left, time, position, phase, and how many tasks are
+// feasible and known collected.
+void write_uav_features(float* f, const config::Config& cfg, double horizon_s, const Decision& d,
+                        Counts counts) {
+  const auto& uav = d.uav;
+  const double area = cfg.world.area_m;
+  const double battery = cfg.uav.battery_flight_j;
+  f[0] = static_cast<float>(uav.battery_flight_j / battery);
+  f[1] = static_cast<float>(uav.battery_process_j / std::max(cfg.uav.battery_process_j, 1.0));
+  f[2] = static_cast<float>(uav.storage_free_bytes / cfg.uav.storage_bytes);
+  f[3] = static_cast<float>(uav.processing_time_left_s / horizon_s);
+  f[4] = static_cast<float>(d.obs.time_s / horizon_s);
+  f[5] = static_cast<float>(uav.position.x() / area);
+  f[6] = static_cast<float>(uav.position.y() / area);
+  f[7] = uav.phase == world::UavPhase::kAtDepot ? 1.0F : 0.0F;
+  f[8] = static_cast<float>(counts.feasible) / static_cast<float>(d.tasks);
+  f[9] = static_cast<float>(counts.known_collected) / static_cast<float>(d.tasks);
+}
+
+// One candidate slot: task m, which costs `energy` to go and collect.
+void write_slot(float* slot, const config::Config& cfg, const Decision& d, int m, double energy) {
+  const auto& costs = d.costs;
+  const auto& uav = d.uav;
+  const auto& known = d.known;
+  const double area = cfg.world.area_m;
+  const double battery = cfg.uav.battery_flight_j;
+  const auto& task = d.scenario.tasks[static_cast<std::size_t>(m)];
+  const double go = costs.leg_distance_m(d.from, m);
+  const double back = costs.return_distance_m(m, uav.station);
+  const double p =
+      costs.affordable_fraction(m, uav.id, uav.battery_process_j, uav.processing_time_left_s);
+  const double value = task.priority * (1.0 + p);
+  // Tasks around the candidate that the station still believes free: worth going there.
+  int around = 0;
+  for (int other = 0; other < d.tasks; ++other) {
+    if (other == m || known.collected_since[static_cast<std::size_t>(other)] >= 0) continue;
+    const auto dist = d.scenario.tasks[static_cast<std::size_t>(other)].position - task.position;
+    around += dist.squaredNorm() < 150.0 * 150.0 ? 1 : 0;
+  }
+  slot[0] = 1.0F;
+  slot[1] = static_cast<float>(go / area);
+  slot[2] = static_cast<float>(energy / battery);
+  slot[3] = static_cast<float>(back / area);
+  slot[4] =
+      static_cast<float>((uav.battery_flight_j - energy - costs.flight_energy_j(back)) / battery);
+  slot[5] = static_cast<float>(costs.collection_time_s(m) / (10.0 * cfg.world.dt_s));
+  slot[6] = static_cast<float>(task.priority / cfg.tasks.priority[0]);
+  slot[7 + task.type] = 1.0F;
+  slot[10] = static_cast<float>(task.size_bytes / cfg.tasks.size_max_bytes[1]);
+  slot[11] = static_cast<float>(p);
+  slot[12] = static_cast<float>(value / (2.0 * cfg.tasks.priority[0]));
+  // Algorithm 1: another station's claim, trusted less the longer ago it was heard.
+  slot[13] = static_cast<float>(knowledge::belief(known.claimed_since[static_cast<std::size_t>(m)],
+                                                  d.obs.step, cfg.sharing.decay_lambda));
+  slot[14] = static_cast<float>(around) / 10.0F;
+  slot[15] = static_cast<float>(value / (energy / battery) / 100.0);
+}
+
+}  // namespace
+
 void DecisionEncoder::encode(const world::Scenario& scenario, const world::CostModel& costs,
                              const world::StationObservation& obs, std::size_t index,
                              const world::StepClaims& taken, std::span<float> features,
@@ -17,87 +131,26 @@ void DecisionEncoder::encode(const world::Scenario& scenario, const world::CostM
   const int uav_id = obs.deciding_uavs[index];
   const auto& uav = obs.own_uavs[static_cast<std::size_t>(uav_id) -
                                  static_cast<std::size_t>(obs.own_uavs.front().id)];
-  const auto& world_mask = obs.masks[index];
-  const auto& known = *obs.knowledge;
-  const int tasks = scenario.num_tasks();
-  const world::DecisionPoint from{uav.station,
-                                  uav.phase == world::UavPhase::kAtDepot ? -1 : uav.last_task};
-  const double area = cfg_.world.area_m;
-  const double battery = cfg_.uav.battery_flight_j;
-
-  // Candidates: feasible, not handed out this step, ranked by the energy to go and collect.
-  // With sharing.claim_avoid_belief, tasks another station probably holds (a duplicate visit
-  // costs a flight leg for nothing) wait behind the others and are offered only if none is left.
-  ranked_.clear();
-  held_.clear();
-  int feasible = 0;
-  int known_collected = 0;
-  const double avoid = cfg_.sharing.claim_avoid_belief;
-  for (int m = 0; m < tasks; ++m) {
-    known_collected += known.collected_since[static_cast<std::size_t>(m)] >= 0 ? 1 : 0;
-    if (world_mask[static_cast<std::size_t>(m)] == 0 || !taken.is_free(m, obs.station)) continue;
-    ++feasible;
-    const double energy =
-        costs.flight_energy_j(costs.leg_distance_m(from, m)) + costs.collection_energy_j(m);
-    const bool probably_held =
-        avoid > 0.0 && knowledge::belief(known.claimed_since[static_cast<std::size_t>(m)], obs.step,
-                                         cfg_.sharing.decay_lambda) >= avoid;
-    (probably_held ? held_ : ranked_).emplace_back(energy, m);
-  }
-  if (ranked_.empty()) ranked_.swap(held_);
-  const auto k = std::min<std::size_t>(ranked_.size(), static_cast<std::size_t>(candidates_));
-  std::partial_sort(ranked_.begin(), ranked_.begin() + static_cast<std::ptrdiff_t>(k),
-                    ranked_.end());
+  const Decision d{scenario,
+                   costs,
+                   obs,
+                   uav,
+                   *obs.knowledge,
+                   {uav.station, uav.phase == world::UavPhase::kAtDepot ? -1 : uav.last_task},
+                   scenario.num_tasks()};
+  std::size_t k = 0;
+  const Counts counts =
+      rank_candidates(cfg_, d, obs.masks[index], taken, candidates_, ranked_, held_, k);
 
   std::fill(features.begin(), features.end(), 0.0F);
   std::fill(mask.begin(), mask.end(), 0);
   std::fill(slot_task.begin(), slot_task.end(), -1);
   float* f = features.data();
-  f[0] = static_cast<float>(uav.battery_flight_j / battery);
-  f[1] = static_cast<float>(uav.battery_process_j / std::max(cfg_.uav.battery_process_j, 1.0));
-  f[2] = static_cast<float>(uav.storage_free_bytes / cfg_.uav.storage_bytes);
-  f[3] = static_cast<float>(uav.processing_time_left_s / horizon_s_);
-  f[4] = static_cast<float>(obs.time_s / horizon_s_);
-  f[5] = static_cast<float>(uav.position.x() / area);
-  f[6] = static_cast<float>(uav.position.y() / area);
-  f[7] = uav.phase == world::UavPhase::kAtDepot ? 1.0F : 0.0F;
-  f[8] = static_cast<float>(feasible) / static_cast<float>(tasks);
-  f[9] = static_cast<float>(known_collected) / static_cast<float>(tasks);
-
+  write_uav_features(f, cfg_, horizon_s_, d, counts);
   for (std::size_t s = 0; s < k; ++s) {
     const int m = ranked_[s].second;
-    const auto& task = scenario.tasks[static_cast<std::size_t>(m)];
-    const double go = costs.leg_distance_m(from, m);
-    const double back = costs.return_distance_m(m, uav.station);
-    const double energy = ranked_[s].first;
-    const double p =
-        costs.affordable_fraction(m, uav.id, uav.battery_process_j, uav.processing_time_left_s);
-    const double value = task.priority * (1.0 + p);
-    // Tasks around the candidate that the station still believes free: worth going there.
-    int around = 0;
-    for (int other = 0; other < tasks; ++other) {
-      if (other == m || known.collected_since[static_cast<std::size_t>(other)] >= 0) continue;
-      const auto d = scenario.tasks[static_cast<std::size_t>(other)].position - task.position;
-      around += d.squaredNorm() < 150.0 * 150.0 ? 1 : 0;
-    }
-    float* slot = f + kUavFeatures + static_cast<std::ptrdiff_t>(s) * kSlotFeatures;
-    slot[0] = 1.0F;
-    slot[1] = static_cast<float>(go / area);
-    slot[2] = static_cast<float>(energy / battery);
-    slot[3] = static_cast<float>(back / area);
-    slot[4] =
-        static_cast<float>((uav.battery_flight_j - energy - costs.flight_energy_j(back)) / battery);
-    slot[5] = static_cast<float>(costs.collection_time_s(m) / (10.0 * cfg_.world.dt_s));
-    slot[6] = static_cast<float>(task.priority / cfg_.tasks.priority[0]);
-    slot[7 + task.type] = 1.0F;
-    slot[10] = static_cast<float>(task.size_bytes / cfg_.tasks.size_max_bytes[1]);
-    slot[11] = static_cast<float>(p);
-    slot[12] = static_cast<float>(value / (2.0 * cfg_.tasks.priority[0]));
-    // Algorithm 1: another station's claim, trusted less the longer ago it was heard.
-    slot[13] = static_cast<float>(knowledge::belief(
-        known.claimed_since[static_cast<std::size_t>(m)], obs.step, cfg_.sharing.decay_lambda));
-    slot[14] = static_cast<float>(around) / 10.0F;
-    slot[15] = static_cast<float>(value / (energy / battery) / 100.0);
+    write_slot(f + kUavFeatures + static_cast<std::ptrdiff_t>(s) * kSlotFeatures, cfg_, d, m,
+               ranked_[s].first);
     mask[s] = 1;
     slot_task[s] = m;
   }

@@ -1,0 +1,142 @@
+// Knowledge sharing over the satellite (World::Impl, world_impl.hpp): the sync that merges every
+// station's knowledge into every other's, the news a station sends over an external link
+// (WorldOptions::external_satellite) and the merge of the link's deliveries, and the contact
+// query of U2U encounters. The encounters themselves are physics and stay with the dynamics
+// (world.cpp detect_encounters).
+#include <algorithm>
+#include <span>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+#include "couav/world/world.hpp"
+#include "world_impl.hpp"
+
+namespace couav::world {
+
+inline double World::Impl::knowledge_payload_bytes() const {
+  return options.knowledge_bytes_per_task * num_tasks() +
+         options.knowledge_bytes_per_uav * scenario.uavs_per_station;
+}
+
+// Every station learns everything (satellite sync, or the centralised methods' global view).
+void World::Impl::share_globally() {
+  const int g = num_stations();
+  // Merge through a common view so the result does not depend on the order of stations.
+  std::vector<StationKnowledge> before = knowledge;
+  for (int to = 0; to < g; ++to) {
+    for (int from = 0; from < g; ++from) {
+      if (from == to) continue;
+      StationKnowledge& dst = knowledge[static_cast<std::size_t>(to)];
+      const StationKnowledge& src = before[static_cast<std::size_t>(from)];
+      for (std::size_t m = 0; m < dst.collected_since.size(); ++m) {
+        if (src.collected_since[m] >= 0 && dst.collected_since[m] < 0) {
+          dst.collected_since[m] = step;
+        }
+      }
+      for (const UavState& u : uavs) {
+        if (u.station == from &&
+            (u.phase == UavPhase::kFlyingToTask || u.phase == UavPhase::kCollecting)) {
+          dst.claimed_since[static_cast<std::size_t>(u.target_task)] = step;
+        }
+      }
+      dst.last_heard_step[static_cast<std::size_t>(from)] = step;
+    }
+  }
+  // Each station uploads its news once; the satellite relays one copy to each other station
+  // (as the satellite_link service counts them).
+  satellite_messages += g + g * (g - 1);
+  satellite_bytes += static_cast<double>(g + g * (g - 1)) * knowledge_payload_bytes();
+}
+
+inline std::vector<StationNews> World::Impl::news() const {
+  std::vector<StationNews> all(static_cast<std::size_t>(num_stations()));
+  for (int g = 0; g < num_stations(); ++g) {
+    StationNews& n = all[static_cast<std::size_t>(g)];
+    n.from_station = g;
+    n.sent_step = step;
+    n.payload_bytes = knowledge_payload_bytes();
+    const StationKnowledge& k = knowledge[static_cast<std::size_t>(g)];
+    for (int m = 0; m < num_tasks(); ++m) {
+      if (k.collected_since[static_cast<std::size_t>(m)] >= 0) n.collected.push_back(m);
+    }
+    for (const UavState& u : uavs) {
+      if (u.station == g &&
+          (u.phase == UavPhase::kFlyingToTask || u.phase == UavPhase::kCollecting)) {
+        n.claimed.push_back(u.target_task);
+      }
+    }
+  }
+  return all;
+}
+
+// The merge of share_globally(), from news that crossed an external link.
+inline void World::Impl::receive(std::span<const NewsDelivery> deliveries) {
+  const int g = num_stations();
+  for (std::size_t i = 0; i < deliveries.size(); ++i) {
+    const NewsDelivery& d = deliveries[i];
+    const std::string where = "delivery " + std::to_string(i) + ": ";
+    if (d.to_station < 0 || d.to_station >= g) {
+      throw std::invalid_argument(where + "to_station " + std::to_string(d.to_station) +
+                                  " is not a station");
+    }
+    if (d.news.from_station < 0 || d.news.from_station >= g ||
+        d.news.from_station == d.to_station) {
+      throw std::invalid_argument(where + "news.from_station " +
+                                  std::to_string(d.news.from_station) + " is invalid");
+    }
+    if (d.news.sent_step < 0 || d.news.sent_step > step) {
+      throw std::invalid_argument(where + "news.sent_step " + std::to_string(d.news.sent_step) +
+                                  " is not in [0, " + std::to_string(step) + "]");
+    }
+    for (const std::vector<int>* list : {&d.news.collected, &d.news.claimed}) {
+      for (int m : *list) {
+        if (m < 0 || m >= num_tasks()) {
+          throw std::invalid_argument(where + "news task " + std::to_string(m) +
+                                      " is out of range");
+        }
+      }
+    }
+  }
+  for (const NewsDelivery& d : deliveries) {
+    StationKnowledge& dst = knowledge[static_cast<std::size_t>(d.to_station)];
+    for (int m : d.news.collected) {
+      if (dst.collected_since[static_cast<std::size_t>(m)] < 0) {
+        dst.collected_since[static_cast<std::size_t>(m)] = step;
+      }
+    }
+    for (int m : d.news.claimed) dst.claimed_since[static_cast<std::size_t>(m)] = step;
+    int& heard = dst.last_heard_step[static_cast<std::size_t>(d.news.from_station)];
+    heard = std::max(heard, d.news.sent_step);
+  }
+  build_observations();
+}
+
+// --- World ---------------------------------------------------------------------------------
+
+bool World::stations_in_contact(int a, int b) const {
+  const Impl& m = *impl_;
+  const int n = m.scenario.num_uavs();
+  for (int i = 0; i < n; ++i) {
+    for (int j = i + 1; j < n; ++j) {
+      const int si = m.uavs[static_cast<std::size_t>(i)].station;
+      const int sj = m.uavs[static_cast<std::size_t>(j)].station;
+      if (((si == a && sj == b) || (si == b && sj == a)) &&
+          m.in_range[static_cast<std::size_t>(i) * static_cast<std::size_t>(n) +
+                     static_cast<std::size_t>(j)] != 0) {
+        return true;
+      }
+    }
+  }
+  return false;
+}
+
+bool World::satellite_sync_due() const { return impl_->sync_due(); }
+std::vector<StationNews> World::satellite_news() const { return impl_->news(); }
+void World::receive_news(std::span<const NewsDelivery> deliveries) { impl_->receive(deliveries); }
+void World::add_satellite_traffic(int messages, double bytes) {
+  impl_->satellite_messages += messages;
+  impl_->satellite_bytes += bytes;
+}
+
+}  // namespace couav::world

@@ -252,12 +252,14 @@ class ReportTest(unittest.TestCase):
         out = self.proc.stdout.splitlines()
         start = next(i for i, ln in enumerate(out) if ln.startswith("results ("))
         header = out[start + 1].split()
-        self.assertEqual(header[:3], ["method", "|Tk|", "average"])
-        rows = {(ln.split()[0], ln.split()[1]): ln for ln in out[start + 3:] if ln.strip()
+        self.assertEqual(header[:4], ["method", "|Tk|", "variant", "average"])
+        rows = {tuple(ln.split()[:3]): ln for ln in out[start + 3:] if ln.strip()
                 and not ln.startswith("report:")}
         # SAC's average reward at 110 is 3.000 +- 0.020 over its five synthetic episodes.
-        self.assertRegex(rows[("SAC", "110")], r"^SAC\s+110\s+3\.000 ± 0\.020 ")
-        self.assertIn("over 5 scenarios (1 run)", rows[("SAC", "110")])
+        self.assertRegex(rows[("SAC", "110", "default")], r"^SAC\s+110\s+default\s+3\.000 ± 0\.020 ")
+        self.assertIn("over 5 scenarios (1 run)", rows[("SAC", "110", "default")])
+        # Every variant has its row (CoUAV-Pro's sync intervals here).
+        self.assertIn(("CoUAV-Pro", "110", "T0=5"), rows)
         self.assertTrue(out[-1].startswith("report: wrote " + os.path.join(self.folder,
                                                                           "report.md")))
 

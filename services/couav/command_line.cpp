@@ -65,7 +65,7 @@ std::string usage_message(const CLI::App& app, const CLI::ParseError& e) {
     }
     return "unexpected argument '" + first + "'";
   }
-  const std::string what = e.what();
+  std::string what = e.what();
   if (dynamic_cast<const CLI::ArgumentMismatch*>(&e) != nullptr && what.ends_with(" missing")) {
     return what.substr(0, what.find(": ")) + ": missing value";
   }

@@ -38,8 +38,9 @@ std::string number(double v) {
 
 std::string safe_name(const std::string& id) {
   std::string out;
-  for (char c : id)
+  for (char c : id) {
     out += (std::isalnum(static_cast<unsigned char>(c)) != 0 || c == '-' || c == '.') ? c : '_';
+  }
   return out;
 }
 
@@ -195,8 +196,9 @@ class TrainedTeam final : public world::Policy {
     for (auto& l : learners_) l->begin_round(world, seed);
   }
   void act(const world::World& world, std::vector<world::Action>& actions) override {
-    for (auto& l : learners_)
+    for (auto& l : learners_) {
       l->act(world.scenario(), world.costs(), world.observations(), actions);
+    }
   }
   void after_step(const world::World& /*world*/, const world::StepResult& result) override {
     for (auto& l : learners_) l->after_step(result);

@@ -8,8 +8,6 @@
 #include <cerrno>
 #include <stdexcept>
 
-extern char** environ;
-
 namespace couav::cli {
 
 ProcessResult run_process(const std::vector<std::string>& argv, bool capture, bool quiet) {

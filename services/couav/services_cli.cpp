@@ -176,8 +176,9 @@ int run_command(const ServiceOptions& o, std::ostream& out, std::ostream& err) {
     for (double x : v) var += (x - mean) * (x - mean);
     const double sd = v.size() > 1 ? std::sqrt(var / static_cast<double>(v.size() - 1)) : 0.0;
     double train_mean = 0.0;
-    for (double x : train_last[name])
+    for (double x : train_last[name]) {
       train_mean += x / static_cast<double>(train_last[name].size());
+    }
     table.add_row({name, util::format_fixed(mean, 4), util::format_fixed(sd, 4),
                    train_last[name].empty() ? "-" : util::format_fixed(train_mean, 4)});
   }

@@ -26,7 +26,7 @@ struct Decision {
   const world::UavState& uav;
   const world::StationKnowledge& known;
   world::DecisionPoint from;
-  int tasks;
+  int tasks = 0;
 };
 
 struct Counts {

@@ -85,7 +85,7 @@ constexpr std::size_t fields_in(std::string_view section) {
 }
 
 constexpr bool sections_contiguous_and_known() {
-  std::string_view previous = "";
+  std::string_view previous;
   std::size_t changes = 0;
   for (const Field& f : kFields) {
     const std::string_view s = section_prefix_of(f.key);

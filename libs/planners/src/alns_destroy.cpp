@@ -81,6 +81,7 @@ void destroy(Solution& sol, Destroy op, int count, util::Rng& rng,
       const auto& tasks = sol.evaluator().scenario().tasks;
       const auto& centre = tasks[static_cast<std::size_t>(seed)].position;
       std::vector<std::pair<double, int>> ranked;
+      ranked.reserve(routed.size());
       for (int m : routed) {
         ranked.emplace_back((tasks[static_cast<std::size_t>(m)].position - centre).squaredNorm(),
                             m);

@@ -368,6 +368,7 @@ void add_arc_rows(LinearModel& lp, const Instance& in, const Columns& c, const B
   const auto ak = static_cast<std::size_t>(a);
   const auto mk = static_cast<std::size_t>(m);
   std::vector<Term> arc;  // the arc a -> m is used by some UAV: sum_i y[i][a][m]
+  arc.reserve(static_cast<std::size_t>(U));
   for (int i = 0; i < U; ++i) arc.push_back({y[at(i, a, m)], 1.0});
   const auto with = [&arc](std::vector<Term> terms, double big) {
     for (const Term& t : arc) terms.push_back({t.column, big});

@@ -149,6 +149,7 @@ MilpResult solve_routes(const RouteEvaluator& ev, double time_limit_s) {
   }
   LinearModel lp;
   std::vector<int> lambda;
+  lambda.reserve(columns.size());
   for (const Column& c : columns) lambda.push_back(lp.add_binary(-c.objective));
   // (eqc-eqh hold inside every column.) At most one route per UAV...
   for (int u = 0; u < ev.num_uavs(); ++u) {
@@ -191,8 +192,9 @@ MilpResult solve_routes(const RouteEvaluator& ev, double time_limit_s) {
       }
     }
   }
-  if (result.status == MilpStatus::kOptimal)
+  if (result.status == MilpStatus::kOptimal) {
     result.bound = std::max(result.bound, result.objective);
+  }
   result.seconds =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
   return result;

@@ -19,8 +19,9 @@ namespace {
 }
 
 void append_u64(std::string& out, std::uint64_t value) {
-  for (int i = 0; i < 8; ++i)
+  for (int i = 0; i < 8; ++i) {
     out.push_back(static_cast<char>((value >> (8U * static_cast<unsigned>(i))) & 0xFFU));
+  }
 }
 
 std::uint64_t read_u64(std::string_view in, std::size_t at) {
@@ -164,8 +165,9 @@ std::filesystem::path file_inside(const std::filesystem::path& root, std::string
       continue;
     }
     const bool last = i + 1 == parts.size();
-    if (!last && !fs::is_directory(status))
+    if (!last && !fs::is_directory(status)) {
       throw refuse("goes through a file that is not a folder");
+    }
     if (last && !fs::is_regular_file(status)) throw refuse("is not a regular file");
   }
   fs::create_directories(at.parent_path(), ec);

@@ -25,7 +25,10 @@ std::string charset_problem(std::string_view value, std::string_view field, std:
       char code[8];
       std::snprintf(code, sizeof code, "0x%02x", c);
       std::string listed;
-      for (const char p : punctuation) listed += std::string(" ") + p;
+      for (const char p : punctuation) {
+        listed += ' ';
+        listed += p;
+      }
       return name + ": byte " + std::to_string(i) + " is " + code +
              ", not one of the letters, digits and" + listed + " " + std::string(kind) +
              " is made of";

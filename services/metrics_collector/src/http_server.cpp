@@ -102,7 +102,7 @@ class Connection {
   int client_;
   int wake_read_;
   Clock::time_point deadline_;
-  char buffer_[4096];
+  char buffer_[4096] = {};
 };
 
 // The answer to a whole request head: its request line (METHOD SP target SP HTTP-version)

@@ -27,10 +27,13 @@ couav_add_test(services_core_test LABEL unit SOURCES unit/services_core_test.cpp
   couav::station_agent_core couav::fleet_sim_lockstep couav::methods couav::agents)
 couav_add_test(lifecycle_test LABEL unit SOURCES unit/lifecycle_test.cpp DEPS couav::service)
 couav_add_test(managed_node_test LABEL unit SOURCES unit/managed_node_test.cpp DEPS couav::service couav::transport)
+couav_add_test(rejected_samples_test LABEL unit SOURCES unit/rejected_samples_test.cpp DEPS couav::service
+  couav::transport couav::metrics_collector_core)
 couav_add_test(transport_test LABEL unit SOURCES unit/transport_test.cpp DEPS couav::transport couav::msgs couav::control_proto)
 couav_add_test(satellite_link_test LABEL unit SOURCES unit/satellite_link_test.cpp DEPS couav::satellite_link_core)
 couav_add_test(progress_test LABEL unit SOURCES unit/progress_test.cpp DEPS couav::ctl)
-couav_add_test(services_test LABEL integration SOURCES integration/services_test.cpp DEPS couav::cli couav::agents couav::methods couav::transport)
+couav_add_test(services_test LABEL integration SOURCES integration/services_test.cpp
+  integration/foreign_participant.cpp DEPS couav::cli couav::agents couav::methods couav::transport)
 target_compile_definitions(services_test PRIVATE COUAV_BINARY="$<TARGET_FILE:couav>")
 add_dependencies(services_test couav)
 couav_add_test(experiment_test LABEL integration SOURCES integration/experiment_test.cpp DEPS couav::cli couav::util)

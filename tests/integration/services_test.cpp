@@ -13,6 +13,7 @@
 #include <sstream>
 #include <string>
 #include <thread>
+#include <tuple>
 #include <vector>
 
 #include "control_client.hpp"
@@ -26,6 +27,7 @@
 #include "couav/transport/grpc.hpp"
 #include "ctl.hpp"
 #include "embedded.hpp"
+#include "foreign_participant.hpp"
 
 using couav::cli::ControlClient;
 using couav::cli::EmbeddedSystem;
@@ -140,6 +142,15 @@ void expect_world_metrics_equal(const Rounds& got, const Rounds& expected) {
   }
 }
 
+// The rounds of an undisturbed run, its system ended before the next (one system at a time).
+Rounds undisturbed_rounds(const couav::config::Config& cfg, const std::string& method, int train,
+                          int eval, std::uint32_t domain) {
+  EmbeddedSystem system(cfg, embedded(domain, method));
+  system.run(start_request("undisturbed", method, train, eval, cfg.seed));
+  wait_for_samples(system.metrics(), "undisturbed", static_cast<std::uint64_t>(train + eval));
+  return rounds_of(system.metrics(), "undisturbed");
+}
+
 // Every service of a distributed method in its own process.
 struct Deployment {
   std::vector<std::unique_ptr<ServiceProcess>> processes;
@@ -169,6 +180,21 @@ struct Deployment {
     fleet = add({"fleet_sim", "--step-deadline-ms", std::to_string(step_deadline_ms)});
   }
 };
+
+// Whether a service's gRPC health says SERVING (and its lifecycle is in `state`, if given).
+bool serving(const ControlClient& service, couav::control::State state = {}) {
+  using couav::transport::ServingStatus;
+  auto health = ServingStatus::kUnknown;
+  const auto channel = couav::transport::make_channel(service.target());
+  return couav::transport::health_check(channel, "", health).ok() &&
+         health == ServingStatus::kServing && (state == 0 || service.get_state().state() == state);
+}
+
+// The samples dropped on `topic` in a reply's rejected_samples (0 when it has no count).
+std::uint64_t count_on(const google::protobuf::Map<std::string, std::uint64_t>& counts,
+                       const std::string& topic) {
+  return counts.count(topic) != 0 ? counts.at(topic) : 0;
+}
 
 std::vector<std::string> sets_of(const couav::config::Config& cfg) {
   return {"seed=" + std::to_string(cfg.seed),
@@ -449,11 +475,51 @@ TEST(Services, LinkSamplesWithCountsThatAreNotCountsAreRejected) {
   couav::control::CountRequest forged;
   forged.set_run_id("forged");
   EXPECT_EQ(system.metrics().count(forged).link_samples(), 0U);
-  couav::transport::ServingStatus health = couav::transport::ServingStatus::kUnknown;
-  ASSERT_TRUE(couav::transport::health_check(
-                  couav::transport::make_channel(system.metrics().target()), "", health)
-                  .ok());
-  EXPECT_EQ(health, couav::transport::ServingStatus::kServing);
+  EXPECT_TRUE(serving(system.metrics()));
+}
+
+// A foreign participant publishes malformed samples of every type the services read through a
+// run (foreign_participant.hpp): the run's rounds are an undisturbed run's, every service stays
+// SERVING and counts its drops on each topic attacked (before, forged samples changed a run).
+TEST(Services, MalformedSamplesOfAForeignParticipantAreCountedAndChangeNoRun) {
+  const auto cfg = small_config();
+  int test = 50;
+  for (const auto& [method, train, eval] :
+       {std::tuple{std::string("couav-pro"), 1, 1}, std::tuple{std::string("greedy"), 0, 2}}) {
+    const auto rounds = static_cast<std::uint64_t>(train + eval);
+    const Rounds expected = undisturbed_rounds(cfg, method, train, eval, domain_for(test++));
+    ASSERT_EQ(expected.size(), rounds);
+    const std::uint32_t domain = domain_for(test++);
+    EmbeddedSystem system(cfg, embedded(domain, method));
+    const bool centralised = !couav::methods::method_info(method).distributed;
+    couav::test::ForeignParticipant foreign(domain, centralised, cfg);
+    ASSERT_TRUE(foreign.wait_for_services(std::chrono::seconds(30))) << method;
+    ASSERT_TRUE(foreign.publish_metrics(std::chrono::seconds(30))) << method;
+    foreign.start();
+    const auto status = system.run(start_request("attacked", method, train, eval, cfg.seed));
+    foreign.stop();
+    EXPECT_EQ(status.state(), couav::control::RUN_STATE_DONE) << status.message();
+    EXPECT_GT(foreign.bursts(), 0U);
+    wait_for_samples(system.metrics(), "attacked", rounds);
+    EXPECT_EQ(rounds_of(system.metrics(), "attacked"), expected) << method;
+    std::vector<std::pair<const ControlClient*, std::string>> attacked = {
+        {&system.fleet(), "couav/actions"},          {&system.fleet(), "couav/link/response"},
+        {&system.satellite(), "couav/link/request"}, {&system.metrics(), "couav/metrics/episode"},
+        {&system.metrics(), "couav/metrics/link"},   {&system.metrics(), "couav/metrics/training"}};
+    for (std::size_t g = 0; g < system.stations().size(); ++g) {
+      attacked.emplace_back(&system.stations()[g], foreign.observation_topic(g));
+    }
+    for (const auto& [client, topic] : attacked) {
+      for (int i = 0; i < 200 && count_on(client->get_state().rejected_samples(), topic) == 0;
+           ++i) {  // the collector counts as it stores, asynchronously: poll its RPC
+        std::this_thread::sleep_for(std::chrono::milliseconds(25));
+      }
+      EXPECT_GT(count_on(client->get_state().rejected_samples(), topic), 0U)
+          << method << " " << topic;
+      EXPECT_TRUE(serving(*client, couav::control::STATE_ACTIVE)) << method << " " << topic;
+    }
+    EXPECT_GT(count_on(system.fleet().status().rejected_samples(), "couav/actions"), 0U);
+  }
 }
 
 TEST(Services, BadRequestsGetInvalidArgumentNamingTheField) {

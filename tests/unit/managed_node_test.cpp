@@ -1,13 +1,16 @@
 // The node base class (libs/service managed_node.hpp) on its own: a node that only counts its
 // hooks. The Lifecycle RPCs reach the derived node's hooks, stop() runs on_stop once however
 // many threads call it, wait() returns once stopped or shut down over gRPC, and guarded()
-// maps what an RPC body throws to its status.
+// maps what an RPC body throws to its status. The counts of the rejected DDS samples every node
+// records show in its GetState.
 #include "couav/service/managed_node.hpp"
 
 #include <gtest/gtest.h>
 
 #include <atomic>
 #include <chrono>
+#include <cstdint>
+#include <map>
 #include <stdexcept>
 #include <string>
 #include <thread>
@@ -144,4 +147,23 @@ TEST(ManagedNode, GuardedMapsWhatTheBodyThrowsToItsStatus) {
   EXPECT_EQ(guarded([]() -> grpc::Status { throw std::logic_error("not active"); }).error_code(),
             grpc::StatusCode::FAILED_PRECONDITION);
   EXPECT_EQ(guarded([]() -> grpc::Status { throw 42; }).error_code(), grpc::StatusCode::INTERNAL);
+}
+
+// Every node's Lifecycle GetState carries its counts, so `couav ctl state` shows them.
+TEST(ManagedNode, GetStateReportsTheRejectedSamplesByTopic) {
+  CountingNode node(couav::transport::reserve_free_domain(150));
+  node.rejected_samples().track("couav/link/request");
+  const couav::transport::WriterGuid writer{};
+  node.rejected_samples().reject("couav/actions", writer, "bad");
+  node.rejected_samples().reject("couav/actions", writer, "bad");
+  auto stub = couav::control::Lifecycle::NewStub(
+      couav::transport::make_channel("127.0.0.1:" + std::to_string(node.grpc_port())));
+  grpc::ClientContext context;
+  context.set_deadline(couav::transport::default_deadline());
+  couav::control::GetStateReply reply;
+  ASSERT_TRUE(stub->GetState(&context, couav::control::GetStateRequest{}, &reply).ok());
+  const std::map<std::string, std::uint64_t> counts(reply.rejected_samples().begin(),
+                                                    reply.rejected_samples().end());
+  EXPECT_EQ(counts, (std::map<std::string, std::uint64_t>{{"couav/actions", 2},
+                                                          {"couav/link/request", 0}}));
 }

@@ -274,6 +274,7 @@ TEST(MetricsStore, ConflictingValueIsRejectedAndReported) {
   EXPECT_EQ(result.conflicts, 1U);
   EXPECT_EQ(result.inserted, 1U);
   ASSERT_EQ(result.errors.size(), 1U);
+  EXPECT_EQ(result.rejected, std::vector<std::size_t>{0});  // the node names its sample's writer
   const std::string& error = result.errors[0];
   EXPECT_NE(error.find("episode=0"), std::string::npos) << error;
   EXPECT_NE(error.find("\"collection_rate\""), std::string::npos) << error;
@@ -319,6 +320,7 @@ TEST(MetricsStore, InvalidRecordsAreRejectedNamingTheField) {
   const mc::InsertResult result = store.insert(batch);
   EXPECT_EQ(result.invalid, 10U);
   ASSERT_EQ(result.errors.size(), 10U);
+  EXPECT_EQ(result.rejected, (std::vector<std::size_t>{0, 1, 2, 3, 4, 5, 6, 7, 8, 9}));
   EXPECT_NE(result.errors[0].find("phase: must be \"train\" or \"eval\""), std::string::npos);
   EXPECT_NE(result.errors[1].find("is NaN"), std::string::npos);
   EXPECT_NE(result.errors[2].find("method: empty"), std::string::npos);
@@ -588,6 +590,8 @@ couav_collector_records_total{kind="training",outcome="conflict"} 0
 couav_collector_records_total{kind="training",outcome="duplicate"} 0
 couav_collector_records_total{kind="training",outcome="inserted"} 2
 couav_collector_records_total{kind="training",outcome="invalid"} 0
+# HELP couav_rejected_samples_total DDS samples the collector dropped as malformed since it started, by topic.
+# TYPE couav_rejected_samples_total counter
 )";
   EXPECT_EQ(mc::render_prometheus(store), expected);
 }

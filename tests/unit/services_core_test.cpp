@@ -334,3 +334,104 @@ TEST(LockstepCores, MalformedObservationsAreRejectedByFieldAndChangeNothing) {
 }
 
 }  // namespace
+
+namespace {
+
+using ObservationSpoil = std::function<void(couav::station_agent::ObservationData&)>;
+using GlobalSpoil = std::function<void(couav::station_agent::GlobalObservationData&)>;
+
+// Each spoiled copy of `good` is refused with the field named; `agent` then answers `good` as a
+// twin that never saw them does (nothing of a refused observation was kept).
+template <class Data, class Answer>
+void expect_refused_then_unchanged(
+    const std::vector<std::pair<const char*, std::function<void(Data&)>>>& cases, const Data& good,
+    const Answer& answer, StationAgent& agent, StationAgent& twin) {
+  for (const auto& [field, spoil] : cases) {
+    Data bad = good;
+    spoil(bad);
+    try {
+      (void)answer(agent, bad);
+      ADD_FAILURE() << field << ": accepted";
+    } catch (const std::invalid_argument& e) {
+      EXPECT_NE(std::string(e.what()).find(field), std::string::npos) << e.what();
+    }
+  }
+  const auto got = answer(agent, good);
+  const auto expected = answer(twin, good);
+  ASSERT_EQ(got.size(), expected.size());
+  for (std::size_t i = 0; i < got.size(); ++i) {
+    EXPECT_EQ(got[i].uav, expected[i].uav) << i;
+    EXPECT_EQ(got[i].choice, expected[i].choice) << i;
+  }
+}
+
+// An observation that does not follow the run's clock (a skipped or replayed step, an episode
+// that begins while one is in progress or out of order, another run's step or episode that is
+// not its first), or one of a new run that is malformed, is refused and changes nothing: the
+// round in progress goes on (it used to begin another round, or give up the current one, first).
+TEST(LockstepCores, ObservationsOffTheRunsClockAreRefusedAndChangeNothing) {
+  const couav::config::Config cfg = small_config();
+  FleetSim sim(cfg, RunSpec{"clock", "masac", 2, 1, cfg.seed});
+  sim.begin_episode();
+  StationAgent agent(cfg, "masac", 2, cfg.seed);
+  StationAgent twin(cfg, "masac", 2, cfg.seed);
+  sim.submit(2, agent.on_observation(observation_of(sim, 2)));
+  (void)twin.on_observation(observation_of(sim, 2));
+  for (int p : {0, 1, 3}) sim.miss(p);
+  sim.advance();
+  const int tasks = cfg.world.num_tasks;
+  const std::vector<std::pair<const char*, ObservationSpoil>> cases = {
+      {"observation.step 3 does not follow step 0", [](auto& o) { o.step = 3; }},
+      {"observation.step 0 does not follow step 0", [](auto& o) { o.step = 0; }},
+      {"observation.episode: training episode 1 begins while training episode 0",
+       [](auto& o) { o.step = 0, o.episode = 1; }},
+      {"observation.step 4 of training episode 0, which this agent has not seen begin",
+       [](auto& o) { o.run_id = "another-run", o.step = 4; }},
+      {"observation.uavs[2]: a value is not finite",
+       [](auto& o) { o.run_id = "another-run", o.step = 0, o.uavs[2].remaining = std::nan(""); }},
+      {"observation.episode: training episode 3 of a run this agent has not seen begin",
+       [](auto& o) { o.run_id = "another-run", o.step = 0, o.episode = 3; }},
+      {"observation.uavs[0].target_task", [tasks](auto& o) { o.uavs[0].target_task = tasks; }},
+      {"observation.uavs[1].last_task", [](auto& o) { o.uavs[1].last_task = -2; }},
+      {"observation.claimed_since[3] 99", [](auto& o) { o.knowledge.claimed_since[3] = 99; }},
+      {"observation.time_s", [](auto& o) { o.time_s = std::numeric_limits<double>::infinity(); }},
+  };
+  auto answer = [](StationAgent& a, const couav::station_agent::ObservationData& o) {
+    return a.on_observation(o);
+  };
+  expect_refused_then_unchanged(cases, observation_of(sim, 2), answer, agent, twin);
+}
+
+// The central agent's replica is not reset or overwritten by a refused global observation: a
+// world_state of another step, rewards that are not finite or not one per UAV, another run's
+// malformed first step; its next answer is the twin's.
+TEST(LockstepCores, GlobalObservationsOffTheRunsClockAreRefusedAndChangeNothing) {
+  const couav::config::Config cfg = small_config();
+  FleetSim sim(cfg, RunSpec{"clock", "greedy", 0, 2, cfg.seed});
+  sim.begin_episode();
+  const int central = couav::station_agent::kCentral;
+  StationAgent agent(cfg, "greedy", central, cfg.seed);
+  StationAgent twin(cfg, "greedy", central, cfg.seed);
+  const auto first = global_observation_of(sim);
+  sim.submit(central, agent.on_global_observation(first));
+  (void)twin.on_global_observation(first);
+  sim.advance();
+  const std::vector<std::pair<const char*, GlobalSpoil>> cases = {
+      {"global_observation.world_state is of step 0, the observation of step 1",
+       [&first](auto& g) { g.world_state = first.world_state; }},
+      {"global_observation.previous_rewards[3] is not finite",
+       [](auto& g) { g.previous_rewards[3] = std::nan(""); }},
+      {"global_observation.previous_rewards has 17 entries",
+       [](auto& g) { g.previous_rewards.push_back(0.0); }},
+      {"global_observation.world_state",
+       [](auto& g) { g.run_id = "another-run", g.step = 0, g.world_state.resize(12); }},
+      {"global_observation.episode: evaluation episode 5 begins while",
+       [](auto& g) { g.step = 0, g.episode = 5; }},
+  };
+  auto answer = [](StationAgent& a, const couav::station_agent::GlobalObservationData& g) {
+    return a.on_global_observation(g);
+  };
+  expect_refused_then_unchanged(cases, global_observation_of(sim), answer, agent, twin);
+}
+
+}  // namespace

@@ -8,6 +8,7 @@
 #include <thread>
 
 #include "couav/config/loader.hpp"
+#include "couav/service/rejected_samples.hpp"
 #include "couav/util/files.hpp"
 
 namespace couav::service {
@@ -184,6 +185,7 @@ grpc::Status LifecycleService::GetState(grpc::ServerContext* /*context*/,
   reply->set_state(static_cast<control::State>(lifecycle_.state()));
   reply->set_participant(lifecycle_.participant());
   reply->set_role(lifecycle_.role());
+  if (rejected_ != nullptr) rejected_->put(*reply->mutable_rejected_samples());
   return grpc::Status::OK;
 }
 

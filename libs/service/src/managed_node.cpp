@@ -9,6 +9,7 @@ namespace couav::service {
 
 ManagedNode::ManagedNode(std::string name, std::string role, const NodeEndpoints& endpoints)
     : name_(std::move(name)),
+      rejected_(name_),
       lifecycle_(name_, std::move(role),
                  {.on_configure = [this](const config::Config& cfg) { on_configure(cfg); },
                   .on_activate = [this] { on_activate(); },
@@ -33,7 +34,7 @@ ManagedNode::~ManagedNode() {
 void ManagedNode::on_configure(const config::Config& cfg) { log_effective_config(name_, cfg); }
 
 void ManagedNode::start_serving(std::initializer_list<grpc::Service*> services) {
-  lifecycle_service_ = std::make_unique<LifecycleService>(lifecycle_);
+  lifecycle_service_ = std::make_unique<LifecycleService>(lifecycle_, &rejected_);
   std::vector<grpc::Service*> all(services);
   all.push_back(lifecycle_service_.get());
   const std::lock_guard lock(server_mutex_);

@@ -7,6 +7,7 @@
 #include <sys/file.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <condition_variable>
 #include <cstdlib>
 #include <fastdds/dds/core/status/StatusMask.hpp>
@@ -26,6 +27,7 @@
 #include <map>
 #include <mutex>
 #include <set>
+#include <sstream>
 #include <string>
 #include <utility>
 #include <vector>
@@ -278,6 +280,33 @@ void Participant::release_topic(dds::Topic& topic) {
   }
 }
 
+namespace {
+
+static_assert(eprosima::fastrtps::rtps::GuidPrefix_t::size +
+                  eprosima::fastrtps::rtps::EntityId_t::size ==
+              std::tuple_size_v<decltype(WriterGuid::bytes)>);
+
+WriterGuid writer_guid_of(const eprosima::fastrtps::rtps::GUID_t& guid) {
+  WriterGuid out;
+  const auto& prefix = guid.guidPrefix.value;
+  const auto& entity = guid.entityId.value;
+  std::copy(std::begin(prefix), std::end(prefix), out.bytes.begin());
+  std::copy(std::begin(entity), std::end(entity), out.bytes.begin() + std::size(prefix));
+  return out;
+}
+
+}  // namespace
+
+std::string WriterGuid::to_string() const {
+  eprosima::fastrtps::rtps::GUID_t guid;
+  auto& prefix = guid.guidPrefix.value;
+  std::copy(bytes.begin(), bytes.begin() + std::size(prefix), std::begin(prefix));
+  std::copy(bytes.begin() + std::size(prefix), bytes.end(), std::begin(guid.entityId.value));
+  std::ostringstream text;
+  text << guid;
+  return text.str();
+}
+
 namespace detail {
 
 // ---------------------------------------------------------------------------------------------
@@ -331,6 +360,8 @@ WriterCore::~WriterCore() {
   state_->participant.publisher().delete_datawriter(state_->writer);
   state_->participant.release_topic(*state_->topic);
 }
+
+WriterGuid WriterCore::guid() const { return writer_guid_of(state_->writer->guid()); }
 
 void WriterCore::write(const void* sample) {
   // Fast DDS takes void* but only reads the sample to serialise it.
@@ -433,7 +464,7 @@ ReaderCore::~ReaderCore() {
   state_->participant.release_topic(*state_->topic);
 }
 
-bool ReaderCore::take_next(void* sample) {
+bool ReaderCore::take_next(void* sample, WriterGuid* writer) {
   for (;;) {
     std::uint64_t seen = 0;
     {
@@ -446,7 +477,9 @@ bool ReaderCore::take_next(void* sample) {
       state_->drained_at = seen;
       return false;
     }
-    if (info.valid_data) return true;  // else a dispose / unregister notification: skip it
+    if (!info.valid_data) continue;  // a dispose / unregister notification: skip it
+    if (writer != nullptr) *writer = writer_guid_of(info.sample_identity.writer_guid());
+    return true;
   }
 }
 

@@ -20,6 +20,7 @@
 #include "couav/transport/grpc.hpp"
 #include "messages.hpp"
 #include "run_request.hpp"
+#include "sample_checks.hpp"
 #include "step_timings.hpp"
 
 namespace couav::fleet_sim {
@@ -51,7 +52,8 @@ struct FleetSimNode::Impl final : service::ManagedNode {
   transport::Reader<msg::Actions> actions_reader;
   transport::Writer<msg::LinkRequest> link_writer;
   transport::Reader<msg::LinkResponse> link_reader;
-  bool link_idle = false;  // the last LinkResponse's idle (run thread only)
+  bool link_idle = false;    // the last LinkResponse's idle (run thread only)
+  std::string previous_run;  // the run before this one: its late answers are not strays
   transport::Writer<msg::EpisodeMetrics> metrics_writer;
 
   // Run state, guarded by mutex.
@@ -122,11 +124,13 @@ struct FleetSimNode::Impl final : service::ManagedNode {
       const std::lock_guard lock(thread_mutex);
       if (stopping) throw std::logic_error("fleet_sim is shutting down: no run starts");
     }
+    std::string last_run;
     {
       const std::lock_guard lock(mutex);
       if (run_state == control::RUN_STATE_RUNNING || run_state == control::RUN_STATE_STOPPING) {
         throw std::logic_error("a run is in progress: " + spec->run_id);
       }
+      if (spec) last_run = spec->run_id;
       s.run_id =
           request.run_id().empty() ? "run-" + std::to_string(++run_counter) : request.run_id();
       spec = s;
@@ -148,9 +152,9 @@ struct FleetSimNode::Impl final : service::ManagedNode {
       throw std::logic_error("fleet_sim is shutting down: no run starts");
     }
     stop_run = false;
-    run_thread = std::thread([this, cfg, s] {
+    run_thread = std::thread([this, cfg, s, last_run] {
       try {
-        run(cfg, s);
+        run(cfg, s, last_run);
         set_state(stop_run ? control::RUN_STATE_IDLE : control::RUN_STATE_DONE);
       } catch (const std::exception& e) {
         if (stop_run) {  // a Stop (or shutdown) in the middle of a step: not a failure
@@ -168,6 +172,7 @@ struct FleetSimNode::Impl final : service::ManagedNode {
     const std::lock_guard lock(mutex);
     reply.set_state(run_state);
     reply.set_message(failure);
+    rejected_samples().put(*reply.mutable_rejected_samples());
     if (!spec) return;
     reply.set_run_id(spec->run_id);
     reply.set_method(spec->method);
@@ -215,19 +220,16 @@ struct FleetSimNode::Impl final : service::ManagedNode {
          "satellite_link");
   }
 
+  // Whether `m` is for the step in progress; a stray sample is counted on `topic` (a late
+  // answer of a real participant to an earlier step is normal in lockstep, and only dropped).
   template <class T>
-  void stamp(T& m, const FleetSim& sim) const {
-    m.run_id(sim.spec().run_id);
-    m.episode(static_cast<std::uint32_t>(sim.episode()));
-    m.phase(static_cast<std::uint8_t>(sim.phase()));
-    m.step(sim.step());
-  }
-
-  template <class T>
-  [[nodiscard]] static bool is_for(const T& m, const FleetSim& sim) {
-    return m.run_id() == sim.spec().run_id &&
-           m.episode() == static_cast<std::uint32_t>(sim.episode()) &&
-           m.phase() == static_cast<std::uint8_t>(sim.phase()) && m.step() == sim.step();
+  [[nodiscard]] bool is_for_this_step(const transport::FromWriter<T>& in, std::string_view field,
+                                      std::string_view topic, const FleetSim& sim) {
+    const Arrival arrival = arrival_of(field, in.sample, sim, previous_run);
+    if (arrival.kind == Arrival::Kind::kStray) {
+      rejected_samples().reject(topic, in.writer, arrival.why);
+    }
+    return arrival.kind == Arrival::Kind::kCurrent;
   }
 
   // One LinkRequest/LinkResponse round trip: this step's uplinks up, what is due at it down.
@@ -245,71 +247,57 @@ struct FleetSimNode::Impl final : service::ManagedNode {
     for (const auto& n : sim.uplinks()) request.uplinks().push_back(to_msg(n));
     link_writer.write(request);
     const auto deadline = Clock::now() + options.step_deadline;
-    std::vector<msg::LinkResponse> responses;
+    std::vector<transport::FromWriter<msg::LinkResponse>> responses;
+    std::string rejected;  // why the last response of this step was dropped
     for (;;) {
       responses.clear();
-      link_reader.take_all(responses);
+      link_reader.take_all_with_writers(responses);
       for (const auto& r : responses) {
-        if (!is_for(r, sim)) continue;
-        std::vector<world::NewsDelivery> deliveries;
-        for (const auto& d : r.deliveries()) {
-          if (d.delivery_step() != sim.step()) {
-            throw std::runtime_error("satellite_link delivered for step " +
-                                     std::to_string(d.delivery_step()) + " at step " +
-                                     std::to_string(sim.step()));
-          }
-          deliveries.push_back({d.to_station(), from_msg(d.news())});
-        }
-        sim.deliver(deliveries, static_cast<int>(r.messages()), r.bytes(), r.cost(),
-                    static_cast<int>(r.lost()));
-        link_idle = r.idle();
-        return;
+        if (deliver_response(sim, r, rejected)) return;
       }
       const auto left =
           std::chrono::duration_cast<std::chrono::milliseconds>(deadline - Clock::now());
       if (stop_run) throw std::runtime_error("stopped");
       if (left.count() <= 0) {
-        throw std::runtime_error("satellite_link did not answer step " +
-                                 std::to_string(sim.step()) + " within the step deadline");
+        throw std::runtime_error(
+            "satellite_link did not answer step " + std::to_string(sim.step()) +
+            " within the step deadline" +
+            (rejected.empty() ? std::string() : " (a response was rejected: " + rejected + ")"));
       }
       link_reader.wait_for_data(std::min(left, std::chrono::milliseconds(200)));
     }
   }
 
+  // Merges a LinkResponse of this step into the world; false if it is not of this step or is
+  // malformed (dropped and counted, `rejected` says why): the step then waits for another.
+  bool deliver_response(FleetSim& sim, const transport::FromWriter<msg::LinkResponse>& in,
+                        std::string& rejected) {
+    if (!is_for_this_step(in, "link_response", link_reader.topic(), sim)) return false;
+    CheckedResponse checked = check_link_response(in.sample, sim.step());
+    if (checked.problem.empty()) {
+      try {
+        sim.deliver(checked.deliveries, checked.messages, checked.bytes, checked.cost,
+                    checked.lost);
+      } catch (const std::invalid_argument& e) {
+        checked.problem = std::string("link_response.deliveries: ") + e.what();
+      }
+    }
+    if (!checked.problem.empty()) {
+      rejected_samples().reject(link_reader.topic(), in.writer, checked.problem);
+      rejected = std::move(checked.problem);
+      return false;
+    }
+    link_idle = in.sample.idle();
+    return true;
+  }
+
   void publish_observations(const FleetSim& sim) {
-    const bool done = sim.episode_done();
     if (sim.centralised()) {
-      msg::GlobalObservation g;
-      stamp(g, sim);
-      g.scenario_seed(sim.scenario_seed());
-      const std::string state = sim.global_state();
-      g.world_state(std::vector<std::uint8_t>(state.begin(), state.end()));
-      g.uav_rewards(sim.previous_rewards());
-      g.done(done);
-      global_writer.write(g);
+      global_writer.write(global_observation_msg(sim));
       return;
     }
     for (int station : sim.participants()) {
-      const StationView view = sim.view(station);
-      const world::StationObservation& o = *view.observation;
-      msg::Observation m;
-      stamp(m, sim);
-      m.time_s(o.time_s);
-      m.station(station);
-      m.scenario_seed(sim.scenario_seed());
-      m.num_tasks(sim.world().scenario().num_tasks());
-      for (const auto& u : o.own_uavs) m.uavs().push_back(to_msg(u));
-      m.collected_since(std::vector<std::int32_t>(o.knowledge->collected_since.begin(),
-                                                  o.knowledge->collected_since.end()));
-      m.claimed_since(std::vector<std::int32_t>(o.knowledge->claimed_since.begin(),
-                                                o.knowledge->claimed_since.end()));
-      m.last_heard_step(std::vector<std::int32_t>(o.knowledge->last_heard_step.begin(),
-                                                  o.knowledge->last_heard_step.end()));
-      m.deciding_uavs(std::vector<std::int32_t>(o.deciding_uavs.begin(), o.deciding_uavs.end()));
-      for (const auto& mask : o.masks) m.masks().insert(m.masks().end(), mask.begin(), mask.end());
-      m.uav_rewards(view.previous_rewards);
-      m.done(done);
-      observation_writers[static_cast<std::size_t>(station)]->write(m);
+      observation_writers[static_cast<std::size_t>(station)]->write(observation_msg(sim, station));
     }
   }
 
@@ -323,7 +311,7 @@ struct FleetSimNode::Impl final : service::ManagedNode {
   Replies gather_actions(FleetSim& sim) {
     Replies replies;
     const auto deadline = Clock::now() + options.step_deadline;
-    std::vector<msg::Actions> received;
+    std::vector<transport::FromWriter<msg::Actions>> received;
     // A silent participant is not waited for within an episode (a dead station would cost a
     // deadline a step), but every one is waited for at an episode's first step: one that was
     // only slow (paused, a burst of load) answers it and is live again. Without this a central
@@ -339,36 +327,9 @@ struct FleetSimNode::Impl final : service::ManagedNode {
     };
     for (;;) {
       received.clear();
-      actions_reader.take_all(received);
+      actions_reader.take_all_with_writers(received);
       const auto taken = Clock::now();
-      for (const auto& a : received) {
-        if (!is_for(a, sim)) continue;  // a late answer to an earlier step
-        const auto& roles = sim.participants();
-        if (!a.failure().empty() &&
-            std::find(roles.begin(), roles.end(), a.station()) != roles.end()) {
-          throw std::runtime_error("station " + std::to_string(a.station()) +
-                                   " failed: " + a.failure());
-        }
-        std::vector<world::Action> actions;
-        for (const auto& x : a.actions()) actions.push_back({x.uav(), x.choice()});
-        try {
-          sim.submit(a.station(), actions);
-          const double compute =
-              std::isfinite(a.compute_us()) ? std::max(a.compute_us(), 0.0) : 0.0;
-          replies.ready = std::max(replies.ready,
-                                   taken - std::chrono::duration_cast<Clock::duration>(
-                                               std::chrono::duration<double, std::micro>(compute)));
-          replies.max_compute_us = std::max(replies.max_compute_us, compute);
-          replies.sum_compute_us += compute;
-          const std::lock_guard lock(mutex);
-          auto& p = participants[a.station()];
-          p.live = true;
-          p.last_step = sim.step();
-        } catch (const std::invalid_argument& e) {
-          std::cerr << "fleet_sim: rejected actions of station " << a.station() << " at step "
-                    << sim.step() << ": " << e.what() << "\n";
-        }
-      }
+      for (const auto& a : received) take_actions(sim, a, taken, replies);
       if (!waiting()) break;
       if (stop_run) throw std::runtime_error("stopped");
       const auto left =
@@ -393,25 +354,53 @@ struct FleetSimNode::Impl final : service::ManagedNode {
     return replies;
   }
 
-  void publish_metrics(const FleetSim& sim, const config::Config& cfg) {
-    msg::EpisodeMetrics m;
-    m.run_id(sim.spec().run_id);
-    m.method(sim.spec().method);
-    m.scale(cfg.world.num_tasks);
-    m.seed(sim.spec().seed);
-    m.episode(static_cast<std::uint32_t>(sim.episode()));
-    m.phase(static_cast<std::uint8_t>(sim.phase()));
-    for (const auto& [name, value] : sim.episode_metrics()) {
-      msg::Metric metric;
-      metric.name(name);
-      metric.value(value);
-      m.metrics().push_back(metric);
+  // One Actions sample taken at `taken`: submitted if it is this step's and valid, else
+  // dropped (counted unless it is a late answer); a participant's failure fails the run.
+  void take_actions(FleetSim& sim, const transport::FromWriter<msg::Actions>& in,
+                    Clock::time_point taken, Replies& replies) {
+    const msg::Actions& a = in.sample;
+    if (!is_for_this_step(in, "actions", actions_reader.topic(), sim)) return;
+    const auto& roles = sim.participants();
+    const bool participant = std::find(roles.begin(), roles.end(), a.station()) != roles.end();
+    std::string problem = compute_problem(a.compute_us());
+    if (!a.failure().empty()) {
+      if (participant) {
+        throw std::runtime_error("station " + std::to_string(a.station()) +
+                                 " failed: " + a.failure());
+      }
+      problem = "actions.failure of station " + std::to_string(a.station()) +
+                ", not a participant of the run";
     }
-    metrics_writer.write(m);
+    if (problem.empty()) {
+      std::vector<world::Action> actions;
+      actions.reserve(a.actions().size());
+      for (const auto& x : a.actions()) actions.push_back({x.uav(), x.choice()});
+      try {
+        sim.submit(a.station(), actions);  // checks every id and choice before it keeps any
+      } catch (const std::invalid_argument& e) {
+        problem = e.what();
+      }
+    }
+    if (!problem.empty()) {
+      rejected_samples().reject(actions_reader.topic(), in.writer, problem);
+      return;
+    }
+    const double compute = a.compute_us();
+    replies.ready =
+        std::max(replies.ready, taken - std::chrono::duration_cast<Clock::duration>(
+                                            std::chrono::duration<double, std::micro>(compute)));
+    replies.max_compute_us = std::max(replies.max_compute_us, compute);
+    replies.sum_compute_us += compute;
+    const std::lock_guard lock(mutex);
+    auto& p = participants[a.station()];
+    p.live = true;
+    p.last_step = sim.step();
   }
 
-  void run(const config::Config& cfg, const RunSpec& run_spec) {
+  void run(const config::Config& cfg, const RunSpec& run_spec, const std::string& last_run) {
+    previous_run = last_run;
     FleetSim sim(cfg, run_spec);
+
     {
       const std::lock_guard lock(mutex);
       for (int p : sim.participants()) participants[p] = ParticipantState{};
@@ -471,7 +460,7 @@ struct FleetSimNode::Impl final : service::ManagedNode {
       }
       const auto ending = Clock::now();
       publish_observations(sim);  // done: the last step's rewards
-      publish_metrics(sim, cfg);
+      metrics_writer.write(episode_metrics_msg(sim, cfg));
       const auto ended = Clock::now();
       const std::lock_guard lock(mutex);
       timings.episode_end.add(micros(ended - ending));
@@ -554,6 +543,8 @@ FleetSimNode::Impl::Impl(NodeOptions o)
     observation_writers.push_back(std::make_unique<transport::Writer<msg::Observation>>(
         participant(), observation_topic(g), options.lockstep_profile));
   }
+  rejected_samples().track(actions_reader.topic());
+  rejected_samples().track(link_reader.topic());
   run_control = std::make_unique<RunControlService>(*this);
   start_serving({run_control.get()});
 }

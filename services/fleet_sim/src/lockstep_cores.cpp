@@ -14,6 +14,7 @@ using satellite_link::Outgoing;
 station_agent::ObservationData observation_of(const FleetSim& sim, int station) {
   const auto view = sim.view(station);
   station_agent::ObservationData o;
+  o.run_id = sim.spec().run_id;
   o.episode = sim.episode();
   o.training = sim.phase() == Phase::kTrain;
   o.step = view.observation->step;
@@ -32,6 +33,7 @@ station_agent::ObservationData observation_of(const FleetSim& sim, int station) 
 
 station_agent::GlobalObservationData global_observation_of(const FleetSim& sim) {
   station_agent::GlobalObservationData g;
+  g.run_id = sim.spec().run_id;
   g.episode = sim.episode();
   g.training = sim.phase() == Phase::kTrain;
   g.step = sim.step();

@@ -201,6 +201,15 @@ void add_record_counters(Exposition& e, const Snapshot& snap) {
   }
 }
 
+// The DDS samples the collector dropped as malformed, by topic (its own topic names).
+void add_rejected_samples(Exposition& e, const std::map<std::string, std::uint64_t>& rejected) {
+  e.family("couav_rejected_samples_total", "counter",
+           "DDS samples the collector dropped as malformed since it started, by topic.");
+  for (const auto& [topic, n] : rejected) {
+    e.sample("couav_rejected_samples_total", {{"topic", topic}}, std::to_string(n));
+  }
+}
+
 }  // namespace
 
 std::span<const RoundGauge> prometheus_round_gauges() { return kRoundGauges; }
@@ -275,12 +284,14 @@ std::string prometheus_label_value(std::string_view text) {
   return out;
 }
 
-std::string render_prometheus(const Snapshot& snap) {
+std::string render_prometheus(const Snapshot& snap,
+                              const std::map<std::string, std::uint64_t>& rejected_samples) {
   Exposition e;
   add_round_families(e, snap);
   add_link_families(e, snap);
   add_training_family(e, snap);
   add_record_counters(e, snap);
+  add_rejected_samples(e, rejected_samples);
   return e.take();
 }
 

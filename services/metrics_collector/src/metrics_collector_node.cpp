@@ -2,7 +2,6 @@
 
 #include <atomic>
 #include <filesystem>
-#include <iostream>
 #include <limits>
 #include <mutex>
 #include <optional>
@@ -10,6 +9,7 @@
 #include <stdexcept>
 #include <system_error>
 #include <thread>
+#include <type_traits>
 
 #include "couav/metrics_collector/export.hpp"
 #include "couav/metrics_collector/http_server.hpp"
@@ -19,77 +19,13 @@
 #include "couav/transport/grpc.hpp"
 #include "couav/util/files.hpp"
 #include "couav/util/wire.hpp"
+#include "sample_records.hpp"
 
 namespace couav::metrics_collector {
 namespace {
 
 namespace tp = transport::topics;
 namespace pr = transport::profiles;
-
-// Training and link records have no phase in their key: evaluation episodes are stored offset
-// by this much (as the station agents number them), so they never collide with training ones.
-constexpr int kEvalEpisodeOffset = 1 << 24;
-
-std::vector<Metric> metrics_of(const std::vector<msg::Metric>& in) {
-  std::vector<Metric> out;
-  out.reserve(in.size());
-  for (const auto& m : in) out.push_back({m.name(), m.value()});
-  return out;
-}
-
-RoundRecord to_record(const msg::EpisodeMetrics& m) {
-  return {m.run_id(),
-          m.method(),
-          m.scale(),
-          m.seed(),
-          static_cast<int>(m.episode()),
-          m.phase() == 0 ? kTrainPhase : kEvalPhase,
-          metrics_of(m.metrics())};
-}
-
-TrainingRecord to_record(const msg::TrainingMetrics& m) {
-  return {m.run_id(),
-          m.method(),
-          m.station(),
-          static_cast<int>(m.episode()),
-          static_cast<int>(std::min<std::uint64_t>(m.updates(), 1U << 30U)),
-          metrics_of(m.metrics())};
-}
-
-// The satellite link's per-step totals, one record per direction (station 0: all stations).
-// std::invalid_argument naming the metric when a count is not one.
-std::vector<LinkRecord> to_records(const msg::LinkMetrics& m) {
-  LinkRecord up;
-  up.run_id = m.run_id();
-  up.episode = static_cast<int>(m.episode()) + (m.phase() == 0 ? 0 : kEvalEpisodeOffset);
-  up.step = m.step();
-  up.direction = "uplink";
-  LinkRecord down = up;
-  down.direction = "downlink";
-  for (const auto& x : m.metrics()) {
-    auto count = [&x] {
-      const auto n = util::as_count(x.value());
-      if (!n) {
-        throw std::invalid_argument("link metrics: " + x.name() + " = " +
-                                    std::to_string(x.value()) + " is not a count");
-      }
-      return *n;
-    };
-    const bool is_count = x.name().ends_with("_messages") || x.name().ends_with("_bytes") ||
-                          x.name().ends_with("_lost");
-    const std::uint64_t n = is_count ? count() : 0;
-    if (x.name() == "uplink_messages") up.messages = n;
-    if (x.name() == "uplink_bytes") up.bytes = n;
-    if (x.name() == "uplink_cost") up.cost = x.value();
-    if (x.name() == "uplink_lost") up.lost = n;
-    if (x.name() == "downlink_messages") down.messages = n;
-    if (x.name() == "downlink_bytes") down.bytes = n;
-    if (x.name() == "downlink_cost") down.cost = x.value();
-    if (x.name() == "downlink_lost") down.lost = n;
-    if (x.name() == "latency_s") down.latency_s.push_back(x.value());
-  }
-  return {up, down};
-}
 
 // What is wrong with a request's optional filters (empty: not given), "" when nothing is.
 std::string filter_problem(const std::string& run_id, const std::string& method,
@@ -353,45 +289,55 @@ struct MetricsCollectorNode::Impl final : service::ManagedNode {
   // Drains the readers into the store, a batch per topic per pass. Runs from construction, so
   // nothing published (even before activation) is lost.
   void serve() {
-    std::vector<msg::EpisodeMetrics> episodes;
-    std::vector<msg::TrainingMetrics> trainings;
-    std::vector<msg::LinkMetrics> links;
     while (worker.running()) {
-      const bool any = drain(episodes, trainings, links);
-      if (!any) episode_reader.wait_for_data(std::chrono::milliseconds(50));
+      if (!drain()) episode_reader.wait_for_data(std::chrono::milliseconds(50));
     }
-    drain(episodes, trainings, links);
+    drain();
   }
 
-  bool drain(std::vector<msg::EpisodeMetrics>& episodes,
-             std::vector<msg::TrainingMetrics>& trainings, std::vector<msg::LinkMetrics>& links) {
-    episodes.clear();
-    trainings.clear();
-    links.clear();
-    episode_reader.take_all(episodes);
-    training_reader.take_all(trainings);
-    link_reader.take_all(links);
-    std::vector<RoundRecord> r;
-    for (const auto& m : episodes) r.push_back(to_record(m));
-    std::vector<TrainingRecord> t;
-    for (const auto& m : trainings) t.push_back(to_record(m));
-    std::vector<LinkRecord> l;
-    for (const auto& m : links) {
+  // Stores what each reader holds, a batch per topic; whether any sample was taken.
+  bool drain() {
+    const std::size_t episodes = store_from(episode_reader, [](const msg::EpisodeMetrics& m) {
+      return std::vector<RoundRecord>{to_record(m)};
+    });
+    const std::size_t trainings = store_from(training_reader, [](const msg::TrainingMetrics& m) {
+      return std::vector<TrainingRecord>{to_record(m)};
+    });
+    const std::size_t links =
+        store_from(link_reader, [](const msg::LinkMetrics& m) { return to_records(m); });
+    return episodes + trainings + links > 0;
+  }
+
+  // Takes every sample of `reader`, converts each to its records (`convert` throws
+  // std::invalid_argument for a sample that does not convert) and stores them in one batch;
+  // a sample dropped, by the conversion or by the store, is counted once on the topic.
+  // Returns the number of samples taken.
+  template <class Sample, class Convert>
+  std::size_t store_from(transport::Reader<Sample>& reader, const Convert& convert) {
+    std::vector<transport::FromWriter<Sample>> samples;
+    reader.take_all_with_writers(samples);
+    using Record = typename std::invoke_result_t<Convert, const Sample&>::value_type;
+    std::vector<Record> records;
+    std::vector<std::size_t> sample_of;  // per record, its sample in `samples`
+    for (std::size_t i = 0; i < samples.size(); ++i) {
       try {
-        for (auto& x : to_records(m)) l.push_back(std::move(x));
+        for (auto& record : convert(samples[i].sample)) {
+          records.push_back(std::move(record));
+          sample_of.push_back(i);
+        }
       } catch (const std::invalid_argument& e) {
-        std::cerr << "metrics_collector: rejected a link sample of step " << m.step() << ": "
-                  << e.what() << "\n";
+        rejected_samples().reject(reader.topic(), samples[i].writer, e.what());
       }
     }
-    report(store.insert(std::span<const RoundRecord>(r)));
-    report(store.insert(std::span<const TrainingRecord>(t)));
-    report(store.insert(std::span<const LinkRecord>(l)));
-    return !r.empty() || !t.empty() || !l.empty();
-  }
-
-  static void report(const InsertResult& result) {
-    for (const auto& e : result.errors) std::cerr << "metrics_collector: " << e << "\n";
+    const InsertResult result = store.insert(std::span<const Record>(records));
+    std::set<std::size_t> counted;  // a link sample is two records: one rejection
+    for (std::size_t k = 0; k < result.rejected.size(); ++k) {
+      const std::size_t i = sample_of[result.rejected[k]];
+      if (counted.insert(i).second) {
+        rejected_samples().reject(reader.topic(), samples[i].writer, result.errors[k]);
+      }
+    }
+    return samples.size();
   }
 
   // The samples still queued are stored before the thread ends.
@@ -522,10 +468,15 @@ MetricsCollectorNode::Impl::Impl(NodeOptions o)
                   {o.domain_id, o.grpc_address, o.participant_profile}),
       options(with_data_dir(std::move(o))),
       store(StoreOptions{.path = options.database_path}),
-      http(http_options(options.http_address), [this] { return render_prometheus(store); }),
+      http(http_options(options.http_address),
+           [this] { return render_prometheus(store, rejected_samples().counts()); }),
       episode_reader(participant(), tp::kEpisodeMetrics, pr::kMetrics),
       training_reader(participant(), tp::kTrainingMetrics, pr::kMetrics),
       link_reader(participant(), tp::kLinkMetrics, pr::kMetrics) {
+  for (const auto* topic :
+       {&episode_reader.topic(), &training_reader.topic(), &link_reader.topic()}) {
+    rejected_samples().track(*topic);
+  }
   query_service = std::make_unique<QueryService>(*this);
   http.start();
   worker.start([this] { serve(); }, worker_failure_handler());

@@ -218,10 +218,12 @@ InsertResult MetricsStore::Impl::insert_batch(std::span<const Record> records, K
   s.begin.reset();
   s.begin.run();
   try {
-    for (const Record& record : records) {
+    for (std::size_t index = 0; index < records.size(); ++index) {
+      const Record& record = records[index];
       if (std::string defect = check(record); !defect.empty()) {
         ++result.invalid;
         result.errors.push_back(describe(record) + ": invalid: " + defect);
+        result.rejected.push_back(index);
         continue;
       }
       s.savepoint.reset();
@@ -239,6 +241,7 @@ InsertResult MetricsStore::Impl::insert_batch(std::span<const Record> records, K
         s.release.run();
         ++result.conflicts;
         result.errors.push_back(std::move(conflict) + " (conflict: record rejected)");
+        result.rejected.push_back(index);
       }
     }
     s.commit.reset();

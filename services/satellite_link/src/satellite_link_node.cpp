@@ -33,15 +33,68 @@ void fill_fields(const std::vector<ImpairmentInfo>& infos,
   }
 }
 
-// Checked before anything changes: a bad request is refused whole.
-void check_uplinks(const msg::LinkRequest& request) {
-  for (std::size_t i = 0; i < request.uplinks().size(); ++i) {
-    const double bytes = request.uplinks()[i].payload_bytes();
-    if (!util::as_count(bytes)) {
-      throw std::invalid_argument("uplinks[" + std::to_string(i) + "].payload_bytes " +
-                                  std::to_string(bytes) + " is not a byte count");
+// What is wrong with one uplink of a request of step `step` ("" when nothing): a news of a
+// configured station, sent by then, about configured tasks, with a byte count. The link relays
+// it to fleet_sim, whose world would refuse the whole step's deliveries for one bad news.
+std::string news_problem(const msg::News& news, const std::string& field, int step,
+                         const config::Config& cfg) {
+  const int stations = cfg.world.num_stations;
+  const int tasks = cfg.world.num_tasks;
+  if (news.from_station() < 0 || news.from_station() >= stations) {
+    return field + ".from_station " + std::to_string(news.from_station()) + " is not a station";
+  }
+  if (news.sent_step() < 0 || news.sent_step() > step) {
+    return field + ".sent_step " + std::to_string(news.sent_step()) + " is not in [0, " +
+           std::to_string(step) + "]";
+  }
+  const auto uavs =
+      static_cast<std::size_t>(stations) * static_cast<std::size_t>(cfg.world.uavs_per_station);
+  for (const auto& [name, list, most] :
+       {std::tuple{".collected", &news.collected(), static_cast<std::size_t>(tasks)},
+        std::tuple{".claimed", &news.claimed(), uavs}}) {
+    if (list->size() > most) {
+      return field + name + ": " + std::to_string(list->size()) + " entries, at most " +
+             std::to_string(most);
+    }
+    for (const std::int32_t task : *list) {
+      if (task < 0 || task >= tasks) {
+        return field + name + ": task " + std::to_string(task) + " is not in [0, " +
+               std::to_string(tasks) + ")";
+      }
     }
   }
+  if (!util::as_count(news.payload_bytes())) {
+    return field + ".payload_bytes " + std::to_string(news.payload_bytes()) +
+           " is not a byte count";
+  }
+  return {};
+}
+
+// What is wrong with a request's own fields ("" when nothing), checked before anything changes:
+// a bad request is refused whole.
+std::string request_problem(const msg::LinkRequest& request, const config::Config& cfg) {
+  if (auto problem = util::run_id_problem(request.run_id(), "link_request.run_id");
+      !problem.empty()) {
+    return problem;
+  }
+  if (request.phase() > 1) {
+    return "link_request.phase " + std::to_string(request.phase()) + " is not a phase";
+  }
+  if (request.step() < 0 || request.step() > cfg.world.max_steps) {
+    return "link_request.step " + std::to_string(request.step()) + " is not in [0, " +
+           std::to_string(cfg.world.max_steps) + "]";
+  }
+  if (request.uplinks().size() > static_cast<std::size_t>(cfg.world.num_stations)) {
+    return "link_request.uplinks: " + std::to_string(request.uplinks().size()) +
+           ", more than the stations";
+  }
+  for (std::size_t i = 0; i < request.uplinks().size(); ++i) {
+    auto problem =
+        news_problem(request.uplinks()[i], "link_request.uplinks[" + std::to_string(i) + "]",
+                     request.step(), cfg);
+    if (!problem.empty()) return problem;
+  }
+  return {};
 }
 
 // Messages on either hop between two readings of the stats.
@@ -142,9 +195,17 @@ struct SatelliteLinkNode::Impl final : service::ManagedNode {
   void on_shutdown() override { worker.request_stop(); }
   void on_stop() override { worker.stop(); }
 
-  msg::LinkResponse handle(const msg::LinkRequest& request) {
-    check_uplinks(request);
+  // The answer to a request; none when the request is dropped (malformed, or a step that does
+  // not follow the round's: counted, and the link's state is left as it was).
+  std::optional<msg::LinkResponse> handle(const transport::FromWriter<msg::LinkRequest>& in) {
+    const msg::LinkRequest& request = in.sample;
     const std::lock_guard lock(mutex);
+    std::string problem = request_problem(request, cfg);
+    if (problem.empty()) problem = sequence_problem(request);
+    if (!problem.empty()) {
+      rejected_samples().reject(request_reader.topic(), in.writer, problem);
+      return std::nullopt;
+    }
     begin_round_of(request);
     last_step = request.step();
     const LinkStats before = link->stats();
@@ -157,6 +218,22 @@ struct SatelliteLinkNode::Impl final : service::ManagedNode {
       metrics_writer.write(link_metrics_of(request, deliveries, before, after));
     }
     return response;
+  }
+
+  // What is wrong with where a request stands in the link's rounds ("" when nothing; under
+  // `mutex`): fleet_sim asks at step 0 of every round, then at later steps in order. Another
+  // run's round begins only at its step 0, so a stray request cannot end the round in progress.
+  [[nodiscard]] std::string sequence_problem(const msg::LinkRequest& request) const {
+    const std::tuple<std::string, int, std::uint32_t> key{request.run_id(), request.phase(),
+                                                          request.episode()};
+    if (key == round) {
+      if (request.step() > last_step) return {};
+      return "link_request.step " + std::to_string(request.step()) + " does not follow step " +
+             std::to_string(last_step) + " of its round";
+    }
+    if (request.step() == 0) return {};
+    return "link_request.step " + std::to_string(request.step()) +
+           " of a round the link has not seen begin (a round begins at step 0)";
   }
 
   // Starts the link's round when the request is of another round than the last one (under
@@ -191,17 +268,18 @@ struct SatelliteLinkNode::Impl final : service::ManagedNode {
   }
 
   void serve() {
-    std::vector<msg::LinkRequest> requests;
+    std::vector<transport::FromWriter<msg::LinkRequest>> requests;
     while (worker.running()) {
       if (!request_reader.wait_for_data(std::chrono::milliseconds(100))) continue;
       requests.clear();
-      request_reader.take_all(requests);
+      request_reader.take_all_with_writers(requests);
       for (const auto& r : requests) {
         try {
-          response_writer.write(handle(r));
+          if (auto response = handle(r)) response_writer.write(*response);
         } catch (const std::exception& e) {
-          // A bad request is dropped with its reason; the simulator's deadline reports it.
-          std::cerr << "satellite_link: request of step " << r.step() << ": " << e.what() << "\n";
+          // The link's own failure (a write refused); the simulator's deadline reports it.
+          std::cerr << "satellite_link: request of step " << r.sample.step() << ": " << e.what()
+                    << "\n";
         }
       }
     }
@@ -309,6 +387,7 @@ SatelliteLinkNode::Impl::Impl(NodeOptions o)
       request_reader(participant(), tp::kLinkRequest, options.lockstep_profile),
       response_writer(participant(), tp::kLinkResponse, options.lockstep_profile),
       metrics_writer(participant(), tp::kLinkMetrics, pr::kMetrics) {
+  rejected_samples().track(request_reader.topic());
   control_service = std::make_unique<ControlService>(*this);
   start_serving({control_service.get()});
 }

@@ -23,8 +23,8 @@ StationAgent::StationAgent(const config::Config& cfg, const std::string& method,
   policy_ = methods::make_policy(method_, cfg, seed, station);
   learner_ = methods::as_learner(*policy_);
   if (!info.distributed) {
-    replica_ = std::make_unique<world::World>(
-        cfg, world::WorldOptions{.information = info.information, .external_satellite = true});
+    replica_options_ = {.information = info.information, .external_satellite = true};
+    replica_ = std::make_unique<world::World>(cfg, replica_options_);
   }
 }
 
@@ -32,30 +32,61 @@ StationAgent::~StationAgent() = default;
 
 agents::Learner* StationAgent::learner() const { return learner_; }
 
-void StationAgent::begin_round_if_new(int episode, bool training, int step,
-                                      std::uint64_t scenario_seed) {
-  const std::pair<int, bool> key{episode, training};
+namespace {
+
+// Whether `next` is the round a run plays after `last`: the next training episode, the first
+// evaluation episode after training, or the next evaluation episode.
+bool follows(bool last_training, int last_episode, bool next_training, int next_episode) {
+  if (last_training == next_training) return next_episode == last_episode + 1;
+  return last_training && next_episode == 0;
+}
+
+std::string round_name(bool training, int episode) {
+  return std::string(training ? "training" : "evaluation") + " episode " + std::to_string(episode);
+}
+
+}  // namespace
+
+bool StationAgent::check_round(std::string_view field, const RoundKey& key, int step) const {
+  const std::string name(field);
   if (round_ && *round_ == key) {
-    if (step <= last_step_) {
-      throw std::invalid_argument("step " + std::to_string(step) + " after step " +
-                                  std::to_string(last_step_) + " of the same episode");
+    if (step != last_step_ + 1) {
+      throw std::invalid_argument(name + ".step " + std::to_string(step) +
+                                  " does not follow step " + std::to_string(last_step_) +
+                                  " of its episode");
     }
-    return;
+    return false;
   }
   if (step != 0) {
-    throw std::invalid_argument("step " + std::to_string(step) + " of episode " +
-                                std::to_string(episode) + " seen before its step 0");
+    throw std::invalid_argument(name + ".step " + std::to_string(step) + " of " +
+                                round_name(key.training, key.episode) +
+                                ", which this agent has not seen begin at step 0");
   }
+  if (round_ && round_->run_id == key.run_id) {
+    throw std::invalid_argument(name + ".episode: " + round_name(key.training, key.episode) +
+                                " begins while " + round_name(round_->training, round_->episode) +
+                                " of the run is in progress");
+  }
+  if (!last_round_ || last_round_->run_id != key.run_id) {
+    // Its first round: a run begins at its episode 0 (training, or evaluation without it).
+    if (key.episode == 0) return true;
+    throw std::invalid_argument(name + ".episode: " + round_name(key.training, key.episode) +
+                                " of a run this agent has not seen begin (a run begins at "
+                                "episode 0)");
+  }
+  if (!follows(last_round_->training, last_round_->episode, key.training, key.episode)) {
+    throw std::invalid_argument(
+        name + ".episode: " + round_name(key.training, key.episode) + " does not follow " +
+        round_name(last_round_->training, last_round_->episode) + " of the run");
+  }
+  return true;
+}
+
+void StationAgent::enter_round(const RoundKey& key) {
   round_ = key;
+  last_round_ = key;
   last_step_ = -1;
-  if (learner_ != nullptr) learner_->set_training(training && !evaluation_only_);
-  if (replica_) {
-    replica_->reset(scenario_seed);
-  } else {
-    scenario_ = world::generate_scenario(cfg_, scenario_seed);
-    costs_ = std::make_unique<world::CostModel>(cfg_, *scenario_);
-    learner_->begin_round(scenario_->num_uavs());
-  }
+  if (learner_ != nullptr) learner_->set_training(key.training && !evaluation_only_);
 }
 
 namespace {
@@ -87,6 +118,9 @@ void check_uavs(const ObservationData& obs, const world::Scenario& scenario, int
         std::to_string(obs.previous_rewards.size()) + " entries, " +
         std::to_string(scenario.uavs_per_station) + " expected");
   }
+  if (!std::isfinite(obs.time_s) || obs.time_s < 0.0) {
+    throw std::invalid_argument("observation.time_s is not a time (finite, >= 0)");
+  }
   for (std::size_t i = 0; i < obs.uavs.size(); ++i) {
     // The encoder finds a UAV by its offset from the station's first UAV, and the rewards are
     // stored by id: a wrong id would index past the arrays.
@@ -99,6 +133,14 @@ void check_uavs(const ObservationData& obs, const world::Scenario& scenario, int
           ": expected UAV " + std::to_string(expected) + " of station " + std::to_string(station));
     }
     if (!finite_state(u)) throw std::invalid_argument(field + ": a value is not finite");
+    // Both index the task tables (-1: the depot, or none).
+    for (const auto& [name, task] :
+         {std::pair{".last_task ", u.last_task}, std::pair{".target_task ", u.target_task}}) {
+      if (task < -1 || task >= scenario.num_tasks()) {
+        throw std::invalid_argument(field + name + std::to_string(task) + " is not in [-1, " +
+                                    std::to_string(scenario.num_tasks()) + ")");
+      }
+    }
     if (!std::isfinite(obs.previous_rewards[i])) {
       throw std::invalid_argument("observation.uav_rewards[" + std::to_string(i) +
                                   "] is not finite");
@@ -116,6 +158,19 @@ void check_decisions(const ObservationData& obs, const world::Scenario& scenario
     throw std::invalid_argument(
         "observation.collected_since / claimed_since / last_heard_step "
         "do not match the scenario's tasks and stations");
+  }
+  // Steps at which the station learned a fact, -1 for none: never after the observation's.
+  for (const auto& [name, steps] : {std::pair{"collected_since", &obs.knowledge.collected_since},
+                                    std::pair{"claimed_since", &obs.knowledge.claimed_since},
+                                    std::pair{"last_heard_step", &obs.knowledge.last_heard_step}}) {
+    for (std::size_t i = 0; i < steps->size(); ++i) {
+      const int at = (*steps)[i];
+      if (at < -1 || at > obs.step) {
+        throw std::invalid_argument("observation." + std::string(name) + "[" + std::to_string(i) +
+                                    "] " + std::to_string(at) + " is not a step in [-1, " +
+                                    std::to_string(obs.step) + "]");
+      }
+    }
   }
   if (obs.masks.size() != obs.deciding_uavs.size()) {
     throw std::invalid_argument("observation.masks: one per deciding UAV expected");
@@ -160,10 +215,22 @@ std::vector<world::Action> StationAgent::on_observation(const ObservationData& o
     throw std::invalid_argument("observation.station " + std::to_string(obs.station) +
                                 " is not this agent's station " + std::to_string(station_));
   }
-  begin_round_if_new(obs.episode, obs.training, obs.step, obs.scenario_seed);
+  const RoundKey key{obs.run_id, obs.training, obs.episode};
+  const bool begins = check_round("observation", key, obs.step);
+  // The first observation of a round is checked against the round's scenario before the agent
+  // keeps anything of it: a malformed one must not end the round in progress.
+  std::optional<world::Scenario> next;
+  if (begins) next = world::generate_scenario(cfg_, obs.scenario_seed);
+  const world::Scenario& checked = begins ? *next : *scenario_;
+  check_uavs(obs, checked, station_);
+  check_decisions(obs, checked, station_);
+  if (begins) {
+    enter_round(key);
+    scenario_ = std::move(next);
+    costs_ = std::make_unique<world::CostModel>(cfg_, *scenario_);
+    learner_->begin_round(scenario_->num_uavs());
+  }
   const world::Scenario& scenario = *scenario_;
-  check_uavs(obs, scenario, station_);
-  check_decisions(obs, scenario, station_);
   if (obs.step > 0) learner_->after_step(previous_step(obs, scenario, station_));
   last_step_ = obs.step;
   std::vector<world::Action> actions;
@@ -186,14 +253,39 @@ std::vector<world::Action> StationAgent::on_observation(const ObservationData& o
 
 std::vector<world::Action> StationAgent::on_global_observation(const GlobalObservationData& obs) {
   if (!replica_) throw std::logic_error("a station agent takes its own observations");
-  begin_round_if_new(obs.episode, obs.training, obs.step, obs.scenario_seed);
-  replica_->load_state(obs.world_state, "global_observation.world_state");
-  if (obs.step == 0) policy_->begin_round(*replica_, obs.scenario_seed);
-  const auto uavs = static_cast<std::size_t>(replica_->scenario().num_uavs());
+  const RoundKey key{obs.run_id, obs.training, obs.episode};
+  const bool begins = check_round("global_observation", key, obs.step);
+  // A new round's world is made apart and becomes the replica once its state is loaded.
+  std::unique_ptr<world::World> next;
+  if (begins) {
+    next = std::make_unique<world::World>(cfg_, replica_options_);
+    next->reset(obs.scenario_seed);
+  }
+  world::World& world = begins ? *next : *replica_;
+  const auto uavs = static_cast<std::size_t>(world.scenario().num_uavs());
   if (obs.previous_rewards.size() != uavs) {
     throw std::invalid_argument("global_observation.previous_rewards has " +
                                 std::to_string(obs.previous_rewards.size()) + " entries, " +
                                 std::to_string(uavs) + " expected");
+  }
+  for (std::size_t u = 0; u < uavs; ++u) {
+    if (!std::isfinite(obs.previous_rewards[u])) {
+      throw std::invalid_argument("global_observation.previous_rewards[" + std::to_string(u) +
+                                  "] is not finite");
+    }
+  }
+  // All or nothing. Within a round a state of another step may have been loaded when this
+  // throws: nothing reads the replica before the next observation loads its own state whole.
+  world.load_state(obs.world_state, "global_observation.world_state");
+  if (world.step_index() != obs.step) {
+    throw std::invalid_argument("global_observation.world_state is of step " +
+                                std::to_string(world.step_index()) + ", the observation of step " +
+                                std::to_string(obs.step));
+  }
+  if (begins) {
+    enter_round(key);
+    *replica_ = std::move(*next);
+    policy_->begin_round(*replica_, obs.scenario_seed);
   }
   if (obs.step > 0) {
     world::StepResult result;

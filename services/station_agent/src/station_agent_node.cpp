@@ -6,10 +6,12 @@
 #include <filesystem>
 #include <functional>
 #include <iostream>
+#include <limits>
 #include <mutex>
 #include <optional>
 #include <stdexcept>
 #include <thread>
+#include <type_traits>
 
 #include "couav/service/managed_node.hpp"
 #include "couav/station_agent/station_agent.hpp"
@@ -55,8 +57,24 @@ world::UavState from_msg(const msg::UavReport& r) {
   return u;
 }
 
+// std::invalid_argument naming the field unless a sample's phase and episode are ones a run
+// has (0 train, 1 eval; an episode that fits an int).
+template <class Sample>
+void check_round_fields(const Sample& m, const char* field) {
+  if (m.phase() > 1) {
+    throw std::invalid_argument(std::string(field) + ".phase " + std::to_string(m.phase()) +
+                                " is not a phase");
+  }
+  if (m.episode() > static_cast<std::uint32_t>(std::numeric_limits<int>::max())) {
+    throw std::invalid_argument(std::string(field) + ".episode " + std::to_string(m.episode()) +
+                                " is out of range");
+  }
+}
+
 ObservationData from_msg(const msg::Observation& m) {
+  check_round_fields(m, "observation");
   ObservationData o;
+  o.run_id = m.run_id();
   o.episode = static_cast<int>(m.episode());
   o.training = m.phase() == 0;
   o.step = m.step();
@@ -85,7 +103,9 @@ ObservationData from_msg(const msg::Observation& m) {
 }
 
 GlobalObservationData from_msg(const msg::GlobalObservation& m) {
+  check_round_fields(m, "global_observation");
   GlobalObservationData g;
+  g.run_id = m.run_id();
   g.episode = static_cast<int>(m.episode());
   g.training = m.phase() == 0;
   g.step = m.step();
@@ -107,7 +127,6 @@ struct StationAgentNode::Impl final : service::ManagedNode {
 
   std::mutex mutex;  // guards agent and the counters
   std::unique_ptr<StationAgent> agent;
-  std::string run_id;
   int episode = 0;
   int step = -1;
   std::uint64_t decisions = 0;
@@ -155,21 +174,20 @@ struct StationAgentNode::Impl final : service::ManagedNode {
   void on_shutdown() override { worker.request_stop(); }
   void on_stop() override { worker.stop(); }
 
+  // Answers an observation with the agent's actions; an observation the agent refuses is
+  // dropped and counted on `topic`.
   template <class T>
-  void answer(const T& m, const std::function<std::vector<world::Action>(StationAgent&)>& act) {
+  void answer(const transport::FromWriter<T>& in, std::string_view topic,
+              const std::function<std::vector<world::Action>(StationAgent&)>& act) {
+    const T& m = in.sample;
     const std::lock_guard lock(mutex);
-    if (m.run_id() != run_id) {
-      run_id = m.run_id();
-      agent->abandon_round();
-    }
     const auto start = std::chrono::steady_clock::now();
     std::vector<world::Action> actions;
     if (failure.empty()) {
       try {
         actions = act(*agent);
       } catch (const std::invalid_argument& e) {
-        std::cerr << name() << ": rejected an observation of step " << m.step() << ": " << e.what()
-                  << "\n";
+        rejected_samples().reject(topic, in.writer, e.what());
         return;
       } catch (const std::exception& e) {
         failure = name() + " (" + agent->method() + ") failed at " +
@@ -238,33 +256,41 @@ struct StationAgentNode::Impl final : service::ManagedNode {
   }
 
   void serve() {
-    std::vector<msg::Observation> observations_in;
-    std::vector<msg::GlobalObservation> globals_in;
+    std::vector<transport::FromWriter<msg::Observation>> observations_in;
+    std::vector<transport::FromWriter<msg::GlobalObservation>> globals_in;
     while (worker.running()) {
       if (observation_reader) {
         if (!observation_reader->wait_for_data(std::chrono::milliseconds(100))) continue;
         observations_in.clear();
-        observation_reader->take_all(observations_in);
-        for (const auto& m : observations_in) {
-          ObservationData data;
-          try {
-            data = from_msg(m);
-          } catch (const std::invalid_argument& e) {
-            std::cerr << name() << ": " << e.what() << "\n";
-            continue;
-          }
-          answer(m, [&data](StationAgent& a) { return a.on_observation(data); });
-        }
+        observation_reader->take_all_with_writers(observations_in);
+        for (const auto& in : observations_in) take(*observation_reader, in);
       } else {
         if (!global_reader->wait_for_data(std::chrono::milliseconds(100))) continue;
         globals_in.clear();
-        global_reader->take_all(globals_in);
-        for (const auto& m : globals_in) {
-          const GlobalObservationData data = from_msg(m);
-          answer(m, [&data](StationAgent& a) { return a.on_global_observation(data); });
-        }
+        global_reader->take_all_with_writers(globals_in);
+        for (const auto& in : globals_in) take(*global_reader, in);
       }
     }
+  }
+
+  // One observation taken from `reader`: converted (a sample that does not convert is dropped
+  // and counted), then answered.
+  template <class Sample>
+  void take(const transport::Reader<Sample>& reader, const transport::FromWriter<Sample>& in) {
+    decltype(from_msg(in.sample)) data;
+    try {
+      data = from_msg(in.sample);
+    } catch (const std::invalid_argument& e) {
+      rejected_samples().reject(reader.topic(), in.writer, e.what());
+      return;
+    }
+    answer(in, reader.topic(), [&data](StationAgent& a) {
+      if constexpr (std::is_same_v<Sample, msg::Observation>) {
+        return a.on_observation(data);
+      } else {
+        return a.on_global_observation(data);
+      }
+    });
   }
 };
 
@@ -373,6 +399,8 @@ StationAgentNode::Impl::Impl(NodeOptions o)
   } else {
     global_reader.emplace(participant(), tp::kGlobalObservation, options.lockstep_profile);
   }
+  rejected_samples().track(observation_reader ? observation_reader->topic()
+                                              : global_reader->topic());
   control_service = std::make_unique<ControlService>(*this);
   start_serving({control_service.get()});
 }

@@ -63,10 +63,14 @@ class Lifecycle {
   config::Config config_;
 };
 
-/// couav.control.Lifecycle over a Lifecycle.
+class RejectedSamples;
+
+/// couav.control.Lifecycle over a Lifecycle; GetState also reports `rejected`'s counts (none
+/// when it is null).
 class LifecycleService final : public control::Lifecycle::Service {
  public:
-  explicit LifecycleService(Lifecycle& lifecycle) : lifecycle_(lifecycle) {}
+  explicit LifecycleService(Lifecycle& lifecycle, const RejectedSamples* rejected = nullptr)
+      : lifecycle_(lifecycle), rejected_(rejected) {}
   grpc::Status ChangeState(grpc::ServerContext* context, const control::ChangeStateRequest* request,
                            control::ChangeStateReply* reply) override;
   grpc::Status GetState(grpc::ServerContext* context, const control::GetStateRequest* request,
@@ -74,6 +78,7 @@ class LifecycleService final : public control::Lifecycle::Service {
 
  private:
   Lifecycle& lifecycle_;
+  const RejectedSamples* rejected_;
 };
 
 /// The thread of an active node: start() runs `loop`, which polls running(), until stop().

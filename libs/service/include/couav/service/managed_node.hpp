@@ -21,6 +21,7 @@
 #include <vector>
 
 #include "couav/service/lifecycle.hpp"
+#include "couav/service/rejected_samples.hpp"
 #include "couav/transport/dds.hpp"
 #include "couav/transport/grpc.hpp"
 
@@ -50,6 +51,11 @@ class ManagedNode {
   /// Blocks until the node is stopped or its lifecycle shut down (over gRPC).
   void wait() const;
   [[nodiscard]] bool stopped() const { return stopped_; }
+  /// Where the node reports every DDS sample it drops (malformed, or not of the run in
+  /// progress) instead of printing it: counted per topic (its Lifecycle GetState reply has the
+  /// counts), logged once per writer.
+  [[nodiscard]] RejectedSamples& rejected_samples() { return rejected_; }
+  [[nodiscard]] const RejectedSamples& rejected_samples() const { return rejected_; }
 
  protected:
   /// The lifecycle's hooks (docs/SERVICES.md); each may throw std::invalid_argument (the
@@ -84,6 +90,7 @@ class ManagedNode {
 
  private:
   std::string name_;
+  RejectedSamples rejected_;
   Lifecycle lifecycle_;
   transport::Participant participant_;
   std::unique_ptr<LifecycleService> lifecycle_service_;

@@ -8,7 +8,9 @@
 // Writers and readers are thread-safe (Fast DDS is); their waits may be called from any thread.
 #pragma once
 
+#include <array>
 #include <chrono>
+#include <compare>
 #include <cstdint>
 #include <fastdds/dds/topic/TypeSupport.hpp>
 #include <memory>
@@ -113,6 +115,23 @@ class Participant {
   std::unique_ptr<Impl> impl_;
 };
 
+/// The GUID of the DataWriter that wrote a sample: its participant's 12-byte prefix, then its
+/// 4-byte entity id. What a log names a misbehaving writer by; comparable, so a set of writers
+/// already reported can hold it.
+struct WriterGuid {
+  std::array<std::uint8_t, 16> bytes{};
+  /// As Fast DDS prints a GUID_t ("1.f.3c.…|0.0.1.3").
+  [[nodiscard]] std::string to_string() const;
+  friend auto operator<=>(const WriterGuid&, const WriterGuid&) = default;
+};
+
+/// A sample and the writer it came from (Reader::take_all_with_writers).
+template <class T>
+struct FromWriter {
+  T sample;
+  WriterGuid writer;
+};
+
 namespace detail {
 
 /// The type-erased part of Writer<T>: everything but the sample type.
@@ -127,6 +146,7 @@ class WriterCore {
   WriterCore& operator=(WriterCore&&) = delete;
 
   void write(const void* sample);
+  [[nodiscard]] WriterGuid guid() const;
   [[nodiscard]] int matched() const;
   bool wait_for_matched(int count, std::chrono::milliseconds timeout);
   bool wait_for_acknowledgments(std::chrono::milliseconds timeout);
@@ -151,8 +171,8 @@ class ReaderCore {
   ReaderCore& operator=(ReaderCore&&) = delete;
 
   /// Takes the next sample with valid data into `sample` (skipping dispose/unregister
-  /// notifications); false when none is left.
-  bool take_next(void* sample);
+  /// notifications), and its writer's GUID into `writer` if given; false when none is left.
+  bool take_next(void* sample, WriterGuid* writer = nullptr);
   [[nodiscard]] std::uint64_t unread() const;
   bool wait_for_data(std::chrono::milliseconds timeout);
   [[nodiscard]] int matched() const;
@@ -181,6 +201,8 @@ class Writer {
   /// full KEEP_ALL history still full after the profile's max_blocking_time, or a sample that
   /// does not serialise).
   void write(const T& sample) { core_.write(&sample); }
+  /// This writer's GUID, as its readers see it in FromWriter::writer.
+  [[nodiscard]] WriterGuid guid() const { return core_.guid(); }
 
   /// Number of matched readers now.
   [[nodiscard]] int matched() const { return core_.matched(); }
@@ -216,6 +238,17 @@ class Reader {
       T sample;
       if (!core_.take_next(&sample)) return taken;
       out.push_back(std::move(sample));
+      ++taken;
+    }
+  }
+  /// As take_all, with each sample's writer: for a service that names the writer of a sample
+  /// it drops (service::RejectedSamples).
+  std::size_t take_all_with_writers(std::vector<FromWriter<T>>& out) {
+    std::size_t taken = 0;
+    for (;;) {
+      FromWriter<T> received;
+      if (!core_.take_next(&received.sample, &received.writer)) return taken;
+      out.push_back(std::move(received));
       ++taken;
     }
   }

@@ -3,7 +3,9 @@
 #pragma once
 
 #include <cstddef>
+#include <cstdint>
 #include <filesystem>
+#include <map>
 #include <span>
 #include <string>
 #include <string_view>
@@ -49,10 +51,13 @@ std::span<const RoundGauge> prometheus_round_gauges();
 /// A label value escaped for the exposition format: backslash, double quote and line feed.
 std::string prometheus_label_value(std::string_view text);
 
-/// The exposition text of a snapshot: families in a fixed order, samples sorted by labels.
-std::string render_prometheus(const Snapshot& snapshot);
-inline std::string render_prometheus(const MetricsStore& store) {
-  return render_prometheus(store.snapshot());
+/// The exposition text of a snapshot and of the DDS samples the collector dropped, by topic
+/// (couav_rejected_samples_total): families in a fixed order, samples sorted by labels.
+std::string render_prometheus(const Snapshot& snapshot,
+                              const std::map<std::string, std::uint64_t>& rejected_samples = {});
+inline std::string render_prometheus(
+    const MetricsStore& store, const std::map<std::string, std::uint64_t>& rejected_samples = {}) {
+  return render_prometheus(store.snapshot(), rejected_samples);
 }
 
 }  // namespace couav::metrics_collector

@@ -44,6 +44,7 @@ struct InsertResult {
   std::size_t conflicts = 0;        // rejected: a key already stored with a different value
   std::size_t invalid = 0;          // rejected: a field out of range (empty id, bad phase, NaN...)
   std::vector<std::string> errors;  // one message per rejected record, naming key and field
+  std::vector<std::size_t> rejected;  // the index in the batch of the record of each error
 
   bool ok() const { return conflicts == 0 && invalid == 0; }
 };

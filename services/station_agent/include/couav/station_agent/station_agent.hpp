@@ -9,6 +9,7 @@
 #include <memory>
 #include <optional>
 #include <string>
+#include <string_view>
 #include <vector>
 
 #include "couav/agents/learner.hpp"
@@ -23,6 +24,7 @@ inline constexpr int kCentral = -1;
 
 /// A station's observation as the Observation topic carries it.
 struct ObservationData {
+  std::string run_id;
   int episode = 0;
   bool training = false;
   int step = 0;
@@ -40,6 +42,7 @@ struct ObservationData {
 
 /// The world as the GlobalObservation topic carries it to the central agent.
 struct GlobalObservationData {
+  std::string run_id;
   int episode = 0;
   bool training = false;
   int step = 0;
@@ -64,9 +67,14 @@ class StationAgent {
   [[nodiscard]] bool centralised() const { return station_ == kCentral; }
 
   /// Actions of this station's deciding UAVs (none once done). Throws std::invalid_argument
-  /// naming the field if the observation does not fit (another station, sizes, ranges).
+  /// naming the field if the observation does not fit (another station, sizes, ranges, values
+  /// that are not finite) or does not follow the run's clock: within an episode the steps
+  /// follow one another from 0; a run's next episode starts after its last one has ended, and
+  /// another run starts at step 0 of its episode 0. A rejected observation changes nothing (an
+  /// agent that joins a run late waits for the next run).
   std::vector<world::Action> on_observation(const ObservationData& obs);
-  /// Actions of every deciding UAV, from the central agent's replica of the world.
+  /// Actions of every deciding UAV, from the central agent's replica of the world; the same
+  /// rules, and world_state must be a state of the observation's step.
   std::vector<world::Action> on_global_observation(const GlobalObservationData& obs);
 
   /// The learner (nullptr for a planner): statistics, checkpoints.
@@ -74,13 +82,22 @@ class StationAgent {
   /// Forces evaluation (greedy actions, no learning) regardless of the run's phase.
   void set_evaluation_only(bool on) { evaluation_only_ = on; }
   [[nodiscard]] bool evaluation_only() const { return evaluation_only_; }
-  /// Forgets a round in progress (a run stopped mid-episode; the next starts at step 0).
-  void abandon_round() { round_.reset(); }
   /// Episodes whose end this agent has seen (done observations).
   [[nodiscard]] int episodes_seen() const { return episodes_seen_; }
 
  private:
-  void begin_round_if_new(int episode, bool training, int step, std::uint64_t scenario_seed);
+  /// The episode an observation belongs to.
+  struct RoundKey {
+    std::string run_id;
+    bool training = false;
+    int episode = 0;
+    friend bool operator==(const RoundKey&, const RoundKey&) = default;
+  };
+  /// Whether an observation of `key` at `step` begins a round (true) or continues the current
+  /// one (false); std::invalid_argument naming `field`.step / .episode if it does neither.
+  [[nodiscard]] bool check_round(std::string_view field, const RoundKey& key, int step) const;
+  /// Makes `key` the current round (after every check of its first observation passed).
+  void enter_round(const RoundKey& key);
 
   config::Config cfg_;
   std::string method_;
@@ -89,11 +106,12 @@ class StationAgent {
   agents::Learner* learner_ = nullptr;
   bool evaluation_only_ = false;
   int episodes_seen_ = 0;
-  // The current round.
-  std::optional<std::pair<int, bool>> round_;  // (episode, training)
+  std::optional<RoundKey> round_;       // the round in progress (none between rounds)
+  std::optional<RoundKey> last_round_;  // the last round begun, for the order of a run's rounds
   int last_step_ = -1;
   std::optional<world::Scenario> scenario_;
   std::unique_ptr<world::CostModel> costs_;
+  world::WorldOptions replica_options_;
   std::unique_ptr<world::World> replica_;  // central agent only
 };
 

@@ -32,7 +32,7 @@
 #include <CLI/CLI.hpp>
 #include <limits>
 
-#include "command_line.hpp"
+#include "couav/cli/command_line.hpp"
 #include "lockstep/common.hpp"
 #include "lockstep/deployments.hpp"
 #include "lockstep/hops.hpp"

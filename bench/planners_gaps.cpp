@@ -14,7 +14,7 @@
 #include <string_view>
 #include <vector>
 
-#include "command_line.hpp"
+#include "couav/cli/command_line.hpp"
 #include "couav/planners/alns.hpp"
 #include "couav/planners/baselines.hpp"
 #include "couav/planners/genetic.hpp"

@@ -30,7 +30,8 @@
 #include <thread>
 #include <vector>
 
-#include "control_client.hpp"
+#include "couav/cli/control_client.hpp"
+#include "couav/cli/embedded.hpp"
 #include "couav/config/loader.hpp"
 #include "couav/fleet_sim/fleet_sim.hpp"
 #include "couav/fleet_sim/lockstep_cores.hpp"
@@ -39,7 +40,6 @@
 #include "couav/station_agent/station_agent.hpp"
 #include "couav/transport/dds.hpp"
 #include "couav/util/rng.hpp"
-#include "embedded.hpp"
 
 namespace lockstep_bench {
 

@@ -32,7 +32,7 @@
 #include <string_view>
 #include <vector>
 
-#include "command_line.hpp"
+#include "couav/cli/command_line.hpp"
 #include "couav/config/config.hpp"
 #include "couav/world/scenario.hpp"
 

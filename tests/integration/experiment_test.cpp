@@ -1,7 +1,7 @@
 // `couav experiment` end to end through the embedded services: a small plan of one's own runs,
 // its files are complete and atomic, and an interrupted or damaged experiment resumes from its
 // completed units without redoing them, with the same results.
-#include "experiment.hpp"
+#include "couav/cli/experiment.hpp"
 
 #include <gtest/gtest.h>
 #include <unistd.h>
@@ -13,8 +13,8 @@
 #include <string>
 #include <vector>
 
+#include "couav/cli/process.hpp"
 #include "couav/util/files.hpp"
-#include "process.hpp"
 
 namespace fs = std::filesystem;
 

@@ -16,8 +16,10 @@
 #include <tuple>
 #include <vector>
 
-#include "control_client.hpp"
 #include "couav/agents/training.hpp"
+#include "couav/cli/control_client.hpp"
+#include "couav/cli/ctl.hpp"
+#include "couav/cli/embedded.hpp"
 #include "couav/config/loader.hpp"
 #include "couav/methods/methods.hpp"
 #include "couav/test/configs.hpp"
@@ -25,8 +27,6 @@
 #include "couav/test/temp_dir.hpp"
 #include "couav/transport/dds.hpp"
 #include "couav/transport/grpc.hpp"
-#include "ctl.hpp"
-#include "embedded.hpp"
 #include "foreign_participant.hpp"
 
 using couav::cli::ControlClient;

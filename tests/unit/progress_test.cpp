@@ -1,5 +1,5 @@
 // ProgressLine: what a run's progress looks like on a terminal and in a log file.
-#include "progress.hpp"
+#include "couav/cli/progress.hpp"
 
 #include <gtest/gtest.h>
 

@@ -1,5 +1,5 @@
 // ProgressLine: the in-place bar on a terminal, a line per tenth of the episodes elsewhere.
-#include "progress.hpp"
+#include "couav/cli/progress.hpp"
 
 #include <unistd.h>
 

@@ -8,9 +8,9 @@
 #include <iosfwd>
 #include <string>
 
+#include "couav/cli/experiment.hpp"
 #include "couav/config/config.hpp"
 #include "couav/control/control.pb.h"
-#include "experiment.hpp"
 
 namespace couav::cli {
 

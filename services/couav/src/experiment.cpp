@@ -1,7 +1,7 @@
 // `couav experiment`: its command line, which units to run (resuming complete ones), running them
 // on
 // --jobs threads, and gathering their files into the results folder.
-#include "experiment.hpp"
+#include "couav/cli/experiment.hpp"
 
 #include <unistd.h>
 
@@ -22,14 +22,14 @@
 #include <thread>
 
 #include "build_info.hpp"
-#include "command_line.hpp"
+#include "couav/cli/command_line.hpp"
+#include "couav/cli/experiment_unit.hpp"
+#include "couav/cli/process.hpp"
+#include "couav/cli/progress.hpp"
 #include "couav/config/loader.hpp"
 #include "couav/methods/methods.hpp"
 #include "couav/util/files.hpp"
 #include "couav/util/table.hpp"
-#include "experiment_unit.hpp"
-#include "process.hpp"
-#include "progress.hpp"
 
 #ifndef COUAV_SOURCE_DIR
 #define COUAV_SOURCE_DIR "."

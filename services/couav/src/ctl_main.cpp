@@ -3,7 +3,7 @@
 #include <string_view>
 #include <vector>
 
-#include "ctl.hpp"
+#include "couav/cli/ctl.hpp"
 
 int main(int argc, char** argv) {
   std::vector<std::string_view> args(argv, argv + argc);

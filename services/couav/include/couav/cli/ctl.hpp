@@ -6,7 +6,7 @@
 #include <span>
 #include <string_view>
 
-#include "command_line.hpp"
+#include "couav/cli/command_line.hpp"
 
 namespace couav::cli {
 

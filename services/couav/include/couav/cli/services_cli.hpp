@@ -5,7 +5,7 @@
 
 #include <vector>
 
-#include "command_line.hpp"
+#include "couav/cli/command_line.hpp"
 
 namespace couav::cli {
 

@@ -7,7 +7,7 @@
 #include <string>
 #include <vector>
 
-#include "command_line.hpp"
+#include "couav/cli/command_line.hpp"
 #include "couav/config/config.hpp"
 
 namespace couav::cli {

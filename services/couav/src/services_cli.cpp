@@ -1,4 +1,4 @@
-#include "services_cli.hpp"
+#include "couav/cli/services_cli.hpp"
 
 #include <unistd.h>
 
@@ -17,7 +17,11 @@
 #include <utility>
 #include <vector>
 
-#include "control_client.hpp"
+#include "couav/cli/control_client.hpp"
+#include "couav/cli/ctl.hpp"
+#include "couav/cli/embedded.hpp"
+#include "couav/cli/progress.hpp"
+#include "couav/cli/service_options.hpp"
 #include "couav/config/loader.hpp"
 #include "couav/fleet_sim/fleet_sim_node.hpp"
 #include "couav/methods/methods.hpp"
@@ -27,10 +31,6 @@
 #include "couav/station_agent/station_agent_node.hpp"
 #include "couav/transport/dds.hpp"
 #include "couav/util/table.hpp"
-#include "ctl.hpp"
-#include "embedded.hpp"
-#include "progress.hpp"
-#include "service_options.hpp"
 
 namespace couav::cli {
 

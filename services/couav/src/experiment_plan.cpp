@@ -7,8 +7,8 @@
 #include <string>
 #include <vector>
 
+#include "couav/cli/experiment.hpp"
 #include "couav/methods/methods.hpp"
-#include "experiment.hpp"
 
 namespace couav::cli {
 namespace fs = std::filesystem;

@@ -1,4 +1,4 @@
-#include "embedded.hpp"
+#include "couav/cli/embedded.hpp"
 
 #include <thread>
 

@@ -1,6 +1,6 @@
 // The CLI11 side of command_line.hpp: conventions, number options, and CLI11's parse errors
 // turned into couav's one-line usage errors.
-#include "command_line.hpp"
+#include "couav/cli/command_line.hpp"
 
 #include <CLI/CLI.hpp>
 #include <charconv>

@@ -1,5 +1,5 @@
 // One unit of an experiment run through the embedded services, and the MILP gap table.
-#include "experiment_unit.hpp"
+#include "couav/cli/experiment_unit.hpp"
 
 #include <chrono>
 #include <cmath>
@@ -13,12 +13,12 @@
 #include <utility>
 
 #include "couav/agents/learner.hpp"
+#include "couav/cli/embedded.hpp"
 #include "couav/config/loader.hpp"
 #include "couav/methods/methods.hpp"
 #include "couav/planners/milp.hpp"
 #include "couav/transport/dds.hpp"
 #include "couav/world/policy.hpp"
-#include "embedded.hpp"
 
 namespace couav::cli {
 namespace fs = std::filesystem;

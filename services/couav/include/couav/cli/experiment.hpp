@@ -11,7 +11,7 @@
 #include <string_view>
 #include <vector>
 
-#include "command_line.hpp"
+#include "couav/cli/command_line.hpp"
 
 namespace couav::cli {
 

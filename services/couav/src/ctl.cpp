@@ -1,4 +1,4 @@
-#include "ctl.hpp"
+#include "couav/cli/ctl.hpp"
 
 #include <CLI/CLI.hpp>
 #include <array>
@@ -6,10 +6,10 @@
 #include <ostream>
 #include <utility>
 
-#include "control_client.hpp"
+#include "couav/cli/control_client.hpp"
+#include "couav/cli/progress.hpp"
+#include "couav/cli/service_options.hpp"
 #include "couav/config/loader.hpp"
-#include "progress.hpp"
-#include "service_options.hpp"
 
 namespace couav::cli {
 namespace {

@@ -1,4 +1,4 @@
-#include "service_options.hpp"
+#include "couav/cli/service_options.hpp"
 
 #include <CLI/CLI.hpp>
 #include <cstdlib>

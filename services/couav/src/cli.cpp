@@ -1,4 +1,4 @@
-#include "cli.hpp"
+#include "couav/cli/cli.hpp"
 
 #include <CLI/CLI.hpp>
 #include <functional>
@@ -9,16 +9,16 @@
 #include <string>
 #include <vector>
 
-#include "command_line.hpp"
 #include "couav/agents/training.hpp"
+#include "couav/cli/command_line.hpp"
+#include "couav/cli/ctl.hpp"
+#include "couav/cli/experiment.hpp"
+#include "couav/cli/services_cli.hpp"
 #include "couav/config/loader.hpp"
 #include "couav/methods/methods.hpp"
 #include "couav/planners/baselines.hpp"
 #include "couav/util/table.hpp"
 #include "couav/world/policy.hpp"
-#include "ctl.hpp"
-#include "experiment.hpp"
-#include "services_cli.hpp"
 
 namespace couav::cli {
 namespace {

@@ -10,7 +10,7 @@
 #include <string>
 #include <vector>
 
-#include "control_client.hpp"
+#include "couav/cli/control_client.hpp"
 #include "couav/config/config.hpp"
 
 namespace couav::cli {

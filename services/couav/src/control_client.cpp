@@ -1,4 +1,4 @@
-#include "control_client.hpp"
+#include "couav/cli/control_client.hpp"
 
 #include <algorithm>
 #include <chrono>

@@ -1,4 +1,4 @@
-#include "process.hpp"
+#include "couav/cli/process.hpp"
 
 #include <fcntl.h>
 #include <spawn.h>

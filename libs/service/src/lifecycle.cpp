@@ -225,7 +225,9 @@ void log_effective_config(std::string_view participant, const config::Config& cf
     std::string key_value =
         line.substr(start, hash == std::string::npos ? std::string::npos : hash - start);
     while (!key_value.empty() && key_value.back() == ' ') key_value.pop_back();
-    changed += "\n  " + (start > 0 ? section + "." : std::string()) + key_value;
+    changed += "\n  ";
+    if (start > 0) changed += section + ".";
+    changed += key_value;
   }
   // Formatted apart and written in one call: the services of one process log at the same time,
   // and std::hex on std::cerr itself would change its flags under another thread's feet.

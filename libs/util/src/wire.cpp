@@ -24,14 +24,16 @@ std::string charset_problem(std::string_view value, std::string_view field, std:
     if (!allowed) {
       char code[8];
       std::snprintf(code, sizeof code, "0x%02x", c);
-      std::string listed;
+      std::string why = name + ": byte " + std::to_string(i) + " is " + code +
+                        ", not one of the letters, digits and";
       for (const char p : punctuation) {
-        listed += ' ';
-        listed += p;
+        why += ' ';
+        why += p;
       }
-      return name + ": byte " + std::to_string(i) + " is " + code +
-             ", not one of the letters, digits and" + listed + " " + std::string(kind) +
-             " is made of";
+      why += ' ';
+      why += kind;
+      why += " is made of";
+      return why;
     }
   }
   return {};

@@ -252,7 +252,7 @@ struct MetricsCollectorNode::Impl final : service::ManagedNode {
           "path: this collector has no data directory (start it with "
           "--data-dir DIR, or give --db a file: its folder is the default)");
     }
-    const auto path = util::file_inside(options.data_dir, requested, "path");
+    auto path = util::file_inside(options.data_dir, requested, "path");
     if (options.database_path != ":memory:") {
       std::error_code ec;
       const auto db = std::filesystem::weakly_canonical(options.database_path, ec);

@@ -143,9 +143,18 @@ void expect_world_metrics_equal(const Rounds& got, const Rounds& expected) {
 }
 
 // The rounds of an undisturbed run, its system ended before the next (one system at a time).
+// One evaluation episode: a run ends only once every service has matched the others on DDS.
+// Until then fleet_sim's wait for its participants counts any reader or writer on their topics,
+// a foreign participant's included (telling them apart is DDS Security's job), and could start
+// a run before the real station agent is matched: its first observation would then be lost.
+void warm_up(EmbeddedSystem& system, const std::string& method, std::uint64_t seed) {
+  system.run(start_request("warm-up", method, 0, 1, seed));
+}
+
 Rounds undisturbed_rounds(const couav::config::Config& cfg, const std::string& method, int train,
                           int eval, std::uint32_t domain) {
   EmbeddedSystem system(cfg, embedded(domain, method));
+  warm_up(system, method, cfg.seed);  // as the attacked system does
   system.run(start_request("undisturbed", method, train, eval, cfg.seed));
   wait_for_samples(system.metrics(), "undisturbed", static_cast<std::uint64_t>(train + eval));
   return rounds_of(system.metrics(), "undisturbed");
@@ -491,6 +500,7 @@ TEST(Services, MalformedSamplesOfAForeignParticipantAreCountedAndChangeNoRun) {
     ASSERT_EQ(expected.size(), rounds);
     const std::uint32_t domain = domain_for(test++);
     EmbeddedSystem system(cfg, embedded(domain, method));
+    warm_up(system, method, cfg.seed);
     const bool centralised = !couav::methods::method_info(method).distributed;
     couav::test::ForeignParticipant foreign(domain, centralised, cfg);
     ASSERT_TRUE(foreign.wait_for_services(std::chrono::seconds(30))) << method;

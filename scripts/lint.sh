@@ -32,7 +32,7 @@ for f in "${files[@]}"; do
   mode=""
   for t in "${torch_cpp17[@]}"; do [ "$f" = "$t" ] && mode="--extra-arg=-std=c++17"; done
   for t in "${left_out[@]}"; do [ "$f" = "$t" ] && mode="skip"; done
-  [ "$mode" = skip ] || checks+=("$f ${mode}")
+  [ "$mode" = skip ] || checks+=("$f${mode:+ $mode}")  # no trailing blank: xargs -L joins such a line with the next
 done
 # One clang-tidy per file, two at a time; the output of a file with findings is printed whole.
 printf '%s\n' "${checks[@]}" |

@@ -122,9 +122,10 @@ struct WriterGuid {
   std::array<std::uint8_t, 16> bytes{};
   /// As Fast DDS prints a GUID_t ("1.f.3c.…|0.0.1.3").
   [[nodiscard]] std::string to_string() const;
-  // NOLINTNEXTLINE(modernize-use-nullptr): clang-tidy 14 sees the 0 that a defaulted <=>
-  // compares with as a null pointer (there is no pointer here).
-  friend auto operator<=>(const WriterGuid&, const WriterGuid&) = default;
+  // The NOLINT: clang-tidy 14 sees the 0 that a defaulted <=> compares with as a null pointer
+  // (there is no pointer here).
+  friend auto operator<=>(const WriterGuid&,
+                          const WriterGuid&) = default;  // NOLINT(modernize-use-nullptr)
 };
 
 /// A sample and the writer it came from (Reader::take_all_with_writers).

@@ -6,6 +6,9 @@ function(couav_add_test name)
   gtest_discover_tests(${name} PROPERTIES LABELS ${ARG_LABEL} DISCOVERY_TIMEOUT 60)
 endfunction()
 
+# The collector's tests hold its database's lock from a second connection.
+find_package(SQLite3 REQUIRED)
+
 # What the tests share (tests/support): small configurations, temporary folders, services
 # started as child processes.
 add_library(couav_test_support STATIC support/service_process.cpp)
@@ -22,13 +25,15 @@ couav_add_test(networks_test LABEL unit SOURCES unit/networks_test.cpp DEPS coua
 couav_add_test(agents_test LABEL unit SOURCES unit/agents_test.cpp DEPS couav::agents couav::knowledge couav::util)
 couav_add_test(learning_test LABEL integration SOURCES integration/learning_test.cpp DEPS couav::agents couav::planners)
 couav_add_test(planners_test LABEL unit SOURCES unit/planners_test.cpp DEPS couav::planners)
-couav_add_test(metrics_collector_test LABEL unit SOURCES unit/metrics_collector_test.cpp DEPS couav::metrics_collector_core)
+couav_add_test(metrics_collector_test LABEL unit SOURCES unit/metrics_collector_test.cpp DEPS couav::metrics_collector_core
+  SQLite::SQLite3)
 couav_add_test(services_core_test LABEL unit SOURCES unit/services_core_test.cpp DEPS couav::fleet_sim_core
-  couav::station_agent_core couav::fleet_sim_lockstep couav::methods couav::agents)
+  couav::station_agent_core couav::fleet_sim_lockstep couav::methods couav::agents couav::msgs)
 couav_add_test(lifecycle_test LABEL unit SOURCES unit/lifecycle_test.cpp DEPS couav::service)
 couav_add_test(managed_node_test LABEL unit SOURCES unit/managed_node_test.cpp DEPS couav::service couav::transport)
 couav_add_test(rejected_samples_test LABEL unit SOURCES unit/rejected_samples_test.cpp DEPS couav::service
   couav::transport couav::metrics_collector_core)
+couav_add_test(bounds_test LABEL unit SOURCES unit/bounds_test.cpp DEPS couav::transport couav::world)
 couav_add_test(transport_test LABEL unit SOURCES unit/transport_test.cpp DEPS couav::transport couav::msgs couav::control_proto)
 couav_add_test(satellite_link_test LABEL unit SOURCES unit/satellite_link_test.cpp DEPS couav::satellite_link_core)
 couav_add_test(progress_test LABEL unit SOURCES unit/progress_test.cpp DEPS couav::ctl)
@@ -36,6 +41,8 @@ couav_add_test(services_test LABEL integration SOURCES integration/services_test
   integration/foreign_participant.cpp DEPS couav::cli couav::agents couav::methods couav::transport)
 target_compile_definitions(services_test PRIVATE COUAV_BINARY="$<TARGET_FILE:couav>")
 add_dependencies(services_test couav)
+couav_add_test(collector_node_test LABEL integration SOURCES integration/collector_node_test.cpp
+  DEPS couav::metrics_collector_node couav::transport SQLite::SQLite3)
 couav_add_test(experiment_test LABEL integration SOURCES integration/experiment_test.cpp DEPS couav::cli couav::util)
 # The experiment report (figures, CIs, claim lines) on synthetic results: Debian's python3.
 add_test(NAME report_script COMMAND /usr/bin/python3 -B ${PROJECT_SOURCE_DIR}/tests/scripts/test_report.py)

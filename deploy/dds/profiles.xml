@@ -34,10 +34,16 @@
                        joins late still receives every sample written before it matched.
     latest_state       RELIABLE, KEEP_LAST 1 per instance, TRANSIENT_LOCAL: heartbeat/lifecycle,
                        a late joiner sees the current state of every participant.
-  Resource limits are 0 (unlimited; samples, instances and, for KEEP_ALL, samples per instance),
-  so keyed topics with many instances (one per episode or step) never fail with
-  OUT_OF_RESOURCES. KEEP_LAST keeps max_samples_per_instance = depth (Fast DDS uses the smaller).
-  Unbounded sequences need PREALLOCATED_WITH_REALLOC payloads (sizes grow per sample).
+  Resource limits bound the lockstep and heartbeat histories (docs/INTERFACES.md, "QoS
+  profiles"): the lockstep profiles 1024 samples per instance and 8 instances (a topic's
+  instances are the stations; a step holds a few samples; Fast DDS wants max_samples to be their
+  product); a full reliable reader blocks its writer, a full best-effort one drops, and Fast DDS
+  counts it. latest_state 256 participants. The metrics profiles stay unlimited: their topics
+  make one instance per episode or step, Fast DDS 2.9 frees no instance that is alive and wants
+  max_samples unlimited when instances are, so any bound would fail a long run's writes.
+  allocated_samples is what is preallocated, at the type's maximum size (bounded in
+  idl/couav.idl): 8 for the lockstep topics, whose largest samples are 128 KiB. Payloads are
+  PREALLOCATED_WITH_REALLOC: a sample is sized as it is written.
 -->
 <dds xmlns="http://www.eprosima.com/XMLSchemas/fastRTPS_Profiles">
   <!-- Intra-process delivery (the default, stated because in_process_keep_all relies on it). -->
@@ -126,10 +132,10 @@
           <kind>KEEP_ALL</kind>
         </historyQos>
         <resourceLimitsQos>
-          <max_samples>0</max_samples>
-          <max_instances>0</max_instances>
-          <max_samples_per_instance>0</max_samples_per_instance>
-          <allocated_samples>64</allocated_samples>
+          <max_samples>8192</max_samples>
+          <max_instances>8</max_instances>
+          <max_samples_per_instance>1024</max_samples_per_instance>
+          <allocated_samples>8</allocated_samples>
         </resourceLimitsQos>
       </topic>
       <qos>
@@ -151,10 +157,10 @@
           <kind>KEEP_ALL</kind>
         </historyQos>
         <resourceLimitsQos>
-          <max_samples>0</max_samples>
-          <max_instances>0</max_instances>
-          <max_samples_per_instance>0</max_samples_per_instance>
-          <allocated_samples>64</allocated_samples>
+          <max_samples>8192</max_samples>
+          <max_instances>8</max_instances>
+          <max_samples_per_instance>1024</max_samples_per_instance>
+          <allocated_samples>8</allocated_samples>
         </resourceLimitsQos>
       </topic>
       <qos>
@@ -175,10 +181,10 @@
           <kind>KEEP_ALL</kind>
         </historyQos>
         <resourceLimitsQos>
-          <max_samples>0</max_samples>
-          <max_instances>0</max_instances>
-          <max_samples_per_instance>0</max_samples_per_instance>
-          <allocated_samples>64</allocated_samples>
+          <max_samples>8192</max_samples>
+          <max_instances>8</max_instances>
+          <max_samples_per_instance>1024</max_samples_per_instance>
+          <allocated_samples>8</allocated_samples>
         </resourceLimitsQos>
       </topic>
       <qos>
@@ -197,10 +203,10 @@
           <kind>KEEP_ALL</kind>
         </historyQos>
         <resourceLimitsQos>
-          <max_samples>0</max_samples>
-          <max_instances>0</max_instances>
-          <max_samples_per_instance>0</max_samples_per_instance>
-          <allocated_samples>64</allocated_samples>
+          <max_samples>8192</max_samples>
+          <max_instances>8</max_instances>
+          <max_samples_per_instance>1024</max_samples_per_instance>
+          <allocated_samples>8</allocated_samples>
         </resourceLimitsQos>
       </topic>
       <qos>
@@ -271,8 +277,8 @@
           <depth>1</depth>
         </historyQos>
         <resourceLimitsQos>
-          <max_samples>0</max_samples>
-          <max_instances>0</max_instances>
+          <max_samples>256</max_samples>
+          <max_instances>256</max_instances>
           <max_samples_per_instance>1</max_samples_per_instance>
           <allocated_samples>16</allocated_samples>
         </resourceLimitsQos>
@@ -294,8 +300,8 @@
           <depth>1</depth>
         </historyQos>
         <resourceLimitsQos>
-          <max_samples>0</max_samples>
-          <max_instances>0</max_instances>
+          <max_samples>256</max_samples>
+          <max_instances>256</max_instances>
           <max_samples_per_instance>1</max_samples_per_instance>
           <allocated_samples>16</allocated_samples>
         </resourceLimitsQos>

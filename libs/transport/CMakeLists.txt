@@ -2,7 +2,7 @@
 # with XML QoS profiles, and gRPC server / client helpers. No torch, no algorithm library.
 include(GNUInstallDirs)
 couav_add_library(transport
-  SOURCES src/dds.cpp src/grpc.cpp
+  SOURCES src/checked_type.cpp src/dds.cpp src/grpc.cpp
   PUBLIC_DEPS couav::msgs fastrtps gRPC::grpc++
   PRIVATE_DEPS gRPC::grpc++_reflection)
 target_compile_definitions(couav_transport PRIVATE

@@ -5,6 +5,6 @@ couav_add_library(satellite_link_core
   PUBLIC_DEPS couav::config couav::util)
 # The service's DDS/gRPC node over the core.
 couav_add_library(satellite_link_node
-  SOURCES src/satellite_link_node.cpp
-  PUBLIC_DEPS couav::satellite_link_core
+  SOURCES src/satellite_link_node.cpp src/request_checks.cpp
+  PUBLIC_DEPS couav::satellite_link_core couav::msgs
   PRIVATE_DEPS couav::service couav::transport couav::util)

@@ -3,6 +3,7 @@
 #include <arpa/inet.h>
 #include <gtest/gtest.h>
 #include <netinet/in.h>
+#include <sqlite3.h>
 #include <sys/socket.h>
 #include <sys/time.h>
 #include <unistd.h>
@@ -20,10 +21,13 @@
 #include "couav/metrics_collector/export.hpp"
 #include "couav/metrics_collector/http_server.hpp"
 #include "couav/metrics_collector/store.hpp"
+#include "couav/test/http_client.hpp"
 #include "couav/test/temp_dir.hpp"
 #include "couav/util/files.hpp"
 
 namespace mc = couav::metrics_collector;
+using couav::test::http_exchange;
+using couav::test::HttpReply;
 using couav::test::TempDir;
 
 namespace {
@@ -67,67 +71,6 @@ mc::LinkRecord link_record(std::string direction, int station, std::uint64_t mes
   r.lost = lost;
   r.latency_s = std::move(latency_s);
   return r;
-}
-
-struct HttpReply {
-  int status = 0;
-  std::map<std::string, std::string> headers;  // names lower-cased
-  std::string body;
-};
-
-// A plain-socket HTTP client: sends `request` as is and reads the answer until the server
-// closes the connection.
-HttpReply http_exchange(std::uint16_t port, const std::string& request) {
-  HttpReply reply;
-  const int fd = ::socket(AF_INET, SOCK_STREAM | SOCK_CLOEXEC, 0);
-  EXPECT_GE(fd, 0);
-  timeval timeout{5, 0};  // a broken server fails the test instead of hanging it
-  ::setsockopt(fd, SOL_SOCKET, SO_RCVTIMEO, &timeout, sizeof timeout);
-  sockaddr_in addr{};
-  addr.sin_family = AF_INET;
-  addr.sin_port = htons(port);
-  ::inet_pton(AF_INET, "127.0.0.1", &addr.sin_addr);
-  if (::connect(fd, reinterpret_cast<const sockaddr*>(&addr), sizeof addr) != 0) {
-    ADD_FAILURE() << "connect to port " << port << " failed";
-    ::close(fd);
-    return reply;
-  }
-  std::size_t sent = 0;
-  while (sent < request.size()) {
-    const ssize_t n = ::send(fd, request.data() + sent, request.size() - sent, MSG_NOSIGNAL);
-    if (n <= 0) break;
-    sent += static_cast<std::size_t>(n);
-  }
-  std::string raw;
-  char buffer[4096];
-  for (;;) {
-    const ssize_t n = ::recv(fd, buffer, sizeof buffer, 0);
-    if (n <= 0) break;
-    raw.append(buffer, static_cast<std::size_t>(n));
-  }
-  ::close(fd);
-
-  const std::size_t head_end = raw.find("\r\n\r\n");
-  if (head_end == std::string::npos) {
-    ADD_FAILURE() << "no complete answer: " << raw;
-    return reply;
-  }
-  const std::string head = raw.substr(0, head_end);
-  reply.body = raw.substr(head_end + 4);
-  std::size_t line_end = head.find("\r\n");
-  const std::string status_line = head.substr(0, line_end);
-  EXPECT_EQ(status_line.substr(0, 9), "HTTP/1.1 ") << status_line;
-  reply.status = std::stoi(status_line.substr(9, 3));
-  while (line_end != std::string::npos) {
-    const std::size_t start = line_end + 2;
-    line_end = head.find("\r\n", start);
-    const std::string line = head.substr(start, line_end - start);
-    const std::size_t colon = line.find(':');
-    std::string name = line.substr(0, colon);
-    for (char& c : name) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
-    reply.headers[name] = line.substr(line.find_first_not_of(' ', colon + 1));
-  }
-  return reply;
 }
 
 // Built with += rather than "m" + std::to_string(t), which trips GCC 12's false -Wrestrict.
@@ -391,6 +334,32 @@ TEST(MetricsStore, RefusesAFileThatIsNotAMetricsDatabase) {
   EXPECT_THROW(mc::MetricsStore{bad_buckets}, std::invalid_argument);
 }
 
+// Another connection holding the database's lock past the timeout: the batch is refused as
+// StoreBusy (so the collector can retry it), counted, and changes nothing; once the lock is
+// released the same batch goes in.
+TEST(MetricsStore, ABusyDatabaseRefusesTheBatchAsStoreBusyAndChangesNothing) {
+  const TempDir dir;
+  const std::string db = (dir.path() / "metrics.sqlite").string();
+  mc::StoreOptions options;
+  options.path = db;
+  options.busy_timeout_ms = 20;
+  mc::MetricsStore store(options);
+  sqlite3* other = nullptr;
+  ASSERT_EQ(sqlite3_open(db.c_str(), &other), SQLITE_OK);
+  ASSERT_EQ(sqlite3_exec(other, "BEGIN EXCLUSIVE", nullptr, nullptr, nullptr), SQLITE_OK);
+  const mc::RoundRecord record = round_record("couav_pro", "train", 0, three_rates);
+  EXPECT_THROW(store.insert(record), mc::StoreBusy);
+  EXPECT_EQ(store.counters().busy, 1U);
+  EXPECT_EQ(store.counters().rounds, mc::KindCounters{});
+  EXPECT_TRUE(store.rounds().empty());
+  EXPECT_NE(mc::render_prometheus(store).find("couav_collector_store_busy_total 1\n"),
+            std::string::npos);
+  ASSERT_EQ(sqlite3_exec(other, "COMMIT", nullptr, nullptr, nullptr), SQLITE_OK);
+  sqlite3_close(other);
+  EXPECT_EQ(store.insert(record).inserted, 1U);
+  EXPECT_EQ(store.rounds().size(), three_rates.size());
+}
+
 TEST(MetricsStore, ConcurrentInsertsAndReads) {
   mc::MetricsStore store;
   constexpr int kThreads = 4;
@@ -590,6 +559,9 @@ couav_collector_records_total{kind="training",outcome="conflict"} 0
 couav_collector_records_total{kind="training",outcome="duplicate"} 0
 couav_collector_records_total{kind="training",outcome="inserted"} 2
 couav_collector_records_total{kind="training",outcome="invalid"} 0
+# HELP couav_collector_store_busy_total Batches the database refused because another connection held its lock; each is retried with back-off and changed nothing.
+# TYPE couav_collector_store_busy_total counter
+couav_collector_store_busy_total 0
 # HELP couav_rejected_samples_total DDS samples the collector dropped as malformed since it started, by topic.
 # TYPE couav_rejected_samples_total counter
 )";

@@ -16,6 +16,7 @@
 #include "couav/fleet_sim/fleet_sim.hpp"
 #include "couav/fleet_sim/lockstep_cores.hpp"
 #include "couav/methods/methods.hpp"
+#include "couav/msg/couav.h"
 #include "couav/station_agent/station_agent.hpp"
 #include "couav/test/configs.hpp"
 
@@ -242,6 +243,7 @@ TEST(LockstepCores, MeasuredDecayGapMatchesTheFormulaWithoutEncounters) {
   EXPECT_FALSE(sim.world().stations_in_contact(0, 1));
   std::map<std::string, double> m;
   for (const auto& [name, value] : sim.episode_metrics()) m[name] = value;
+  EXPECT_LE(sim.episode_metrics().size(), couav::msg::kMaxMetrics);  // fits an EpisodeMetrics
   EXPECT_EQ(m.at("encounters"), 0.0);
   EXPECT_EQ(m.at("contact_probability"), 0.0);
   EXPECT_NEAR(m.at("decay_gap_measured"), 0.951229424500714, 1e-12);

@@ -296,8 +296,9 @@ TEST(Transport, VolatileReaderCreatedLateGetsNoHistory) {
 
 class TransportProfiles : public ::testing::TestWithParam<std::string> {};
 
-// A 1 MiB sample must be fragmented (UDP datagrams are at most 64 KiB); over shared memory and
-// over UDPv4 only (the container profile) it still arrives whole.
+// The largest world state the type holds (128 KiB) must be fragmented (UDP datagrams are at
+// most 64 KiB); over shared memory and over UDPv4 only (the container profile) it still arrives
+// whole.
 TEST_P(TransportProfiles, LargeGlobalObservationArrivesWhole) {
   Participant a(test_domain(), GetParam());
   Participant b(test_domain(), GetParam());
@@ -310,7 +311,7 @@ TEST_P(TransportProfiles, LargeGlobalObservationArrivesWhole) {
   sent.episode(1U);
   sent.step(9);
   sent.scenario_seed(7U);
-  sent.world_state().resize(1U << 20);
+  sent.world_state().resize(msg::kMaxWorldStateBytes);
   for (std::size_t i = 0; i < sent.world_state().size(); ++i) {
     sent.world_state()[i] = static_cast<std::uint8_t>((i * 131U) % 251U);
   }
@@ -389,25 +390,34 @@ TEST(Transport, ProfilesSetTheQos) {
   Writer<msg::Heartbeat> state_w(p, topics::kHeartbeat, profiles::kLatestState);
   Reader<msg::Heartbeat> state_r(p, topics::kHeartbeat, profiles::kLatestState);
 
+  struct Limits {
+    int samples, instances, per_instance;
+  };
+  // The lockstep and heartbeat histories are bounded (deploy/dds/profiles.xml).
   const auto check = [](const auto& qos, dds::DurabilityQosPolicyKind durability,
-                        dds::HistoryQosPolicyKind history, int per_instance) {
+                        dds::HistoryQosPolicyKind history, Limits limits) {
     EXPECT_EQ(qos.reliability().kind, dds::RELIABLE_RELIABILITY_QOS);
     EXPECT_EQ(qos.durability().kind, durability);
     EXPECT_EQ(qos.history().kind, history);
-    EXPECT_EQ(qos.resource_limits().max_samples, 0);
-    EXPECT_EQ(qos.resource_limits().max_instances, 0);
-    EXPECT_EQ(qos.resource_limits().max_samples_per_instance, per_instance);
+    EXPECT_EQ(qos.resource_limits().max_samples, limits.samples);
+    EXPECT_EQ(qos.resource_limits().max_instances, limits.instances);
+    EXPECT_EQ(qos.resource_limits().max_samples_per_instance, limits.per_instance);
   };
-  check(keep_all_w.native().get_qos(), dds::VOLATILE_DURABILITY_QOS, dds::KEEP_ALL_HISTORY_QOS, 0);
-  check(keep_all_r.native().get_qos(), dds::VOLATILE_DURABILITY_QOS, dds::KEEP_ALL_HISTORY_QOS, 0);
+  const Limits lockstep{8192, 8, 1024};
+  const Limits metrics{0, 0, 0};  // unlimited: deploy/dds/profiles.xml says why
+  const Limits latest{256, 256, 1};
+  check(keep_all_w.native().get_qos(), dds::VOLATILE_DURABILITY_QOS, dds::KEEP_ALL_HISTORY_QOS,
+        lockstep);
+  check(keep_all_r.native().get_qos(), dds::VOLATILE_DURABILITY_QOS, dds::KEEP_ALL_HISTORY_QOS,
+        lockstep);
   check(metrics_w.native().get_qos(), dds::TRANSIENT_LOCAL_DURABILITY_QOS,
-        dds::KEEP_ALL_HISTORY_QOS, 0);
+        dds::KEEP_ALL_HISTORY_QOS, metrics);
   check(metrics_r.native().get_qos(), dds::TRANSIENT_LOCAL_DURABILITY_QOS,
-        dds::KEEP_ALL_HISTORY_QOS, 0);
+        dds::KEEP_ALL_HISTORY_QOS, metrics);
   check(state_w.native().get_qos(), dds::TRANSIENT_LOCAL_DURABILITY_QOS, dds::KEEP_LAST_HISTORY_QOS,
-        1);
+        latest);
   check(state_r.native().get_qos(), dds::TRANSIENT_LOCAL_DURABILITY_QOS, dds::KEEP_LAST_HISTORY_QOS,
-        1);
+        latest);
   EXPECT_EQ(state_w.native().get_qos().history().depth, 1);
   // One participant may hold a writer and a reader of one topic: they match each other.
   EXPECT_TRUE(keep_all_w.wait_for_matched(1, kGuard));

@@ -42,13 +42,13 @@ void RejectedSamples::track(std::string_view topic) {
 }
 
 void RejectedSamples::reject(std::string_view topic, const transport::WriterGuid& writer,
-                             std::string_view what) {
+                             std::string_view what, std::uint64_t samples) {
   std::string line;
   {
     const std::lock_guard lock(mutex_);
     auto it = counts_.find(topic);
     if (it == counts_.end()) it = counts_.emplace(std::string(topic), 0).first;
-    ++it->second;
+    it->second += samples;
     const std::pair<std::string, transport::WriterGuid> key{it->first, writer};
     if (logged_.count(key) != 0) return;
     if (logged_.size() >= kMaxLoggedWriters) {

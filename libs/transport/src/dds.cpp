@@ -441,6 +441,7 @@ struct ReaderCore::State final : dds::DataReaderListener {
   int incompatible = 0;
   std::uint64_t lost = 0;
   std::uint64_t rejected = 0;
+  RefusedSamples on_refused;  // set before the first take, called only from takes
 };
 
 ReaderCore::ReaderCore(Participant& participant, std::string_view topic, std::string_view profile,
@@ -464,6 +465,8 @@ ReaderCore::~ReaderCore() {
   state_->participant.release_topic(*state_->topic);
 }
 
+void ReaderCore::on_refused(RefusedSamples handler) { state_->on_refused = std::move(handler); }
+
 bool ReaderCore::take_next(void* sample, WriterGuid* writer) {
   for (;;) {
     std::uint64_t seen = 0;
@@ -471,8 +474,20 @@ bool ReaderCore::take_next(void* sample, WriterGuid* writer) {
       const std::lock_guard lock(state_->mutex);
       seen = state_->data_events;
     }
+    // Fast DDS drops a sample that CheckedType refuses inside take_next_sample and takes the
+    // next: the first untaken sample's info, read before, names the refused one's writer.
+    const DecodeRefusals& refusals = decode_refusals();
+    const std::uint64_t refused_before = refusals.count;
+    dds::SampleInfo next;
+    const bool peeked = state_->on_refused &&
+                        state_->reader->get_first_untaken_info(&next) == ReturnCode_t::RETCODE_OK;
     dds::SampleInfo info;
-    if (state_->reader->take_next_sample(sample, &info) != ReturnCode_t::RETCODE_OK) {
+    const ReturnCode_t taken = state_->reader->take_next_sample(sample, &info);
+    if (refusals.count != refused_before && state_->on_refused) {
+      state_->on_refused(peeked ? writer_guid_of(next.sample_identity.writer_guid()) : WriterGuid{},
+                         refusals.count - refused_before, refusals.last_reason);
+    }
+    if (taken != ReturnCode_t::RETCODE_OK) {
       const std::lock_guard lock(state_->mutex);
       state_->drained_at = seen;
       return false;

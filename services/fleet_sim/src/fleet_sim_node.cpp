@@ -15,12 +15,12 @@
 
 #include "couav/config/loader.hpp"
 #include "couav/fleet_sim/fleet_sim.hpp"
+#include "couav/fleet_sim/messages.hpp"
+#include "couav/fleet_sim/sample_checks.hpp"
 #include "couav/service/managed_node.hpp"
 #include "couav/transport/dds.hpp"
 #include "couav/transport/grpc.hpp"
-#include "messages.hpp"
 #include "run_request.hpp"
-#include "sample_checks.hpp"
 #include "step_timings.hpp"
 
 namespace couav::fleet_sim {
@@ -372,11 +372,8 @@ struct FleetSimNode::Impl final : service::ManagedNode {
                 ", not a participant of the run";
     }
     if (problem.empty()) {
-      std::vector<world::Action> actions;
-      actions.reserve(a.actions().size());
-      for (const auto& x : a.actions()) actions.push_back({x.uav(), x.choice()});
       try {
-        sim.submit(a.station(), actions);  // checks every id and choice before it keeps any
+        sim.submit(a.station(), actions_of(a));  // checks every id and choice before it keeps any
       } catch (const std::invalid_argument& e) {
         problem = e.what();
       }
@@ -543,8 +540,8 @@ FleetSimNode::Impl::Impl(NodeOptions o)
     observation_writers.push_back(std::make_unique<transport::Writer<msg::Observation>>(
         participant(), observation_topic(g), options.lockstep_profile));
   }
-  rejected_samples().track(actions_reader.topic());
-  rejected_samples().track(link_reader.topic());
+  rejected_samples().track(actions_reader);
+  rejected_samples().track(link_reader);
   run_control = std::make_unique<RunControlService>(*this);
   start_serving({run_control.get()});
 }

@@ -1,4 +1,4 @@
-#include "messages.hpp"
+#include "couav/fleet_sim/messages.hpp"
 
 #include <cstdint>
 #include <string>

@@ -1,12 +1,12 @@
 // fleet_sim's checks of the Actions and LinkResponse samples it reads (sample_checks.hpp):
 // pure functions of a sample and the run's clock, so a refused sample changes nothing.
-#include "sample_checks.hpp"
+#include "couav/fleet_sim/sample_checks.hpp"
 
 #include <cmath>
 #include <limits>
 
+#include "couav/fleet_sim/messages.hpp"
 #include "couav/util/wire.hpp"
-#include "messages.hpp"
 
 namespace couav::fleet_sim {
 namespace {
@@ -44,6 +44,13 @@ Arrival arrival_of(std::string_view field, const std::string& run_id, std::uint8
   return {Arrival::Kind::kStray,
           name + ": " + describe(phase, episode, step) + " is ahead of the run, at " +
               describe(std::get<0>(now), std::get<1>(now), std::get<2>(now))};
+}
+
+std::vector<world::Action> actions_of(const msg::Actions& actions) {
+  std::vector<world::Action> out;
+  out.reserve(actions.actions().size());
+  for (const auto& x : actions.actions()) out.push_back({x.uav(), x.choice()});
+  return out;
 }
 
 std::string compute_problem(double compute_us) {

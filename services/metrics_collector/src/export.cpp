@@ -291,6 +291,10 @@ std::string render_prometheus(const Snapshot& snap,
   add_link_families(e, snap);
   add_training_family(e, snap);
   add_record_counters(e, snap);
+  e.family("couav_collector_store_busy_total", "counter",
+           "Batches the database refused because another connection held its lock; each is "
+           "retried with back-off and changed nothing.");
+  e.sample("couav_collector_store_busy_total", {}, std::to_string(snap.counters.busy));
   add_rejected_samples(e, rejected_samples);
   return e.take();
 }

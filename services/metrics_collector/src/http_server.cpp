@@ -105,11 +105,10 @@ class Connection {
   char buffer_[4096] = {};
 };
 
-// The answer to a whole request head: its request line (METHOD SP target SP HTTP-version)
-// checked, then the body of `render` for GET or HEAD of `path` (500 with the reason if it
-// throws).
-std::string answer_to(std::string_view request, const std::string& path,
-                      const std::function<std::string()>& render) {
+}  // namespace
+
+std::string http_answer(std::string_view request, const std::string& path,
+                        const std::function<std::string()>& render) {
   const std::string_view line = request.substr(0, request.find("\r\n"));
   const std::size_t sp1 = line.find(' ');
   const std::size_t sp2 = sp1 == std::string_view::npos ? sp1 : line.find(' ', sp1 + 1);
@@ -133,8 +132,6 @@ std::string answer_to(std::string_view request, const std::string& path,
                     std::string("500 Internal Server Error: ") + e.what() + "\n", false);
   }
 }
-
-}  // namespace
 
 HttpServer::HttpServer(HttpServerOptions options, std::function<std::string()> render)
     : options_(std::move(options)), render_(std::move(render)) {
@@ -252,7 +249,7 @@ void HttpServer::handle(int client) {
       return;
     }
   }
-  connection.send_all(answer_to(request, options_.path, render_));
+  connection.send_all(http_answer(request, options_.path, render_));
 
   // Lingering close: end our side, then read what the client still sends (a body we did not
   // want) until it closes, so the kernel does not reset the connection under the answer.

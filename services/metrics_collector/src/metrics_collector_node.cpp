@@ -1,7 +1,10 @@
 #include "couav/metrics_collector/metrics_collector_node.hpp"
 
+#include <algorithm>
 #include <atomic>
+#include <chrono>
 #include <filesystem>
+#include <iostream>
 #include <limits>
 #include <mutex>
 #include <optional>
@@ -13,13 +16,13 @@
 
 #include "couav/metrics_collector/export.hpp"
 #include "couav/metrics_collector/http_server.hpp"
+#include "couav/metrics_collector/sample_records.hpp"
 #include "couav/metrics_collector/store.hpp"
 #include "couav/service/managed_node.hpp"
 #include "couav/transport/dds.hpp"
 #include "couav/transport/grpc.hpp"
 #include "couav/util/files.hpp"
 #include "couav/util/wire.hpp"
-#include "sample_records.hpp"
 
 namespace couav::metrics_collector {
 namespace {
@@ -329,7 +332,7 @@ struct MetricsCollectorNode::Impl final : service::ManagedNode {
         rejected_samples().reject(reader.topic(), samples[i].writer, e.what());
       }
     }
-    const InsertResult result = store.insert(std::span<const Record>(records));
+    const InsertResult result = insert_retrying(std::span<const Record>(records));
     std::set<std::size_t> counted;  // a link sample is two records: one rejection
     for (std::size_t k = 0; k < result.rejected.size(); ++k) {
       const std::size_t i = sample_of[result.rejected[k]];
@@ -339,6 +342,45 @@ struct MetricsCollectorNode::Impl final : service::ManagedNode {
     }
     return samples.size();
   }
+
+  // store.insert, tried again with back-off while another connection holds the database
+  // (StoreBusy: the batch changed nothing, and its samples are kept here) for as long as the
+  // node runs. A spell is logged at its start and its end; any other failure ends the worker
+  // (logged, health NOT_SERVING).
+  template <class Record>
+  InsertResult insert_retrying(std::span<const Record> records) {
+    auto delay = kFirstBusyRetry;
+    for (int retries = 0;; ++retries) {
+      try {
+        InsertResult result = store.insert(records);
+        if (retries > 0) {
+          std::cerr << "metrics_collector: the database took the batch after " << retries
+                    << " retries\n";
+        }
+        return result;
+      } catch (const StoreBusy& e) {
+        if (!worker.running()) throw;  // stopping: the reason is logged by the worker
+        if (retries == 0) {
+          std::cerr << "metrics_collector: " << e.what() << "; retrying every "
+                    << kFirstBusyRetry.count() << " to " << kMaxBusyRetry.count()
+                    << " ms, the samples are kept\n";
+        }
+        pause_while_running(delay);
+        delay = std::min(delay * 2, kMaxBusyRetry);
+      }
+    }
+  }
+
+  // Waits `delay`, or less if the node stops meanwhile.
+  void pause_while_running(std::chrono::milliseconds delay) const {
+    const auto until = std::chrono::steady_clock::now() + delay;
+    while (worker.running() && std::chrono::steady_clock::now() < until) {
+      std::this_thread::sleep_for(std::chrono::milliseconds(10));
+    }
+  }
+
+  static constexpr std::chrono::milliseconds kFirstBusyRetry{50};
+  static constexpr std::chrono::milliseconds kMaxBusyRetry{2000};
 
   // The samples still queued are stored before the thread ends.
   void on_stop() override {
@@ -467,16 +509,16 @@ MetricsCollectorNode::Impl::Impl(NodeOptions o)
     : ManagedNode("metrics_collector", "metrics_collector",
                   {o.domain_id, o.grpc_address, o.participant_profile}),
       options(with_data_dir(std::move(o))),
-      store(StoreOptions{.path = options.database_path}),
+      store(StoreOptions{.path = options.database_path,
+                         .busy_timeout_ms = options.database_busy_timeout_ms}),
       http(http_options(options.http_address),
            [this] { return render_prometheus(store, rejected_samples().counts()); }),
       episode_reader(participant(), tp::kEpisodeMetrics, pr::kMetrics),
       training_reader(participant(), tp::kTrainingMetrics, pr::kMetrics),
       link_reader(participant(), tp::kLinkMetrics, pr::kMetrics) {
-  for (const auto* topic :
-       {&episode_reader.topic(), &training_reader.topic(), &link_reader.topic()}) {
-    rejected_samples().track(*topic);
-  }
+  rejected_samples().track(episode_reader);
+  rejected_samples().track(training_reader);
+  rejected_samples().track(link_reader);
   query_service = std::make_unique<QueryService>(*this);
   http.start();
   worker.start([this] { serve(); }, worker_failure_handler());

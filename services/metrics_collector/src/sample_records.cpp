@@ -1,6 +1,6 @@
 // The metrics samples as store records, checked where the store cannot check them
 // (sample_records.hpp).
-#include "sample_records.hpp"
+#include "couav/metrics_collector/sample_records.hpp"
 
 #include <algorithm>
 #include <cstdint>
@@ -42,6 +42,11 @@ void check_episode(const char* field, std::uint32_t episode, std::uint32_t limit
 RoundRecord to_record(const msg::EpisodeMetrics& m) {
   check_phase("episode_metrics", m.phase());
   check_episode("episode_metrics", m.episode(), kEvalEpisodeOffset);
+  if (m.scale() < 1 || m.scale() > static_cast<std::int32_t>(msg::kMaxTasks)) {
+    throw std::invalid_argument("episode_metrics.scale " + std::to_string(m.scale()) +
+                                " is not a number of tasks (1 to " +
+                                std::to_string(msg::kMaxTasks) + ")");
+  }
   return {m.run_id(),
           m.method(),
           m.scale(),
@@ -53,6 +58,11 @@ RoundRecord to_record(const msg::EpisodeMetrics& m) {
 
 TrainingRecord to_record(const msg::TrainingMetrics& m) {
   check_episode("training_metrics", m.episode(), 2U * kEvalEpisodeOffset);
+  if (m.station() < -1 || m.station() >= static_cast<std::int32_t>(msg::kMaxStations)) {
+    throw std::invalid_argument("training_metrics.station " + std::to_string(m.station()) +
+                                " is not a station (-1 for the central agent, else 0 to " +
+                                std::to_string(msg::kMaxStations - 1) + ")");
+  }
   return {m.run_id(),
           m.method(),
           m.station(),

@@ -3,11 +3,16 @@
 #include <stdexcept>
 #include <utility>
 
+#include "couav/metrics_collector/store.hpp"
+
 namespace couav::metrics_collector::detail {
 
 void throw_sqlite(sqlite3* db, std::string_view what) {
-  throw std::runtime_error(std::string(what) + ": " +
-                           (db != nullptr ? sqlite3_errmsg(db) : "out of memory"));
+  const std::string message =
+      std::string(what) + ": " + (db != nullptr ? sqlite3_errmsg(db) : "out of memory");
+  const int code = db != nullptr ? (sqlite3_extended_errcode(db) & 0xff) : SQLITE_NOMEM;
+  if (code == SQLITE_BUSY || code == SQLITE_LOCKED) throw StoreBusy(message);
+  throw std::runtime_error(message);
 }
 
 Statement::Statement(sqlite3* db, std::string_view sql) : db_(db) {

@@ -106,6 +106,8 @@ struct MetricsStore::Impl {
 
   template <typename Record>
   InsertResult insert_batch(std::span<const Record> records, KindCounters& kind);
+  template <typename Record>
+  InsertResult insert_batch_once(std::span<const Record> records, KindCounters& kind);
 
   StoreOptions options;
   sqlite3* db = nullptr;

@@ -211,6 +211,17 @@ std::string MetricsStore::Impl::put(const LinkRecord& r, Aggregates& next, bool&
 
 template <typename Record>
 InsertResult MetricsStore::Impl::insert_batch(std::span<const Record> records, KindCounters& kind) {
+  try {
+    return insert_batch_once(records, kind);
+  } catch (const StoreBusy&) {
+    ++counters.busy;
+    throw;
+  }
+}
+
+template <typename Record>
+InsertResult MetricsStore::Impl::insert_batch_once(std::span<const Record> records,
+                                                   KindCounters& kind) {
   InsertResult result;
   if (records.empty()) return result;
   auto& s = statements;

@@ -4,9 +4,11 @@
 #include <iostream>
 #include <mutex>
 #include <optional>
+#include <stdexcept>
 #include <thread>
 #include <tuple>
 
+#include "couav/satellite_link/request_checks.hpp"
 #include "couav/satellite_link/satellite_link.hpp"
 #include "couav/service/managed_node.hpp"
 #include "couav/transport/dds.hpp"
@@ -33,70 +35,6 @@ void fill_fields(const std::vector<ImpairmentInfo>& infos,
   }
 }
 
-// What is wrong with one uplink of a request of step `step` ("" when nothing): a news of a
-// configured station, sent by then, about configured tasks, with a byte count. The link relays
-// it to fleet_sim, whose world would refuse the whole step's deliveries for one bad news.
-std::string news_problem(const msg::News& news, const std::string& field, int step,
-                         const config::Config& cfg) {
-  const int stations = cfg.world.num_stations;
-  const int tasks = cfg.world.num_tasks;
-  if (news.from_station() < 0 || news.from_station() >= stations) {
-    return field + ".from_station " + std::to_string(news.from_station()) + " is not a station";
-  }
-  if (news.sent_step() < 0 || news.sent_step() > step) {
-    return field + ".sent_step " + std::to_string(news.sent_step()) + " is not in [0, " +
-           std::to_string(step) + "]";
-  }
-  const auto uavs =
-      static_cast<std::size_t>(stations) * static_cast<std::size_t>(cfg.world.uavs_per_station);
-  for (const auto& [name, list, most] :
-       {std::tuple{".collected", &news.collected(), static_cast<std::size_t>(tasks)},
-        std::tuple{".claimed", &news.claimed(), uavs}}) {
-    if (list->size() > most) {
-      return field + name + ": " + std::to_string(list->size()) + " entries, at most " +
-             std::to_string(most);
-    }
-    for (const std::int32_t task : *list) {
-      if (task < 0 || task >= tasks) {
-        return field + name + ": task " + std::to_string(task) + " is not in [0, " +
-               std::to_string(tasks) + ")";
-      }
-    }
-  }
-  if (!util::as_count(news.payload_bytes())) {
-    return field + ".payload_bytes " + std::to_string(news.payload_bytes()) +
-           " is not a byte count";
-  }
-  return {};
-}
-
-// What is wrong with a request's own fields ("" when nothing), checked before anything changes:
-// a bad request is refused whole.
-std::string request_problem(const msg::LinkRequest& request, const config::Config& cfg) {
-  if (auto problem = util::run_id_problem(request.run_id(), "link_request.run_id");
-      !problem.empty()) {
-    return problem;
-  }
-  if (request.phase() > 1) {
-    return "link_request.phase " + std::to_string(request.phase()) + " is not a phase";
-  }
-  if (request.step() < 0 || request.step() > cfg.world.max_steps) {
-    return "link_request.step " + std::to_string(request.step()) + " is not in [0, " +
-           std::to_string(cfg.world.max_steps) + "]";
-  }
-  if (request.uplinks().size() > static_cast<std::size_t>(cfg.world.num_stations)) {
-    return "link_request.uplinks: " + std::to_string(request.uplinks().size()) +
-           ", more than the stations";
-  }
-  for (std::size_t i = 0; i < request.uplinks().size(); ++i) {
-    auto problem =
-        news_problem(request.uplinks()[i], "link_request.uplinks[" + std::to_string(i) + "]",
-                     request.step(), cfg);
-    if (!problem.empty()) return problem;
-  }
-  return {};
-}
-
 // Messages on either hop between two readings of the stats.
 std::uint64_t messages_sent(const LinkStats& before, const LinkStats& after) {
   return (after.uplink.submitted - before.uplink.submitted) +
@@ -107,6 +45,12 @@ std::uint64_t messages_sent(const LinkStats& before, const LinkStats& after) {
 msg::LinkResponse response_to(const msg::LinkRequest& request,
                               const std::vector<Delivery>& deliveries, const LinkStats& before,
                               const LinkStats& after) {
+  if (deliveries.size() > msg::kMaxDeliveries) {
+    // More than the type holds (idl/couav.idl): fleet_sim's step deadline then fails the run.
+    throw std::length_error(std::to_string(deliveries.size()) + " deliveries due at step " +
+                            std::to_string(request.step()) + ", more than a LinkResponse holds (" +
+                            std::to_string(msg::kMaxDeliveries) + ", kMaxDeliveries in couav.idl)");
+  }
   msg::LinkResponse response;
   response.run_id(request.run_id());
   response.episode(request.episode());
@@ -387,7 +331,7 @@ SatelliteLinkNode::Impl::Impl(NodeOptions o)
       request_reader(participant(), tp::kLinkRequest, options.lockstep_profile),
       response_writer(participant(), tp::kLinkResponse, options.lockstep_profile),
       metrics_writer(participant(), tp::kLinkMetrics, pr::kMetrics) {
-  rejected_samples().track(request_reader.topic());
+  rejected_samples().track(request_reader);
   control_service = std::make_unique<ControlService>(*this);
   start_serving({control_service.get()});
 }

@@ -14,6 +14,7 @@
 #include <type_traits>
 
 #include "couav/service/managed_node.hpp"
+#include "couav/station_agent/observation_msgs.hpp"
 #include "couav/station_agent/station_agent.hpp"
 #include "couav/transport/dds.hpp"
 #include "couav/transport/grpc.hpp"
@@ -28,93 +29,6 @@ namespace tp = transport::topics;
 // configured capacity), smaller than what a device or a runaway file would feed a Restore.
 constexpr std::uintmax_t kMaxCheckpointBytes = std::uintmax_t{4} << 30;
 namespace pr = transport::profiles;
-
-world::UavState from_msg(const msg::UavReport& r) {
-  world::UavState u;
-  u.id = r.id();
-  u.station = r.station();
-  if (r.phase() > static_cast<std::uint8_t>(world::UavPhase::kLanded)) {
-    throw std::invalid_argument("observation.uavs[].phase " + std::to_string(r.phase()) +
-                                " is not a UAV phase");
-  }
-  u.phase = static_cast<world::UavPhase>(r.phase());
-  u.position = {r.position_x(), r.position_y(), r.position_z()};
-  u.last_task = r.last_task();
-  u.target_task = r.target_task();
-  u.leg_start = {r.leg_start_x(), r.leg_start_y(), r.leg_start_z()};
-  u.leg_length_m = r.leg_length_m();
-  u.remaining = r.remaining();
-  u.battery_flight_j = r.battery_flight_j();
-  u.battery_process_j = r.battery_process_j();
-  u.processing_time_left_s = r.processing_time_left_s();
-  u.storage_free_bytes = r.storage_free_bytes();
-  u.flight_energy_j = r.flight_energy_j();
-  u.processing_energy_j = r.processing_energy_j();
-  u.airborne_time_s = r.airborne_time_s();
-  u.takeoff_time_s = r.takeoff_time_s();
-  u.landing_time_s = r.landing_time_s();
-  u.tasks_collected = r.tasks_collected();
-  return u;
-}
-
-// std::invalid_argument naming the field unless a sample's phase and episode are ones a run
-// has (0 train, 1 eval; an episode that fits an int).
-template <class Sample>
-void check_round_fields(const Sample& m, const char* field) {
-  if (m.phase() > 1) {
-    throw std::invalid_argument(std::string(field) + ".phase " + std::to_string(m.phase()) +
-                                " is not a phase");
-  }
-  if (m.episode() > static_cast<std::uint32_t>(std::numeric_limits<int>::max())) {
-    throw std::invalid_argument(std::string(field) + ".episode " + std::to_string(m.episode()) +
-                                " is out of range");
-  }
-}
-
-ObservationData from_msg(const msg::Observation& m) {
-  check_round_fields(m, "observation");
-  ObservationData o;
-  o.run_id = m.run_id();
-  o.episode = static_cast<int>(m.episode());
-  o.training = m.phase() == 0;
-  o.step = m.step();
-  o.time_s = m.time_s();
-  o.station = m.station();
-  o.scenario_seed = m.scenario_seed();
-  o.num_tasks = m.num_tasks();
-  for (const auto& u : m.uavs()) o.uavs.push_back(from_msg(u));
-  o.knowledge.collected_since.assign(m.collected_since().begin(), m.collected_since().end());
-  o.knowledge.claimed_since.assign(m.claimed_since().begin(), m.claimed_since().end());
-  o.knowledge.last_heard_step.assign(m.last_heard_step().begin(), m.last_heard_step().end());
-  o.deciding_uavs.assign(m.deciding_uavs().begin(), m.deciding_uavs().end());
-  const std::size_t row = static_cast<std::size_t>(std::max(m.num_tasks(), 0)) + 1;
-  if (m.masks().size() != row * o.deciding_uavs.size()) {
-    throw std::invalid_argument("observation.masks has " + std::to_string(m.masks().size()) +
-                                " entries, expected deciding_uavs x (num_tasks + 1) = " +
-                                std::to_string(row * o.deciding_uavs.size()));
-  }
-  for (std::size_t i = 0; i < o.deciding_uavs.size(); ++i) {
-    o.masks.emplace_back(m.masks().begin() + static_cast<std::ptrdiff_t>(i * row),
-                         m.masks().begin() + static_cast<std::ptrdiff_t>((i + 1) * row));
-  }
-  o.previous_rewards = m.uav_rewards();
-  o.done = m.done();
-  return o;
-}
-
-GlobalObservationData from_msg(const msg::GlobalObservation& m) {
-  check_round_fields(m, "global_observation");
-  GlobalObservationData g;
-  g.run_id = m.run_id();
-  g.episode = static_cast<int>(m.episode());
-  g.training = m.phase() == 0;
-  g.step = m.step();
-  g.scenario_seed = m.scenario_seed();
-  g.world_state.assign(m.world_state().begin(), m.world_state().end());
-  g.previous_rewards = m.uav_rewards();
-  g.done = m.done();
-  return g;
-}
 
 }  // namespace
 
@@ -221,7 +135,7 @@ struct StationAgentNode::Impl final : service::ManagedNode {
     }
     decisions += actions.size();
     out.compute_us(us);
-    out.failure(failure);  // the fleet fails the run with it
+    out.failure(failure.substr(0, transport::kMaxStringBytes));  // the fleet fails the run with it
     actions_writer.write(out);
   }
 
@@ -399,8 +313,8 @@ StationAgentNode::Impl::Impl(NodeOptions o)
   } else {
     global_reader.emplace(participant(), tp::kGlobalObservation, options.lockstep_profile);
   }
-  rejected_samples().track(observation_reader ? observation_reader->topic()
-                                              : global_reader->topic());
+  if (observation_reader) rejected_samples().track(*observation_reader);
+  if (global_reader) rejected_samples().track(*global_reader);
   control_service = std::make_unique<ControlService>(*this);
   start_serving({control_service.get()});
 }

@@ -39,9 +39,23 @@ class RejectedSamples {
 
   /// Makes `topic` appear in counts() at 0 before anything of it is rejected.
   void track(std::string_view topic);
-  /// Counts one dropped sample of `topic` from `writer`; the first of each (topic, writer) is
-  /// logged with `what` (the field and why) and the writer's GUID.
-  void reject(std::string_view topic, const transport::WriterGuid& writer, std::string_view what);
+  /// As track(reader.topic()), and counts here the samples the reader drops undecoded (a
+  /// payload larger than the type's bound, malformed CDR: transport::Reader::on_refused).
+  /// This record must outlive the reader's takes.
+  template <class Reader>
+  requires requires(Reader& r) { r.on_refused(transport::RefusedSamples{}); }
+  void track(Reader& reader) {
+    track(reader.topic());
+    reader.on_refused([this, topic = reader.topic()](const transport::WriterGuid& writer,
+                                                     std::uint64_t samples,
+                                                     const std::string& why) {
+      reject(topic, writer, "not decodable: " + why, samples);
+    });
+  }
+  /// Counts `samples` dropped samples of `topic` from `writer` (one by default); the first of
+  /// each (topic, writer) is logged with `what` (the field and why) and the writer's GUID.
+  void reject(std::string_view topic, const transport::WriterGuid& writer, std::string_view what,
+              std::uint64_t samples = 1);
 
   [[nodiscard]] std::map<std::string, std::uint64_t> counts() const;
   [[nodiscard]] std::uint64_t count(std::string_view topic) const;

@@ -13,6 +13,7 @@
 #include <compare>
 #include <cstdint>
 #include <fastdds/dds/topic/TypeSupport.hpp>
+#include <functional>
 #include <memory>
 #include <optional>
 #include <string>
@@ -20,6 +21,7 @@
 #include <utility>
 #include <vector>
 
+#include "couav/transport/checked_type.hpp"
 #include "couav/transport/error.hpp"
 #include "couav/transport/msgs.hpp"
 #include "couav/transport/topics.hpp"
@@ -135,6 +137,12 @@ struct FromWriter {
   WriterGuid writer;
 };
 
+/// Called by a reader's takes for samples it could not decode (detail::CheckedType): `count`
+/// refused since the last call, the writer of the first of them (a zero GUID if Fast DDS did
+/// not say) and why the last one was refused.
+using RefusedSamples =
+    std::function<void(const WriterGuid& writer, std::uint64_t count, const std::string& why)>;
+
 namespace detail {
 
 /// The type-erased part of Writer<T>: everything but the sample type.
@@ -176,6 +184,7 @@ class ReaderCore {
   /// Takes the next sample with valid data into `sample` (skipping dispose/unregister
   /// notifications), and its writer's GUID into `writer` if given; false when none is left.
   bool take_next(void* sample, WriterGuid* writer = nullptr);
+  void on_refused(RefusedSamples handler);
   [[nodiscard]] std::uint64_t unread() const;
   bool wait_for_data(std::chrono::milliseconds timeout);
   [[nodiscard]] int matched() const;
@@ -198,7 +207,8 @@ template <class T, class PubSubT = pubsub_type_t<T>>
 class Writer {
  public:
   Writer(Participant& participant, std::string_view topic, std::string_view profile)
-      : core_(participant, topic, profile, eprosima::fastdds::dds::TypeSupport(new PubSubT())) {}
+      : core_(participant, topic, profile,
+              eprosima::fastdds::dds::TypeSupport(new detail::CheckedType<PubSubT>())) {}
 
   /// Publishes one sample. Throws TransportError naming the topic if Fast DDS refuses it (a
   /// full KEEP_ALL history still full after the profile's max_blocking_time, or a sample that
@@ -231,7 +241,8 @@ template <class T, class PubSubT = pubsub_type_t<T>>
 class Reader {
  public:
   Reader(Participant& participant, std::string_view topic, std::string_view profile)
-      : core_(participant, topic, profile, eprosima::fastdds::dds::TypeSupport(new PubSubT())) {}
+      : core_(participant, topic, profile,
+              eprosima::fastdds::dds::TypeSupport(new detail::CheckedType<PubSubT>())) {}
 
   /// Appends every sample received and not yet taken to `out`, in reception order (per writer
   /// and instance, the order written); returns how many it appended.
@@ -255,6 +266,9 @@ class Reader {
       ++taken;
     }
   }
+  /// Who hears of samples this reader drops undecoded: a payload larger than T's bound or
+  /// malformed CDR (detail::CheckedType). Set before the first take; called from the takes.
+  void on_refused(RefusedSamples handler) { core_.on_refused(std::move(handler)); }
   /// The next sample, if any.
   std::optional<T> take() {
     T sample;

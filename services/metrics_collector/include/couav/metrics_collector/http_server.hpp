@@ -6,6 +6,7 @@
 #include <cstdint>
 #include <functional>
 #include <string>
+#include <string_view>
 #include <thread>
 
 namespace couav::metrics_collector {
@@ -16,6 +17,13 @@ struct HttpServerOptions {
   int io_timeout_ms = 2000;           // a client silent this long mid-request is dropped
   std::string path = "/metrics";
 };
+
+/// The whole answer to a request head (up to its blank line): its request line checked (METHOD
+/// SP target SP HTTP-version: 400, 505, 404 or 405 when it does not fit), then `render`'s body
+/// for a GET or HEAD of `path`, 500 with the reason if `render` throws. What HttpServer sends;
+/// the fuzz target http_request calls it directly.
+std::string http_answer(std::string_view request, const std::string& path,
+                        const std::function<std::string()>& render);
 
 class HttpServer {
  public:

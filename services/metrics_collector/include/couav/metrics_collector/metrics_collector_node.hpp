@@ -16,6 +16,9 @@ struct NodeOptions {
   std::string grpc_address = "127.0.0.1:0";
   std::string participant_profile;  // empty: $COUAV_DDS_PROFILE or couav_participant
   std::string database_path = ":memory:";
+  /// How long one insert waits for another connection's lock before the batch is retried
+  /// with back-off (StoreOptions::busy_timeout_ms).
+  int database_busy_timeout_ms = 5000;
   std::string http_address = "127.0.0.1:0";  // host:port of /metrics; port 0 = pick
   /// Where ExportCsv's paths are resolved (util::file_inside: relative names inside it only);
   /// empty: the database file's folder, and none for an in-memory store (exports refused).

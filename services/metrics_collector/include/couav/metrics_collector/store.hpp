@@ -10,6 +10,7 @@
 #include <memory>
 #include <optional>
 #include <span>
+#include <stdexcept>
 #include <string>
 #include <string_view>
 #include <tuple>
@@ -28,6 +29,13 @@ enum class Synchronous { normal, full };
 /// Prometheus' default histogram buckets, seconds.
 inline constexpr std::array<double, 11> kDefaultLatencyBucketsS = {
     0.005, 0.01, 0.025, 0.05, 0.1, 0.25, 0.5, 1.0, 2.5, 5.0, 10.0};
+
+/// Another connection held the database's lock for longer than busy_timeout_ms (SQLITE_BUSY or
+/// SQLITE_LOCKED): the batch changed nothing and can be inserted again later.
+class StoreBusy : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
 
 struct StoreOptions {
   std::string path = ":memory:";  // database file (created if missing) or ":memory:"
@@ -63,6 +71,7 @@ struct Counters {
   KindCounters rounds;
   KindCounters training;
   KindCounters links;
+  std::uint64_t busy = 0;  // batches refused with StoreBusy (each changed nothing)
 
   /// Records of every kind that were already stored and changed nothing.
   std::uint64_t duplicates_ignored() const {
@@ -190,8 +199,9 @@ class MetricsStore {
   MetricsStore& operator=(const MetricsStore&) = delete;
 
   /// Stores a batch in one transaction (each record all-or-nothing). Rejected records are
-  /// reported in the result, the others stored. Throws std::runtime_error on a database failure
-  /// (disk full, I/O error): then nothing of the batch is stored.
+  /// reported in the result, the others stored. Throws StoreBusy when another connection holds
+  /// the database past busy_timeout_ms, std::runtime_error on another database failure (disk
+  /// full, I/O error): then nothing of the batch is stored.
   InsertResult insert(std::span<const RoundRecord> records);
   InsertResult insert(std::span<const TrainingRecord> records);
   InsertResult insert(std::span<const LinkRecord> records);

@@ -1,6 +1,6 @@
 // The fleet simulator's conversions between the world's types and the DDS samples it writes
 // (UavReport, News, the observations and a round's metrics) and the News the satellite link
-// delivers back. Private to the node.
+// delivers back. Used by the node, and by the fuzz targets' seed writer (fuzz/).
 #pragma once
 
 #include <cstdint>

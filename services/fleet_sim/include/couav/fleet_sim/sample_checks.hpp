@@ -42,6 +42,9 @@ Arrival arrival_of(std::string_view field, const Sample& m, const FleetSim& sim,
 /// What is wrong with an Actions sample's compute time (finite, 0 to an hour), "" if nothing.
 std::string compute_problem(double compute_us);
 
+/// The sample's decisions as the world's actions (FleetSim::submit checks each).
+std::vector<world::Action> actions_of(const msg::Actions& actions);
+
 /// A LinkResponse for the step in progress, checked: counts that fit an int, bytes and cost
 /// finite and >= 0, every delivery for this step. The deliveries' stations and tasks are
 /// checked by World::receive_news, which changes nothing when it throws.

@@ -1,6 +1,7 @@
 // The metrics topics' DDS samples as the store's records, with the checks the store cannot make
 // once a sample is converted (a phase that is 0 or 1, an episode that fits the store's
-// numbering); each throws std::invalid_argument naming the field. Private to the node.
+// numbering); each throws std::invalid_argument naming the field. Used by the node and the
+// fuzz target metrics_samples (fuzz/).
 #pragma once
 
 #include <vector>

@@ -219,6 +219,47 @@ TEST(LockstepCores, ActionsThatAreNotTheParticipantsAreRejectedByField) {
                std::invalid_argument);
 }
 
+// Found by the fleet_samples fuzz target: a station's Actions with a choice its mask forbids (or
+// a task given to two of its UAVs) passed submit(), and advance() then threw from World::step,
+// which had already applied the actions before it: the run failed. Now submit() refuses it by
+// field, nothing is kept, and the step still advances.
+TEST(LockstepCores, ActionsTheWorldWouldRefuseAreRefusedAtSubmitAndTheStepGoesOn) {
+  auto cfg = small_config();
+  cfg.uav.battery_flight_j = 25e3;  // too little for the far tasks: they are masked at step 0
+  FleetSim sim(cfg, RunSpec{"t", "masac", 0, 1, cfg.seed});
+  sim.begin_episode();
+  const auto& obs = *sim.view(0).observation;
+  ASSERT_GE(obs.deciding_uavs.size(), 2U);
+  int masked = -1;
+  int open = -1;
+  for (int m = 0; m < sim.world().return_action(); ++m) {
+    (obs.masks[0][static_cast<std::size_t>(m)] == 0 ? masked : open) = m;
+  }
+  ASSERT_GE(open, 0);
+  ASSERT_GE(masked, 0);
+  std::vector<couav::world::Action> actions;
+  for (const int uav : obs.deciding_uavs) actions.push_back({uav, sim.world().return_action()});
+  actions[0].choice = masked;
+  try {
+    sim.submit(0, actions);
+    ADD_FAILURE() << "a masked choice was accepted";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find("is masked"), std::string::npos) << e.what();
+  }
+  actions[0].choice = open;
+  actions[1].choice = open;  // two UAVs of one station, one task
+  try {
+    sim.submit(0, actions);
+    ADD_FAILURE() << "one task for two UAVs of a station was accepted";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find("in one step"), std::string::npos) << e.what();
+  }
+  EXPECT_FALSE(sim.has_submitted(0));
+  for (int p : sim.participants()) sim.miss(p);
+  EXPECT_NO_THROW((void)sim.advance());
+  EXPECT_EQ(sim.step(), 1);
+}
+
 // The measured decay gap of §V-C against the binomial formula where both are known by hand:
 // with no encounter possible (a U2U minimum rate no link reaches) every station goes a whole
 // sync interval of T0 = 5 steps without news, so each interval contributes exp(-0.01 * 5) =

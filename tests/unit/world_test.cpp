@@ -499,3 +499,24 @@ TEST(World, MalformedStateIsRejectedAndChangesNothing) {
   }
   EXPECT_EQ(other.save_state(), before);
 }
+
+// A step whose last action breaks the rule is refused whole: before, the actions ahead of it
+// were applied first (UAVs sent off, decisions counted) and then the step threw.
+TEST(World, AStepWithOneBadActionChangesNothing) {
+  Config cfg;
+  World world(cfg, {.information = InformationMode::kShared});
+  world.reset(5);
+  const std::string before = world.save_state();
+  std::vector<Action> actions;
+  int task = 0;
+  for (const auto& obs : world.observations()) {
+    for (const int uav : obs.deciding_uavs) actions.push_back({uav, task++});
+  }
+  ASSERT_GE(actions.size(), 2U);
+  actions.back().choice = actions.front().choice;  // a task given twice...
+  actions.back().uav = actions.front().uav;        // ...to one UAV: two actions for it
+  EXPECT_THROW(world.check_actions(actions), std::invalid_argument);
+  EXPECT_THROW((void)world.step(actions), std::invalid_argument);
+  EXPECT_EQ(world.save_state(), before);
+  EXPECT_EQ(world.step_index(), 0);
+}

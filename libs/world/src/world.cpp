@@ -55,7 +55,6 @@ inline void World::Impl::reset(Scenario s) {
   collector.assign(tasks, -1);
   collecting_by.assign(tasks, -1);
   fraction.assign(tasks, 0.0);
-  claimed_this_step.assign(tasks, -1);
   claim_bits.assign(tasks, 0);
   knowledge.assign(
       static_cast<std::size_t>(num_stations()),
@@ -201,20 +200,46 @@ inline const std::vector<std::uint8_t>& World::Impl::mask_of(int uav) const {
                               ", which is not deciding at step " + std::to_string(step));
 }
 
+// The rule of a step's actions (World::check_actions), checked before anything changes.
+inline void World::Impl::check_actions(std::span<const Action> actions) const {
+  for (std::size_t i = 0; i < actions.size(); ++i) {
+    const Action& a = actions[i];
+    if (a.uav < 0 || a.uav >= scenario.num_uavs()) {
+      throw std::invalid_argument("action.uav " + std::to_string(a.uav) + " out of range");
+    }
+    for (std::size_t j = 0; j < i; ++j) {
+      if (actions[j].uav == a.uav) {
+        throw std::invalid_argument("two actions for UAV " + std::to_string(a.uav));
+      }
+    }
+    const auto& mask = mask_of(a.uav);
+    if (a.choice < 0 || a.choice > num_tasks()) {
+      throw std::invalid_argument("action.choice " + std::to_string(a.choice) + " for UAV " +
+                                  std::to_string(a.uav) + " out of range");
+    }
+    if (mask[static_cast<std::size_t>(a.choice)] == 0) {
+      throw std::invalid_argument("action.choice " + std::to_string(a.choice) +
+                                  " is masked for UAV " + std::to_string(a.uav));
+    }
+    if (a.choice == num_tasks()) continue;
+    // Two UAVs of one decision domain (a station; every UAV in kGlobal mode) may not claim the
+    // same task in the same step.
+    const int station = uavs[static_cast<std::size_t>(a.uav)].station;
+    for (std::size_t j = 0; j < i; ++j) {
+      const Action& b = actions[j];
+      if (b.choice == a.choice && (options.information == InformationMode::kGlobal ||
+                                   uavs[static_cast<std::size_t>(b.uav)].station == station)) {
+        throw std::invalid_argument("action.choice " + std::to_string(a.choice) + " given to UAV " +
+                                    std::to_string(a.uav) + " and UAV " + std::to_string(b.uav) +
+                                    " in one step");
+      }
+    }
+  }
+}
+
+// One checked action (check_actions) applied.
 inline void World::Impl::apply(const Action& action) {
-  if (action.uav < 0 || action.uav >= scenario.num_uavs()) {
-    throw std::invalid_argument("action.uav " + std::to_string(action.uav) + " out of range");
-  }
-  const auto& mask = mask_of(action.uav);
   UavState& uav = uavs[static_cast<std::size_t>(action.uav)];
-  if (action.choice < 0 || action.choice > num_tasks()) {
-    throw std::invalid_argument("action.choice " + std::to_string(action.choice) + " for UAV " +
-                                std::to_string(action.uav) + " out of range");
-  }
-  if (mask[static_cast<std::size_t>(action.choice)] == 0) {
-    throw std::invalid_argument("action.choice " + std::to_string(action.choice) +
-                                " is masked for UAV " + std::to_string(action.uav));
-  }
   ++decisions;
   if (action.choice == num_tasks()) {
     if (uav.phase == UavPhase::kAtDepot) {
@@ -226,15 +251,6 @@ inline void World::Impl::apply(const Action& action) {
     }
     return;
   }
-  // Two UAVs of one decision domain may not claim the same task in the same step.
-  int& other = claimed_this_step[static_cast<std::size_t>(action.choice)];
-  if (other >= 0 && (options.information == InformationMode::kGlobal ||
-                     uavs[static_cast<std::size_t>(other)].station == uav.station)) {
-    throw std::invalid_argument("action.choice " + std::to_string(action.choice) +
-                                " given to UAV " + std::to_string(action.uav) + " and UAV " +
-                                std::to_string(other) + " in one step");
-  }
-  other = action.uav;
   const DecisionPoint from{uav.station, uav.phase == UavPhase::kAtDepot ? -1 : uav.last_task};
   if (uav.phase == UavPhase::kAtDepot) uav.takeoff_time_s = time;
   uav.phase = UavPhase::kFlyingToTask;
@@ -370,22 +386,15 @@ inline void World::Impl::advance(UavState& uav) {
 
 inline StepResult World::Impl::step_once(std::span<const Action> actions) {
   if (done()) throw std::logic_error("World::step called after the round is done");
-  std::fill(claimed_this_step.begin(), claimed_this_step.end(), -1);
+  // All or nothing: every action is checked before the first is applied.
+  check_actions(actions);
   std::size_t expected = 0;
   for (const auto& obs : observations) expected += obs.deciding_uavs.size();
-  std::vector<std::uint8_t> seen(static_cast<std::size_t>(scenario.num_uavs()), 0);
-  for (const Action& a : actions) {
-    if (a.uav >= 0 && a.uav < scenario.num_uavs()) {
-      if (seen[static_cast<std::size_t>(a.uav)]++) {
-        throw std::invalid_argument("two actions for UAV " + std::to_string(a.uav));
-      }
-    }
-    apply(a);
-  }
   if (actions.size() != expected) {
     throw std::invalid_argument("expected " + std::to_string(expected) + " actions, got " +
                                 std::to_string(actions.size()));
   }
+  for (const Action& a : actions) apply(a);
   std::fill(step_rewards.begin(), step_rewards.end(), 0.0);
   std::fill(uav_step_rewards.begin(), uav_step_rewards.end(), 0.0);
   for (UavState& uav : uavs) advance(uav);
@@ -417,6 +426,7 @@ World& World::operator=(World&&) noexcept = default;
 void World::reset(std::uint64_t seed) { impl_->reset(generate_scenario(impl_->cfg, seed)); }
 void World::reset(Scenario scenario) { impl_->reset(std::move(scenario)); }
 StepResult World::step(std::span<const Action> actions) { return impl_->step_once(actions); }
+void World::check_actions(std::span<const Action> actions) const { impl_->check_actions(actions); }
 const std::vector<StationObservation>& World::observations() const { return impl_->observations; }
 bool World::done() const { return impl_->done(); }
 int World::step_index() const { return impl_->step; }

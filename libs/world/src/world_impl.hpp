@@ -50,7 +50,6 @@ struct World::Impl {
   std::vector<StationKnowledge> knowledge;
   std::vector<StationObservation> observations;
   std::vector<std::uint8_t> in_range;     // [uav * n + uav] at the previous step
-  std::vector<int> claimed_this_step;     // scratch for action validation: per task, claiming UAV
   std::vector<std::uint32_t> claim_bits;  // per task, see update_claims()
 
   int step = 0;
@@ -100,6 +99,7 @@ struct World::Impl {
   // Every station's observation and masks as of now (also after news and a loaded state).
   void build_observations();
   inline const std::vector<std::uint8_t>& mask_of(int uav) const;
+  inline void check_actions(std::span<const Action> actions) const;
   inline void apply(const Action& action);
   static inline void start_leg(UavState& uav, double length);
   inline Vec3 leg_end(const UavState& uav) const;

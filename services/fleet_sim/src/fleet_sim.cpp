@@ -163,6 +163,15 @@ void FleetSim::submit(int participant, std::span<const world::Action> actions) {
                                 std::to_string(deciding.size()) + " UAVs decide at step " +
                                 std::to_string(step()));
   }
+  // The world's own rule (masks, one claim per task and decision domain), with what the other
+  // participants already submitted this step: advance() must not find a bad action, since
+  // World::step would then refuse the whole step and fail the run.
+  std::vector<world::Action> step_so_far;
+  for (const auto& other : submitted_) {
+    if (other) step_so_far.insert(step_so_far.end(), other->begin(), other->end());
+  }
+  step_so_far.insert(step_so_far.end(), actions.begin(), actions.end());
+  world_.check_actions(step_so_far);
   submitted_[slot] = std::vector<world::Action>(actions.begin(), actions.end());
 }
 

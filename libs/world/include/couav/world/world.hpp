@@ -136,8 +136,13 @@ class World {
 
   /// Applies one action per deciding UAV (all stations together) and advances by dt.
   /// Throws std::invalid_argument naming the UAV and choice if an action is missing, masked or
-  /// duplicated.
+  /// duplicated; then nothing has changed.
   StepResult step(std::span<const Action> actions);
+  /// The rule step() checks of its actions, for some of them (one participant's): each for a
+  /// deciding UAV, once, with a choice in range that the UAV's mask allows, and no task given
+  /// to two UAVs of one decision domain (a station; every UAV in kGlobal mode). Throws
+  /// std::invalid_argument naming the UAV and the choice.
+  void check_actions(std::span<const Action> actions) const;
 
   [[nodiscard]] const std::vector<StationObservation>& observations() const;
   [[nodiscard]] bool done() const;

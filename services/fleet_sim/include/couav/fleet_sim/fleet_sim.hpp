@@ -96,8 +96,10 @@ class FleetSim {
   [[nodiscard]] const std::vector<double>& previous_rewards() const { return last_rewards_; }
 
   /// The actions of one participant for this step. Throws std::invalid_argument naming the
-  /// field when an action is not for a deciding UAV of that participant or is repeated; a
-  /// second submission of the same participant in one step is rejected too.
+  /// field when an action is not for a deciding UAV of that participant or is repeated, or
+  /// breaks the world's rule with what the step already holds (World::check_actions: a masked
+  /// choice, a task given twice in one decision domain); a second submission of the same
+  /// participant in one step is rejected too. A refused submission changes nothing.
   void submit(int participant, std::span<const world::Action> actions);
   [[nodiscard]] bool has_submitted(int participant) const;
   /// The participant did not answer in time: its deciding UAVs return home, the miss is counted.

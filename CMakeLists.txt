@@ -8,6 +8,7 @@ set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
 
 option(COUAV_BUILD_TESTS "Build the test suite" ON)
 option(COUAV_BUILD_BENCHMARKS "Build the benchmark programs" ON)
+option(COUAV_BUILD_FUZZERS "Build the libFuzzer targets (clang; the fuzz preset)" OFF)
 
 find_program(CCACHE_PROGRAM ccache)
 if(CCACHE_PROGRAM)
@@ -52,4 +53,9 @@ endif()
 
 if(COUAV_BUILD_BENCHMARKS)
   add_subdirectory(bench)
+endif()
+
+if(COUAV_BUILD_FUZZERS)
+  enable_testing()
+  add_subdirectory(fuzz)
 endif()

@@ -8,8 +8,8 @@ packages=(
   build-essential cmake ninja-build ccache pkg-config clang-format clang-tidy
   # libraries
   libeigen3-dev libyaml-cpp-dev libcli11-dev
-  # tests and benchmarks
-  libgtest-dev libgmock-dev valgrind
+  # tests and benchmarks; the fuzz targets build with clang and libFuzzer (scripts/fuzz.sh)
+  libgtest-dev libgmock-dev valgrind clang-14 libclang-rt-14-dev
   # learning agents: libtorch; it links the reference BLAS unless OpenBLAS is present, which
   # is ten times slower. python3-torch is the side-by-side benchmark reference.
   libtorch-dev libopenblas0-pthread python3-torch

@@ -373,6 +373,20 @@ std::string read_file(const std::filesystem::path& path) {
 // ---------------------------------------------------------------------------------------------
 // Defaults
 
+// Found by the config_loader fuzz target: yaml-cpp 0.7 never returned from a document whose
+// first token is ',' (a Configure RPC's text held its thread and grew its memory). Refused first.
+TEST(ConfigLoader, ADocumentBeginningWithACommaIsRefusedNotParsed) {
+  for (const char* text : {",", ", a", "# a comment\n  ,,", "world:\n  num_tasks: 40\n---\n,"}) {
+    try {
+      (void)load_config_string(text, "rpc");
+      ADD_FAILURE() << text << ": accepted";
+    } catch (const ConfigError& e) {
+      EXPECT_THAT(e.what(), HasSubstr("cannot begin with ','")) << text;
+    }
+  }
+  EXPECT_NO_THROW((void)load_config_string("world: {num_tasks: 40, uavs_per_station: 2}", "x"));
+}
+
 TEST(ConfigDefaults, MatchTableOne) {
   const Config c;
   EXPECT_EQ(c.world.num_stations, 4);

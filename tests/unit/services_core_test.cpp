@@ -355,8 +355,16 @@ TEST(LockstepCores, MalformedObservationsAreRejectedByFieldAndChangeNothing) {
       {"observation.uavs[0].id", [](auto& o) { o.uavs[0].id = 1000000; }},
       {"observation.uavs[1].id", [](auto& o) { o.uavs[1].id = -3; }},
       {"observation.uavs[0].id", [](auto& o) { o.uavs[0].station = 0; }},
-      {"observation.uavs[2]: a value is not finite",
+      {"observation.uavs[2]: a UAV with a value that is not finite",
        [](auto& o) { o.uavs[2].battery_flight_j = std::nan(""); }},
+      // Found by the station_samples fuzz target: finite, but the encoder's features overflowed
+      // and the actor's logits were NaN (the learner then failed the run as diverged).
+      {"observation.uavs[0]: a UAV with a value that is not finite or beyond any of the model",
+       [](auto& o) { o.uavs[0].flight_energy_j = 1e300; }},
+      {"observation.uavs[1]: a UAV at a position outside the area",
+       [](auto& o) {
+         o.uavs[1].position = {1e6, 0.0, 50.0};
+       }},
       {"observation.uav_rewards[1]",
        [](auto& o) { o.previous_rewards[1] = std::numeric_limits<double>::infinity(); }},
       {"observation.deciding_uavs[0]", [](auto& o) { o.deciding_uavs[0] = 0; }},
@@ -430,12 +438,14 @@ TEST(LockstepCores, ObservationsOffTheRunsClockAreRefusedAndChangeNothing) {
        [](auto& o) { o.step = 0, o.episode = 1; }},
       {"observation.step 4 of training episode 0, which this agent has not seen begin",
        [](auto& o) { o.run_id = "another-run", o.step = 4; }},
-      {"observation.uavs[2]: a value is not finite",
+      {"observation.uavs[2]: a UAV with a value that is not finite",
        [](auto& o) { o.run_id = "another-run", o.step = 0, o.uavs[2].remaining = std::nan(""); }},
       {"observation.episode: training episode 3 of a run this agent has not seen begin",
        [](auto& o) { o.run_id = "another-run", o.step = 0, o.episode = 3; }},
-      {"observation.uavs[0].target_task", [tasks](auto& o) { o.uavs[0].target_task = tasks; }},
-      {"observation.uavs[1].last_task", [](auto& o) { o.uavs[1].last_task = -2; }},
+      {"observation.uavs[0]: a UAV with a task index out of [-1, ",
+       [tasks](auto& o) { o.uavs[0].target_task = tasks; }},
+      {"observation.uavs[1]: a UAV with a task index out of [-1, ",
+       [](auto& o) { o.uavs[1].last_task = -2; }},
       {"observation.claimed_since[3] 99", [](auto& o) { o.knowledge.claimed_since[3] = 99; }},
       {"observation.time_s", [](auto& o) { o.time_s = std::numeric_limits<double>::infinity(); }},
   };

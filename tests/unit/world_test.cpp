@@ -6,6 +6,8 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdint>
+#include <cstring>
 #include <limits>
 #include <stdexcept>
 
@@ -519,4 +521,38 @@ TEST(World, AStepWithOneBadActionChangesNothing) {
   EXPECT_THROW((void)world.step(actions), std::invalid_argument);
   EXPECT_EQ(world.save_state(), before);
   EXPECT_EQ(world.step_index(), 0);
+}
+
+// Found by the world_state fuzz target: a state whose UAV is on its way to task -1 was loaded,
+// and the claims table was then indexed with -1; then one with an idle UAV at task -1. The state's
+// layout (world_state.cpp): a 12-byte header, 48 bytes of counters, then UAV 0: its phase (1 byte),
+// position (24), last task (4), target task (4).
+TEST(World, AStateWithAUavFlyingToNoTaskIsRefused) {
+  Config cfg;
+  World world(cfg, {.information = InformationMode::kShared});
+  world.reset(5);
+  std::vector<Action> actions;
+  int task = 0;
+  for (const auto& obs : world.observations()) {
+    for (const int uav : obs.deciding_uavs) actions.push_back({uav, task++});
+  }
+  (void)world.step(actions);
+  ASSERT_EQ(world.uavs()[0].phase, UavPhase::kFlyingToTask);
+  std::string state = world.save_state();
+  constexpr std::size_t kTargetOfUav0 = 12 + 48 + 1 + 24 + 4;
+  std::int32_t target = 0;
+  std::memcpy(&target, state.data() + kTargetOfUav0, 4);
+  ASSERT_EQ(target, world.uavs()[0].target_task);  // the layout is as described
+  const std::int32_t none = -1;
+  std::memcpy(state.data() + kTargetOfUav0, &none, 4);
+  const std::string before = world.save_state();
+  EXPECT_THROW(world.load_state(state, "test"), std::invalid_argument);
+  EXPECT_EQ(world.save_state(), before);
+  // The same fuzz target, next: an idle UAV at no task site (its next leg was measured from
+  // task -1). UAV 0 took off from its depot, so its last task is -1.
+  state = before;
+  ASSERT_EQ(world.uavs()[0].last_task, -1);
+  state[12 + 48] = static_cast<char>(UavPhase::kIdle);
+  EXPECT_THROW(world.load_state(state, "test"), std::invalid_argument);
+  EXPECT_EQ(world.save_state(), before);
 }

@@ -109,8 +109,33 @@ class Loader {
   std::map<std::string, int> seen_;  // dotted key -> 1-based line
 };
 
+// Debian's yaml-cpp 0.7 never returns from LoadAll on a document whose first token is ','
+// (found by the config_loader fuzz target: a Configure RPC's text held a server thread and grew
+// its memory without end). No configuration starts so: refuse it before yaml-cpp sees it.
+void refuse_what_yaml_cpp_cannot_parse(const std::string& text, const Origin& origin) {
+  bool document_start = true;
+  std::size_t line_begin = 0;
+  for (int line = 1; line_begin <= text.size(); ++line) {
+    const std::size_t end = std::min(text.find('\n', line_begin), text.size());
+    const std::string_view row = std::string_view(text).substr(line_begin, end - line_begin);
+    line_begin = end + 1;
+    const std::size_t first = row.find_first_not_of(" \t\r");
+    if (first == std::string_view::npos || row[first] == '#') continue;
+    if (row.substr(first, 3) == "---") {
+      document_start = true;
+      continue;
+    }
+    if (document_start && row[first] == ',') {
+      fail(origin.name + ":" + std::to_string(line), "",
+           "YAML syntax error: a document cannot begin with ','");
+    }
+    document_start = false;
+  }
+}
+
 Config load_text(const std::string& text, const std::string& name) {
   const Origin origin{name, false};
+  refuse_what_yaml_cpp_cannot_parse(text, origin);
   std::vector<YAML::Node> documents;
   try {
     documents = YAML::LoadAll(text);

@@ -2,6 +2,7 @@
 // little-endian-host binary fields after a magic number, the UAVs' states, the per-task tables,
 // every station's knowledge and the last step's encounter flags and rewards. The reader checks
 // every bound and reads into copies, so a malformed state throws and changes nothing.
+#include <cmath>
 #include <cstdint>
 #include <cstring>
 #include <stdexcept>
@@ -124,7 +125,7 @@ void read_counters(StateReader& r, NextState& next) {
   r.get(next.decisions);
 }
 
-void read_uav(StateReader& r, UavState& u, int tasks) {
+void read_uav(StateReader& r, UavState& u) {
   std::uint8_t phase = 0;
   r.get(phase);
   if (phase > static_cast<std::uint8_t>(UavPhase::kLanded)) r.fail("has a bad UAV phase");
@@ -145,12 +146,74 @@ void read_uav(StateReader& r, UavState& u, int tasks) {
   r.get(u.takeoff_time_s);
   r.get(u.landing_time_s);
   r.get(u.tasks_collected);
-  if (u.last_task < -1 || u.last_task >= tasks || u.target_task < -1 || u.target_task >= tasks) {
-    r.fail("has a UAV task index out of range");
+}
+
+// The per-task and per-station tables and the counters against the round they claim to be of
+// (found by the world_state fuzz target: a UAV collecting task -1 was indexed with it).
+void check_tables(const StateReader& r, const NextState& next, int uavs) {
+  for (const auto* table : {&next.collector, &next.collecting_by}) {
+    for (const int uav : *table) {
+      if (uav < -1 || uav >= uavs) r.fail("has a task's UAV out of range");
+    }
+  }
+  for (const double f : next.fraction) {
+    if (!(f >= 0.0 && f <= 1.0)) r.fail("has a processed fraction outside [0, 1]");
+  }
+  for (const StationKnowledge& k : next.knowledge) {
+    for (const auto* steps : {&k.collected_since, &k.claimed_since, &k.last_heard_step}) {
+      for (const int s : *steps) {
+        if (s < -1 || s > next.step) r.fail("has a knowledge step outside [-1, step]");
+      }
+    }
+  }
+  for (const auto* rewards : {&next.step_rewards, &next.uav_step_rewards}) {
+    for (const double v : *rewards) {
+      if (!std::isfinite(v)) r.fail("has a reward that is not finite");
+    }
+  }
+  if (!std::isfinite(next.time) || next.time < 0.0 || !std::isfinite(next.total_reward) ||
+      !std::isfinite(next.satellite_bytes) || next.satellite_bytes < 0.0) {
+    r.fail("has a time or total that is not finite and >= 0");
+  }
+  for (const int n : {next.tasks_collected, next.duplicate_visits, next.encounters,
+                      next.satellite_messages, next.decisions}) {
+    if (n < 0) r.fail("has a negative counter");
   }
 }
 
 }  // namespace
+
+std::string uav_state_problem(const UavState& u, const config::Config& cfg, int num_tasks) {
+  for (const double v :
+       {u.position.x(), u.position.y(), u.position.z(), u.leg_start.x(), u.leg_start.y(),
+        u.leg_start.z(), u.leg_length_m, u.remaining, u.battery_flight_j, u.battery_process_j,
+        u.processing_time_left_s, u.storage_free_bytes, u.flight_energy_j, u.processing_energy_j,
+        u.airborne_time_s, u.takeoff_time_s, u.landing_time_s}) {
+    if (!std::isfinite(v) || std::abs(v) > kMaxStateMagnitude) {
+      return "with a value that is not finite or beyond any of the model";
+    }
+  }
+  const double a = cfg.world.area_m;
+  const double z = cfg.world.z_max_m;
+  for (const Vec3& p : {u.position, u.leg_start}) {
+    if (p.x() < -a || p.x() > 2 * a || p.y() < -a || p.y() > 2 * a || p.z() < -z || p.z() > 2 * z) {
+      return "at a position outside the area by more than its side";
+    }
+  }
+  if (u.last_task < -1 || u.last_task >= num_tasks || u.target_task < -1 ||
+      u.target_task >= num_tasks) {
+    return "with a task index out of [-1, " + std::to_string(num_tasks) + ")";
+  }
+  // The claims are indexed by a flying or collecting UAV's task, and an idle UAV's next leg
+  // starts at its last task's site (found by the world_state fuzz target).
+  if ((u.phase == UavPhase::kFlyingToTask || u.phase == UavPhase::kCollecting) &&
+      u.target_task < 0) {
+    return "flying to or collecting no task";
+  }
+  if (u.phase == UavPhase::kIdle && u.last_task < 0) return "idle at no task site";
+  if (u.tasks_collected < 0) return "with a negative count of tasks";
+  return {};
+}
 
 inline std::string World::Impl::save_state() const {
   StateWriter w;
@@ -208,7 +271,12 @@ inline void World::Impl::load_state(std::string_view state, std::string_view wha
   next.uavs = uavs;
   next.knowledge = knowledge;
   read_counters(r, next);
-  for (UavState& u : next.uavs) read_uav(r, u, tasks);
+  for (UavState& u : next.uavs) {
+    read_uav(r, u);
+    if (const std::string problem = uav_state_problem(u, cfg, tasks); !problem.empty()) {
+      r.fail("has UAV " + std::to_string(u.id) + " " + problem);
+    }
+  }
   const auto ntasks = static_cast<std::size_t>(tasks);
   r.get_vector(next.collector, ntasks, "collector");
   r.get_vector(next.collecting_by, ntasks, "collecting_by");
@@ -223,6 +291,7 @@ inline void World::Impl::load_state(std::string_view state, std::string_view wha
   r.get_vector(next.uav_step_rewards, uav_step_rewards.size(), "uav_step_rewards");
   r.finish();
   if (next.step < 0 || next.step > cfg.world.max_steps) r.fail("has a step out of range");
+  check_tables(r, next, scenario.num_uavs());
   step = next.step;
   time = next.time;
   tasks_collected = next.tasks_collected;

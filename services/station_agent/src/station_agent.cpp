@@ -91,20 +91,10 @@ void StationAgent::enter_round(const RoundKey& key) {
 
 namespace {
 
-bool finite_state(const world::UavState& u) {
-  for (const double v :
-       {u.position.x(), u.position.y(), u.position.z(), u.leg_start.x(), u.leg_start.y(),
-        u.leg_start.z(), u.leg_length_m, u.remaining, u.battery_flight_j, u.battery_process_j,
-        u.processing_time_left_s, u.storage_free_bytes, u.flight_energy_j, u.processing_energy_j,
-        u.airborne_time_s, u.takeoff_time_s, u.landing_time_s}) {
-    if (!std::isfinite(v)) return false;
-  }
-  return true;
-}
-
 // std::invalid_argument naming the field unless the observation's task count, UAVs and
-// rewards are those of `station` in `scenario`.
-void check_uavs(const ObservationData& obs, const world::Scenario& scenario, int station) {
+// rewards are those of `station` in `scenario` (each UAV by world::uav_state_problem).
+void check_uavs(const ObservationData& obs, const world::Scenario& scenario,
+                const config::Config& cfg, int station) {
   const auto tasks = static_cast<std::size_t>(scenario.num_tasks());
   if (obs.num_tasks != scenario.num_tasks()) {
     throw std::invalid_argument("observation.num_tasks " + std::to_string(obs.num_tasks) +
@@ -118,7 +108,7 @@ void check_uavs(const ObservationData& obs, const world::Scenario& scenario, int
         std::to_string(obs.previous_rewards.size()) + " entries, " +
         std::to_string(scenario.uavs_per_station) + " expected");
   }
-  if (!std::isfinite(obs.time_s) || obs.time_s < 0.0) {
+  if (!std::isfinite(obs.time_s) || obs.time_s < 0.0 || obs.time_s > world::kMaxStateMagnitude) {
     throw std::invalid_argument("observation.time_s is not a time (finite, >= 0)");
   }
   for (std::size_t i = 0; i < obs.uavs.size(); ++i) {
@@ -132,16 +122,15 @@ void check_uavs(const ObservationData& obs, const world::Scenario& scenario, int
           field + ".id " + std::to_string(u.id) + " / station " + std::to_string(u.station) +
           ": expected UAV " + std::to_string(expected) + " of station " + std::to_string(station));
     }
-    if (!finite_state(u)) throw std::invalid_argument(field + ": a value is not finite");
-    // Both index the task tables (-1: the depot, or none).
-    for (const auto& [name, task] :
-         {std::pair{".last_task ", u.last_task}, std::pair{".target_task ", u.target_task}}) {
-      if (task < -1 || task >= scenario.num_tasks()) {
-        throw std::invalid_argument(field + name + std::to_string(task) + " is not in [-1, " +
-                                    std::to_string(scenario.num_tasks()) + ")");
-      }
+    // Its tasks index the task tables, and an extreme value would overflow the encoder's
+    // features (found by the station_samples fuzz target: 1e300 made the actor's logits NaN,
+    // and the learner failed the run as diverged).
+    if (const std::string problem = world::uav_state_problem(u, cfg, scenario.num_tasks());
+        !problem.empty()) {
+      throw std::invalid_argument(field + ": a UAV " + problem);
     }
-    if (!std::isfinite(obs.previous_rewards[i])) {
+    if (!std::isfinite(obs.previous_rewards[i]) ||
+        std::abs(obs.previous_rewards[i]) > world::kMaxStateMagnitude) {
       throw std::invalid_argument("observation.uav_rewards[" + std::to_string(i) +
                                   "] is not finite");
     }
@@ -222,7 +211,7 @@ std::vector<world::Action> StationAgent::on_observation(const ObservationData& o
   std::optional<world::Scenario> next;
   if (begins) next = world::generate_scenario(cfg_, obs.scenario_seed);
   const world::Scenario& checked = begins ? *next : *scenario_;
-  check_uavs(obs, checked, station_);
+  check_uavs(obs, checked, cfg_, station_);
   check_decisions(obs, checked, station_);
   if (begins) {
     enter_round(key);
@@ -269,7 +258,8 @@ std::vector<world::Action> StationAgent::on_global_observation(const GlobalObser
                                 std::to_string(uavs) + " expected");
   }
   for (std::size_t u = 0; u < uavs; ++u) {
-    if (!std::isfinite(obs.previous_rewards[u])) {
+    if (!std::isfinite(obs.previous_rewards[u]) ||
+        std::abs(obs.previous_rewards[u]) > world::kMaxStateMagnitude) {
       throw std::invalid_argument("global_observation.previous_rewards[" + std::to_string(u) +
                                   "] is not finite");
     }

@@ -120,6 +120,18 @@ struct NewsDelivery {
   StationNews news;
 };
 
+/// Values beyond any quantity of the model (metres, joules, seconds, bytes): a state that holds
+/// one came from the wire, and its features would overflow a float.
+inline constexpr double kMaxStateMagnitude = 1e15;
+
+/// What makes `u` impossible in a world of `cfg` with `num_tasks` tasks ("" if nothing): a value
+/// that is not finite or beyond kMaxStateMagnitude, a position (or leg start) outside the area
+/// by more than the area's side or the altitude range, a task index outside [-1, num_tasks), a
+/// UAV flying to or collecting no task, an idle UAV at no task site. The one rule for UAV
+/// states from the wire: an Observation's (station_agent) and a world state's
+/// (World::load_state).
+std::string uav_state_problem(const UavState& u, const config::Config& cfg, int num_tasks);
+
 class World {
  public:
   World(const config::Config& cfg, WorldOptions options);

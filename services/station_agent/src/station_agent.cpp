@@ -127,7 +127,7 @@ void check_uavs(const ObservationData& obs, const world::Scenario& scenario,
     // and the learner failed the run as diverged).
     if (const std::string problem = world::uav_state_problem(u, cfg, scenario.num_tasks());
         !problem.empty()) {
-      throw std::invalid_argument(field + ": a UAV " + problem);
+      throw std::invalid_argument(field + ": a UAV " += problem);
     }
     if (!std::isfinite(obs.previous_rewards[i]) ||
         std::abs(obs.previous_rewards[i]) > world::kMaxStateMagnitude) {

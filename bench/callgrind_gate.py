@@ -44,6 +44,15 @@ def parse_dump(path):
     return label, total
 
 
+def uncountable_here(run):
+    """Whether valgrind stopped at an instruction it cannot run in a library outside the project:
+    on AMD hosts valgrind 3.19 does not know RDTSCP, which Highway (libhwy, which libtorch loads
+    through OpenCV, FFmpeg and libjxl) runs in its load-time initialiser, so no program that links
+    libtorch starts under valgrind there (seen on AMD EPYC, 2026-12-23). Such a program's kernels
+    are reported as not counted on this machine; no count of our code is involved."""
+    return run.returncode == -4 and "Unrecognised instruction" in run.stderr and "libhwy" in run.stderr
+
+
 def count_program(binary):
     """{kernel: instructions per iteration} of one program, and the wall time it took."""
     env = dict(os.environ, OPENBLAS_NUM_THREADS="1", OMP_NUM_THREADS="1")
@@ -54,6 +63,8 @@ def count_program(binary):
                              env=env, capture_output=True, text=True)
         elapsed = time.monotonic() - start
         if run.returncode != 0:
+            if uncountable_here(run):
+                return None, elapsed
             sys.stderr.write(run.stdout + run.stderr)
             raise SystemExit(f"callgrind_gate: {os.path.basename(binary)} exited {run.returncode}")
         counts = {}
@@ -134,6 +145,10 @@ def main():
     for program in programs:
         binary = os.path.join(build, "bench", program)
         c, elapsed = count_program(binary)
+        if c is None:
+            print(f"{program}: NOT COUNTED on this machine: valgrind cannot run libhwy's RDTSCP "
+                  "(AMD host, valgrind 3.19); its kernels are listed as not run")
+            continue
         print(f"{program}: {len(c)} kernels counted in {elapsed:.0f} s")
         counts.update(c)
         if pairs > 0 and not update:

@@ -8,6 +8,7 @@ run: /usr/bin/python3 -B tests/scripts/test_callgrind_gate.py
 import contextlib
 import io
 import os
+import subprocess
 import sys
 import tempfile
 import unittest
@@ -66,6 +67,22 @@ class ParseDump(unittest.TestCase):
     def test_program_exit_dump_is_not_a_kernel(self):
         path = self.write("version: 1\ndesc: Trigger: Program termination\nsummary: 42\n")
         self.assertIsNone(callgrind_gate.parse_dump(path))
+
+
+class UncountableHere(unittest.TestCase):
+    """Only valgrind's stop at libhwy's RDTSCP (AMD hosts) is a program not counted here; any
+    other failure of a benchmark program still fails the gate."""
+
+    def run_of(self, code, stderr):
+        return subprocess.CompletedProcess(args=[], returncode=code, stdout="", stderr=stderr)
+
+    def test_only_libhwy_unrecognised_instruction(self):
+        hwy = "valgrind: Unrecognised instruction at address 0x1f860522.\n at TimerResolution() (in libhwy.so.1.0.3)"
+        self.assertTrue(callgrind_gate.uncountable_here(self.run_of(-4, hwy)))
+        self.assertFalse(callgrind_gate.uncountable_here(self.run_of(-11, hwy)))
+        self.assertFalse(callgrind_gate.uncountable_here(
+            self.run_of(-4, "valgrind: Unrecognised instruction at address 0x1 (in rl_bench)")))
+        self.assertFalse(callgrind_gate.uncountable_here(self.run_of(1, "abort")))
 
 
 if __name__ == "__main__":

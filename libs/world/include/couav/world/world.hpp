@@ -32,10 +32,13 @@ struct UavState {
   int id = 0;
   int station = 0;
   UavPhase phase = UavPhase::kAtDepot;
-  Vec3 position;
-  int last_task = -1;    // task it is at (kIdle) or left from; -1 = depot
-  int target_task = -1;  // task it flies to or collects
-  Vec3 leg_start;        // for position interpolation along the current leg
+  // Eigen leaves a vector uninitialised: zero, so that a UAV that has flown no leg yet carries
+  // no stray bytes in its observations and saved states (the wire checks refused them under
+  // ASan, where the stray bytes differ).
+  Vec3 position = Vec3::Zero();
+  int last_task = -1;             // task it is at (kIdle) or left from; -1 = depot
+  int target_task = -1;           // task it flies to or collects
+  Vec3 leg_start = Vec3::Zero();  // for position interpolation along the current leg
   double leg_length_m = 0.0;
   double remaining = 0.0;  // metres left of a leg, or seconds left of a collection
   double battery_flight_j = 0.0;

@@ -10,8 +10,8 @@ function(couav_add_fuzzer name)
   cmake_parse_arguments(ARG "" "" "DEPS" ${ARGN})
   add_executable(fuzz_${name} ${name}.cpp)
   target_include_directories(fuzz_${name} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
-  # fuzz_support.hpp: the configuration, and CheckedType to decode samples as readers do.
-  target_link_libraries(fuzz_${name} PRIVATE ${ARG_DEPS} couav::config couav::transport
+  # fuzz_support.hpp: the configuration, the world's types, and CheckedType to decode samples.
+  target_link_libraries(fuzz_${name} PRIVATE ${ARG_DEPS} couav::config couav::world couav::transport
     couav::warnings)
   target_link_options(fuzz_${name} PRIVATE -fsanitize=fuzzer)
   add_dependencies(fuzzers fuzz_${name})

@@ -11,12 +11,14 @@
 #include <cstdio>
 #include <cstdlib>
 #include <functional>
+#include <set>
 #include <string>
 #include <string_view>
 #include <vector>
 
 #include "couav/config/config.hpp"
 #include "couav/transport/checked_type.hpp"
+#include "couav/world/world.hpp"
 
 namespace couav::fuzz {
 
@@ -71,6 +73,24 @@ inline std::string join_chunks(const std::vector<std::string>& chunks) {
     out += c;
   }
   return out;
+}
+
+/// One choice per deciding UAV of `obs`: the first task its mask allows that no UAV in `taken`
+/// has this step (added to it), else "return" (`return_action`), which is always allowed.
+inline std::vector<world::Action> first_feasible(const world::StationObservation& obs,
+                                                 int return_action, std::set<int>& taken) {
+  std::vector<world::Action> actions;
+  for (std::size_t i = 0; i < obs.deciding_uavs.size(); ++i) {
+    int choice = return_action;
+    for (int m = 0; m < return_action; ++m) {
+      if (obs.masks[i][static_cast<std::size_t>(m)] != 0 && taken.insert(m).second) {
+        choice = m;
+        break;
+      }
+    }
+    actions.push_back({obs.deciding_uavs[i], choice});
+  }
+  return actions;
 }
 
 /// A world small enough that one input runs in microseconds: 6 tasks, 1 UAV per station.

@@ -24,21 +24,13 @@ struct Replica {
   }
 };
 
-// One feasible choice per deciding UAV: the first task its mask allows that no other UAV took
-// ("return" is always allowed).
+// One feasible choice per deciding UAV of every station, no task twice.
 std::vector<couav::world::Action> feasible_actions(const couav::world::World& world) {
   std::vector<couav::world::Action> actions;
   std::set<int> taken;
   for (const auto& obs : world.observations()) {
-    for (std::size_t i = 0; i < obs.deciding_uavs.size(); ++i) {
-      int choice = world.return_action();
-      for (int m = 0; m < world.return_action(); ++m) {
-        if (obs.masks[i][static_cast<std::size_t>(m)] != 0 && taken.insert(m).second) {
-          choice = m;
-          break;
-        }
-      }
-      actions.push_back({obs.deciding_uavs[i], choice});
+    for (const auto& a : couav::fuzz::first_feasible(obs, world.return_action(), taken)) {
+      actions.push_back(a);
     }
   }
   return actions;

@@ -30,23 +30,11 @@ void write(const std::filesystem::path& dir, const std::string& name, const std:
 
 std::string tagged(char tag, const std::string& bytes) { return std::string(1, tag) + bytes; }
 
-// Each deciding UAV of `station` takes its first feasible task that no UAV took this step (or
-// returns).
+// Each deciding UAV of `station` takes its first feasible task that no UAV took this step.
 std::vector<couav::world::Action> first_feasible(const fs::FleetSim& sim, int station,
                                                  std::set<int>& taken) {
-  std::vector<couav::world::Action> actions;
-  const couav::world::StationObservation& obs = *sim.view(station).observation;
-  for (std::size_t i = 0; i < obs.deciding_uavs.size(); ++i) {
-    int choice = sim.world().return_action();
-    for (int m = 0; m < sim.world().return_action(); ++m) {
-      if (obs.masks[i][static_cast<std::size_t>(m)] != 0 && taken.insert(m).second) {
-        choice = m;
-        break;
-      }
-    }
-    actions.push_back({obs.deciding_uavs[i], choice});
-  }
-  return actions;
+  return couav::fuzz::first_feasible(*sim.view(station).observation, sim.world().return_action(),
+                                     taken);
 }
 
 // Every participant takes its UAVs' first feasible tasks; the world advances. False once the

@@ -37,6 +37,8 @@ couav_add_test(bounds_test LABEL unit SOURCES unit/bounds_test.cpp DEPS couav::t
 couav_add_test(transport_test LABEL unit SOURCES unit/transport_test.cpp DEPS couav::transport couav::msgs couav::control_proto)
 couav_add_test(satellite_link_test LABEL unit SOURCES unit/satellite_link_test.cpp DEPS couav::satellite_link_core)
 couav_add_test(progress_test LABEL unit SOURCES unit/progress_test.cpp DEPS couav::ctl)
+couav_add_test(malformed_calls_test LABEL integration SOURCES integration/malformed_calls_test.cpp
+  DEPS couav::cli couav::transport)
 couav_add_test(services_test LABEL integration SOURCES integration/services_test.cpp
   integration/foreign_participant.cpp DEPS couav::cli couav::agents couav::methods couav::transport)
 target_compile_definitions(services_test PRIVATE COUAV_BINARY="$<TARGET_FILE:couav>")

@@ -43,16 +43,20 @@ void Lifecycle::require(State from, std::string_view transition) const {
   }
 }
 
-void Lifecycle::configure(std::string_view yaml, const std::vector<std::string>& overrides) {
-  config::Config cfg;
+config::Config Lifecycle::parse(std::string_view yaml, const std::vector<std::string>& overrides) {
   try {
-    cfg = yaml.empty() ? config::Config{} : config::load_config_string(yaml, "config_yaml");
+    config::Config cfg =
+        yaml.empty() ? config::Config{} : config::load_config_string(yaml, "config_yaml");
     for (const auto& o : overrides) config::apply_override(cfg, o);
     config::validate(cfg);
+    return cfg;
   } catch (const config::ConfigError& e) {
     throw std::invalid_argument(e.what());
   }
-  configure(cfg);
+}
+
+void Lifecycle::configure(std::string_view yaml, const std::vector<std::string>& overrides) {
+  configure(parse(yaml, overrides));
 }
 
 void Lifecycle::configure(const config::Config& cfg) {

@@ -479,10 +479,12 @@ class FleetSimNode::Impl::RunControlService final : public control::RunControl::
   grpc::Status Configure(grpc::ServerContext* /*context*/, const control::ConfigureRequest* request,
                          control::ConfigureReply* reply) override {
     return service::guarded([&] {
+      // The whole request is read before any transition: a bad one leaves the service as it was.
+      const auto cfg = service::Lifecycle::parse(
+          request->config_yaml(), {request->overrides().begin(), request->overrides().end()});
       if (impl_.lifecycle().state() == service::State::kActive) impl_.lifecycle().deactivate();
       if (impl_.lifecycle().state() == service::State::kInactive) impl_.lifecycle().cleanup();
-      impl_.lifecycle().configure(request->config_yaml(),
-                                  {request->overrides().begin(), request->overrides().end()});
+      impl_.lifecycle().configure(cfg);
       impl_.lifecycle().activate();
       reply->set_effective_config_yaml(config::dump_yaml(impl_.lifecycle().config()));
       return grpc::Status::OK;

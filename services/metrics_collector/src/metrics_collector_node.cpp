@@ -49,12 +49,21 @@ control::Phase phase_of(const std::string& phase) {
   return phase == kEvalPhase ? control::PHASE_EVAL : control::PHASE_TRAIN;
 }
 
+// An optional phase that is set must be one (proto3 keeps any enum number it is sent).
+std::string phase_problem(bool has_phase, int phase) {
+  if (!has_phase || control::Phase_IsValid(phase)) return {};
+  return "phase: " + std::to_string(phase) + " is not a phase (0: training, 1: evaluation)";
+}
+
 // What is wrong with a Query request, "" when nothing is.
 std::string query_problem(const control::QueryRequest& request) {
   // The filters are names the store holds (util/wire.hpp): anything else matches nothing
   // and is refused as the mistake it is.
   if (auto problem = filter_problem(request.run_id(), request.method(), request.metric());
       !problem.empty()) {
+    return problem;
+  }
+  if (auto problem = phase_problem(request.has_phase(), request.phase()); !problem.empty()) {
     return problem;
   }
   if (request.has_episode_to() && request.episode_to() < request.episode_from()) {
@@ -439,9 +448,9 @@ class MetricsCollectorNode::Impl::QueryService final : public control::MetricsQu
 
   grpc::Status Count(grpc::ServerContext* /*context*/, const control::CountRequest* request,
                      control::CountReply* reply) override {
-    if (auto problem = filter_problem(request->run_id(), {}, {}); !problem.empty()) {
-      return {grpc::StatusCode::INVALID_ARGUMENT, problem};
-    }
+    auto problem = filter_problem(request->run_id(), {}, {});
+    if (problem.empty()) problem = phase_problem(request->has_phase(), request->phase());
+    if (!problem.empty()) return {grpc::StatusCode::INVALID_ARGUMENT, problem};
     RoundQuery q;
     if (!request->run_id().empty()) q.run_id = request->run_id();
     if (request->has_phase()) {

@@ -43,8 +43,12 @@ class Lifecycle {
   /// The configuration of the last configure (defaults before).
   [[nodiscard]] config::Config config() const;
 
-  /// Loads `yaml` (empty: the defaults) and the "key=value" overrides; errors name the key
-  /// and line (std::invalid_argument).
+  /// The configuration of `yaml` (empty: the defaults) with the "key=value" overrides, validated;
+  /// errors name the key and line (std::invalid_argument). Changes nothing: a request that
+  /// reconfigures a service parses with this before any transition.
+  [[nodiscard]] static config::Config parse(std::string_view yaml,
+                                            const std::vector<std::string>& overrides);
+  /// configure(parse(yaml, overrides)).
   void configure(std::string_view yaml, const std::vector<std::string>& overrides);
   void configure(const config::Config& cfg);
   void activate();

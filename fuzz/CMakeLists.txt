@@ -29,10 +29,11 @@ couav_add_fuzzer(station_samples DEPS couav::station_agent_node)
 couav_add_fuzzer(fleet_samples DEPS couav::fleet_sim_node)
 couav_add_fuzzer(link_request DEPS couav::satellite_link_node couav::util)
 couav_add_fuzzer(metrics_samples DEPS couav::metrics_collector_node)
+couav_add_fuzzer(checkpoint DEPS couav::agents couav::util)
 
 # The generated seeds (write_seeds.cpp): `scripts/fuzz.sh --write-seeds`.
 add_executable(fuzz_write_seeds write_seeds.cpp)
 target_include_directories(fuzz_write_seeds PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
-target_link_libraries(fuzz_write_seeds PRIVATE couav::fleet_sim_node couav::transport
-  couav::warnings)
+target_link_libraries(fuzz_write_seeds PRIVATE couav::fleet_sim_node couav::agents
+  couav::transport couav::warnings)
 add_dependencies(fuzzers fuzz_write_seeds)

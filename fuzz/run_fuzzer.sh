@@ -13,6 +13,8 @@ seeds="$2"
 work="$3"
 mkdir -p "${work}/corpus"
 export ASAN_OPTIONS="${ASAN_OPTIONS:-detect_leaks=1:abort_on_error=0}"
+# The sanitizer runs' leak suppressions (third-party frames only, each with its reason).
+export LSAN_OPTIONS="${LSAN_OPTIONS:-suppressions=$(cd "$(dirname "$0")/.." && pwd)/tests/sanitizers/lsan.supp}"
 export UBSAN_OPTIONS="${UBSAN_OPTIONS:-halt_on_error=1:print_stacktrace=1}"
 exec "${target}" -max_total_time="${COUAV_FUZZ_SECONDS:-15}" -timeout=10 -rss_limit_mb=2048 \
   -seed="${COUAV_FUZZ_SEED:-1}" -print_final_stats=1 -artifact_prefix="${work}/" "${work}/corpus" "${seeds}"

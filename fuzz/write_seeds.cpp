@@ -11,6 +11,7 @@
 #include <string>
 #include <vector>
 
+#include "checkpoint_support.hpp"
 #include "couav/fleet_sim/fleet_sim.hpp"
 #include "couav/fleet_sim/messages.hpp"
 #include "couav/msg/couavPubSubTypes.h"
@@ -171,6 +172,19 @@ void metrics_seeds(const std::filesystem::path& corpus) {
 
 }  // namespace
 
+// Each checkpoint learner's own checkpoint, as a file and as the payload inside its seal (the
+// sealed header is 16 bytes, the checksum 8).
+void checkpoint_seeds(const std::filesystem::path& corpus) {
+  const char* names[3] = {"sac", "dqn", "couav-pro"};
+  for (std::uint8_t m = 0; m < 3; ++m) {
+    const std::string file = couav::fuzz::checkpoint_learner(m).checkpoint();
+    write(corpus / "checkpoint", std::string(names[m]) + "-file",
+          tagged(static_cast<char>(m), file));
+    write(corpus / "checkpoint", std::string(names[m]) + "-payload",
+          tagged(static_cast<char>(m | 4U), file.substr(16, file.size() - 24)));
+  }
+}
+
 int main(int argc, char** argv) {
   if (argc != 2) {
     std::cerr << "usage: write_seeds CORPUS_DIR\n";
@@ -182,5 +196,6 @@ int main(int argc, char** argv) {
   fleet_seeds(corpus);
   link_request_seeds(corpus);
   metrics_seeds(corpus);
+  checkpoint_seeds(corpus);
   return 0;
 }

@@ -25,7 +25,8 @@ fi
 # against GCC 12's libstdc++ (std::vector's constexpr members need c10::IValue complete), so
 # they are checked as C++17, which they are written in apart from agents.cpp. agents.cpp needs
 # both (std::span and torch) and is left out; g++ builds it with every warning.
-torch_cpp17=(libs/rl/src/adam.cpp libs/rl/src/losses.cpp libs/rl/src/networks.cpp)
+torch_cpp17=(libs/rl/src/adam.cpp libs/rl/src/losses.cpp libs/rl/src/networks.cpp
+  libs/rl/src/tensor_archive.cpp)
 left_out=(libs/rl/src/agents.cpp)
 checks=()
 for f in "${files[@]}"; do

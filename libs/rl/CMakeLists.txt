@@ -17,6 +17,7 @@ if(COUAV_PREBUILT_RL)
 endif()
 couav_add_library(rl
   SOURCES src/replay_buffer.cpp src/agents.cpp src/losses.cpp src/adam.cpp src/networks.cpp
+    src/tensor_archive.cpp
   PUBLIC_DEPS couav::config couav::util
   PRIVATE_DEPS ${TORCH_LIBRARIES} ${CMAKE_DL_LIBS})
 # torch's headers trip -Wshadow and friends: treat them as system headers.

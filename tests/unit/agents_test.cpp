@@ -5,6 +5,7 @@
 #include <cmath>
 #include <filesystem>
 #include <fstream>
+#include <limits>
 
 #include "couav/agents/encoder.hpp"
 #include "couav/agents/learner.hpp"
@@ -202,6 +203,49 @@ TEST(Checkpoints, CorruptTruncatedOrForeignCheckpointsAreRejectedAndChangeNothin
   EXPECT_EQ(other.fingerprint(), before) << "a rejected checkpoint changed the learner";
   other.restore(good, "good.ckpt");
   EXPECT_EQ(other.fingerprint(), learner.fingerprint());
+}
+
+// A checkpoint from a learner of another network width, sealed as a good file is (same method,
+// observation and extra sizes: the header passes), is refused and changes nothing. libtorch's
+// archive, used before, loaded it and left the networks in the file's shapes.
+TEST(Checkpoints, ACheckpointOfAnotherNetworkWidthIsRefusedAndChangesNothing) {
+  auto cfg = small_learning_config();
+  auto wide_cfg = cfg;
+  wide_cfg.rl.hidden_units *= 2;
+  const Learner wide(Method::kSac, wide_cfg, 1);
+  Learner learner(Method::kSac, cfg, 1);
+  const std::uint64_t before = learner.fingerprint();
+  try {
+    learner.restore(wide.checkpoint(), "wide.ckpt");
+    FAIL() << "a checkpoint of another width must be rejected";
+  } catch (const std::runtime_error& e) {
+    EXPECT_NE(std::string(e.what()).find("wide.ckpt"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("shape"), std::string::npos) << e.what();
+  }
+  EXPECT_EQ(learner.fingerprint(), before);
+}
+
+// The counters at the end of a checkpoint are checked before they are cast to integers: a NaN
+// under a correct seal (what a forged file gives the reader) is refused, not cast (undefined
+// behaviour before).
+TEST(Checkpoints, ACounterThatIsNotACountIsRefusedBeforeItIsCast) {
+  const auto cfg = small_learning_config();
+  Learner learner(Method::kSac, cfg, 1);
+  const std::string good = learner.checkpoint();
+  const std::string magic = good.substr(0, 8);
+  std::string payload = couav::util::unseal(magic, good, "good");
+  const double nan = std::numeric_limits<double>::quiet_NaN();
+  payload.replace(payload.size() - 8 * sizeof(double), sizeof nan,
+                  reinterpret_cast<const char*>(&nan), sizeof nan);
+  const std::uint64_t before = learner.fingerprint();
+  try {
+    learner.restore(couav::util::seal(magic, payload), "forged.ckpt");
+    FAIL() << "a NaN episode count must be rejected";
+  } catch (const std::runtime_error& e) {
+    EXPECT_NE(std::string(e.what()).find("counter 0 is not a count"), std::string::npos)
+        << e.what();
+  }
+  EXPECT_EQ(learner.fingerprint(), before);
 }
 
 TEST(ModelSync, AveragesTheStationsNetworksAndCountsThePayload) {

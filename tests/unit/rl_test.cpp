@@ -218,6 +218,46 @@ TEST(DiscreteSac, CheckpointRestoresEverythingSoTrainingContinuesIdentically) {
   EXPECT_EQ(straight.flat_parameters(), resumed.flat_parameters());
 }
 
+// A checkpoint is read only into tensors of the shapes the agent already has: another network
+// width, a non-finite value, a record out of place or bytes after the last are refused naming
+// the record (libtorch's archive, used before, gave a parameter whatever shape the file had,
+// and its reader crashed on malformed archives: found by the checkpoint fuzz target).
+TEST(DiscreteSac, ACheckpointOfAnotherShapeOrWithBadValuesIsRefusedNamingTheRecord) {
+  auto wide_params = small_params();
+  wide_params.hidden_units *= 2;
+  rl::DiscreteSac wide(5, 2, 4, wide_params, 9);
+  std::stringstream wide_checkpoint;
+  wide.save(wide_checkpoint);
+  rl::DiscreteSac agent(5, 2, 4, small_params(), 9);
+  auto refused = [&](const std::string& bytes, const std::string& says) {
+    std::stringstream in(bytes);
+    try {
+      agent.load(in);
+      ADD_FAILURE() << says << ": accepted";
+    } catch (const std::runtime_error& e) {
+      EXPECT_NE(std::string(e.what()).find(says), std::string::npos) << e.what();
+    }
+  };
+  refused(wide_checkpoint.str(), "checkpoint record actor.0.weight: shape");
+  std::stringstream own;
+  agent.save(own);
+  const std::string good = own.str();
+  refused(good + "x", "1 bytes after the last record");
+  refused(good.substr(0, good.size() - 3), "log_alpha: truncated");
+  std::string renamed = good;
+  renamed[renamed.find("actor")] = 'b';
+  refused(renamed, "actor.0.weight: another record is in its place");
+  // The first weight of the actor made NaN: after its record's header (name, kind, rank, sizes).
+  std::string nan = good;
+  const std::size_t first_value = 2 + std::string("actor.0.weight").size() + 1 + 1 + 2 * 8;
+  const float not_a_number = std::numeric_limits<float>::quiet_NaN();
+  nan.replace(first_value, sizeof(float), reinterpret_cast<const char*>(&not_a_number),
+              sizeof(float));
+  refused(nan, "actor.0.weight: a value is not finite");
+  std::stringstream again(good);
+  agent.load(again);  // and its own checkpoint still loads
+}
+
 // The station agents of one process are built at the same time by their own threads (couav run);
 // each agent's weights must depend on its seed only, never on how the threads interleave
 // (libtorch initialises weights from one global generator).

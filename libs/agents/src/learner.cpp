@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cctype>
+#include <cmath>
 #include <sstream>
 #include <stdexcept>
 #include <variant>
@@ -10,6 +11,7 @@
 #include "couav/knowledge/decay.hpp"
 #include "couav/rl/agents.hpp"
 #include "couav/util/files.hpp"
+#include "couav/util/wire.hpp"
 
 namespace couav::agents {
 
@@ -48,7 +50,9 @@ world::InformationMode information_of(Method method) {
 
 namespace {
 
-constexpr std::string_view kCheckpointMagic = "CUAVCKP2";
+// 3: tensors as the project's own records (libs/rl tensor_archive.hpp), no longer libtorch's
+// archive; a file of format 2 is refused by its magic.
+constexpr std::string_view kCheckpointMagic = "CUAVCKP3";
 
 bool distributed(Method m) { return m == Method::kCoUavPro || m == Method::kMasac; }
 
@@ -71,7 +75,12 @@ void write_blob(std::ostream& out, const std::string& blob) {
 std::string read_blob(std::istream& in) {
   std::uint64_t size = 0;
   in.read(reinterpret_cast<char*>(&size), sizeof size);
-  if (!in || size > (1ULL << 34U)) throw std::runtime_error("malformed section");
+  // A section is never longer than what is left of the checkpoint: checked before the size
+  // from the file is allocated (a forged size of gigabytes, found by the checkpoint fuzzer).
+  const std::streamsize left = in ? in.rdbuf()->in_avail() : 0;
+  if (!in || left < 0 || size > static_cast<std::uint64_t>(left)) {
+    throw std::runtime_error("truncated section");
+  }
   std::string blob(size, '\0');
   in.read(blob.data(), static_cast<std::streamsize>(size));
   if (!in) throw std::runtime_error("truncated section");
@@ -346,13 +355,25 @@ struct Learner::Impl {
       double counters[8] = {};
       in.read(reinterpret_cast<char*>(counters), sizeof counters);
       if (!in) throw std::runtime_error("truncated counters");
-      fresh.stats.episodes = static_cast<std::uint64_t>(counters[0]);
-      fresh.stats.decisions = static_cast<std::uint64_t>(counters[1]);
-      fresh.stats.transitions = static_cast<std::uint64_t>(counters[2]);
-      fresh.stats.updates = static_cast<std::uint64_t>(counters[3]);
+      // Counts checked before they are cast (casting NaN or 1e300 is undefined behaviour).
+      auto count = [&](int i) {
+        const auto c = util::as_count(counters[i]);
+        if (!c) throw std::runtime_error("counter " + std::to_string(i) + " is not a count");
+        return *c;
+      };
+      fresh.stats.episodes = count(0);
+      fresh.stats.decisions = count(1);
+      fresh.stats.transitions = count(2);
+      fresh.stats.updates = count(3);
+      if (!std::isfinite(counters[4]) || !std::isfinite(counters[6]) || counters[6] < 0.0) {
+        throw std::runtime_error("a loss sum or byte count is not finite");
+      }
       fresh.stats.critic_loss_sum = counters[4];
-      fresh.stats.model_syncs = static_cast<std::uint64_t>(counters[5]);
+      fresh.stats.model_syncs = count(5);
       fresh.stats.model_sync_bytes = counters[6];
+      if (!(counters[7] >= -1.0 && counters[7] <= 1e9)) {
+        throw std::runtime_error("the last model sync step is not a step");
+      }
       fresh.last_model_sync_step = static_cast<int>(counters[7]);
     } catch (const std::exception& e) {
       throw std::runtime_error(std::string(what) + ": " + e.what());

@@ -55,28 +55,28 @@ void MultiTensorAdam::step() {
   at::_foreach_addcdiv_(params_, exp_avg_, denom, step_sizes);
 }
 
-void MultiTensorAdam::save(torch::serialize::OutputArchive& archive) const {
-  archive.write("steps", torch::tensor(steps_));
+void MultiTensorAdam::save(std::string_view prefix, TensorWriter& out) const {
+  const std::string p(prefix);
+  out.integer(p + ".steps", steps_);
   for (std::size_t i = 0; i < params_.size(); ++i) {
-    archive.write("exp_avg." + std::to_string(i), exp_avg_[i]);
-    archive.write("exp_avg_sq." + std::to_string(i), exp_avg_sq_[i]);
+    out.tensor(p + ".exp_avg." + std::to_string(i), exp_avg_[i]);
+    out.tensor(p + ".exp_avg_sq." + std::to_string(i), exp_avg_sq_[i]);
   }
 }
 
-void MultiTensorAdam::load(torch::serialize::InputArchive& archive) {
-  torch::Tensor steps;
-  archive.read("steps", steps);
-  std::vector<torch::Tensor> avg(params_.size());
-  std::vector<torch::Tensor> avg_sq(params_.size());
+void MultiTensorAdam::load(std::string_view prefix, TensorReader& in) {
+  const std::string p(prefix);
+  const std::int64_t steps = in.integer(p + ".steps");
+  if (steps < 0) throw std::runtime_error("checkpoint record " + p + ".steps: negative");
+  std::vector<torch::Tensor> avg;
+  std::vector<torch::Tensor> avg_sq;
   for (std::size_t i = 0; i < params_.size(); ++i) {
-    archive.read("exp_avg." + std::to_string(i), avg[i]);
-    archive.read("exp_avg_sq." + std::to_string(i), avg_sq[i]);
-    if (!avg[i].sizes().equals(params_[i].sizes()) ||
-        !avg_sq[i].sizes().equals(params_[i].sizes())) {
-      throw std::runtime_error("optimiser state of another shape");
-    }
+    avg.push_back(torch::zeros_like(params_[i]));
+    avg_sq.push_back(torch::zeros_like(params_[i]));
+    in.tensor(p + ".exp_avg." + std::to_string(i), avg.back());
+    in.tensor(p + ".exp_avg_sq." + std::to_string(i), avg_sq.back());
   }
-  steps_ = steps.item<std::int64_t>();
+  steps_ = steps;
   exp_avg_ = std::move(avg);
   exp_avg_sq_ = std::move(avg_sq);
 }

@@ -8,7 +8,10 @@
 #include <torch/torch.h>
 
 #include <string>
+#include <string_view>
 #include <vector>
+
+#include "tensor_archive.hpp"
 
 namespace couav::rl {
 
@@ -26,8 +29,10 @@ class MultiTensorAdam {
   /// treated as having a zero gradient, which torch's Adam skips; here all have one).
   void step();
 
-  void save(torch::serialize::OutputArchive& archive) const;
-  void load(torch::serialize::InputArchive& archive);
+  /// The step count and both moments, as records named prefix.steps, prefix.exp_avg.<i>, ...
+  void save(std::string_view prefix, TensorWriter& out) const;
+  /// Refuses moments of another shape, or a negative step count (tensor_archive.hpp).
+  void load(std::string_view prefix, TensorReader& in);
 
  private:
   std::vector<torch::Tensor> params_, exp_avg_, exp_avg_sq_;

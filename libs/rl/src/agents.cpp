@@ -8,6 +8,7 @@
 #include <array>
 #include <cmath>
 #include <fstream>
+#include <iterator>
 #include <limits>
 #include <mutex>
 #include <sstream>
@@ -16,6 +17,7 @@
 #include "adam.hpp"
 #include "couav/rl/losses.hpp"
 #include "networks.hpp"
+#include "tensor_archive.hpp"
 
 namespace couav::rl {
 namespace {
@@ -52,36 +54,6 @@ void copy_parameters(torch::nn::Module& target, const torch::nn::Module& source)
   const auto t = target.parameters();
   const auto s = source.parameters();
   for (std::size_t i = 0; i < t.size(); ++i) t[i].copy_(s[i]);
-}
-
-void save_module(torch::serialize::OutputArchive& archive, const std::string& key,
-                 const torch::nn::Module& module) {
-  torch::serialize::OutputArchive sub;
-  module.save(sub);
-  archive.write(key, sub);
-}
-
-void load_module(torch::serialize::InputArchive& archive, const std::string& key,
-                 torch::nn::Module& module) {
-  torch::serialize::InputArchive sub;
-  archive.read(key, sub);
-  module.load(sub);
-}
-
-template <class Optimizer>
-void save_optimizer(torch::serialize::OutputArchive& archive, const std::string& key,
-                    const Optimizer& optimizer) {
-  torch::serialize::OutputArchive sub;
-  optimizer.save(sub);
-  archive.write(key, sub);
-}
-
-template <class Optimizer>
-void load_optimizer(torch::serialize::InputArchive& archive, const std::string& key,
-                    Optimizer& optimizer) {
-  torch::serialize::InputArchive sub;
-  archive.read(key, sub);
-  optimizer.load(sub);
 }
 
 // libtorch state shared by every agent of a process, which the station agents of `couav run` reach
@@ -317,33 +289,32 @@ int DiscreteSac::num_actions() const { return impl_->num_actions; }
 
 void DiscreteSac::save(std::ostream& out) const {
   const std::lock_guard serialised(torch_shared_state_mutex());
-  Impl& m = *impl_;
-  torch::serialize::OutputArchive archive;
-  save_module(archive, "actor", *m.actor);
-  save_module(archive, "q1", *m.q1);
-  save_module(archive, "q2", *m.q2);
-  save_module(archive, "q1_target", *m.q1_target);
-  save_module(archive, "q2_target", *m.q2_target);
-  save_optimizer(archive, "optimiser", *m.optimiser);
-  archive.write("log_alpha", m.log_alpha.detach());
-  archive.save_to(out);
+  const Impl& m = *impl_;
+  TensorWriter w;
+  w.module("actor", *m.actor);
+  w.module("q1", *m.q1);
+  w.module("q2", *m.q2);
+  w.module("q1_target", *m.q1_target);
+  w.module("q2_target", *m.q2_target);
+  m.optimiser->save("optimiser", w);
+  w.tensor("log_alpha", m.log_alpha);
+  out << w.bytes();
 }
 
+// Into this agent's own tensors (so the optimiser's and the soft update's references to them
+// stay valid); the caller restores into a fresh agent when a failure must change nothing.
 void DiscreteSac::load(std::istream& in) {
   const std::lock_guard serialised(torch_shared_state_mutex());
   Impl& m = *impl_;
-  torch::serialize::InputArchive archive;
-  archive.load_from(in);
-  load_module(archive, "actor", *m.actor);
-  load_module(archive, "q1", *m.q1);
-  load_module(archive, "q2", *m.q2);
-  load_module(archive, "q1_target", *m.q1_target);
-  load_module(archive, "q2_target", *m.q2_target);
-  load_optimizer(archive, "optimiser", *m.optimiser);
-  torch::Tensor log_alpha;
-  archive.read("log_alpha", log_alpha);
-  torch::NoGradGuard no_grad;
-  m.log_alpha.copy_(log_alpha);
+  TensorReader r(std::string(std::istreambuf_iterator<char>(in), {}));
+  r.module("actor", *m.actor);
+  r.module("q1", *m.q1);
+  r.module("q2", *m.q2);
+  r.module("q1_target", *m.q1_target);
+  r.module("q2_target", *m.q2_target);
+  m.optimiser->load("optimiser", r);
+  r.tensor("log_alpha", m.log_alpha);
+  r.finish();
 }
 
 std::vector<float> DiscreteSac::flat_parameters() const {
@@ -468,20 +439,20 @@ std::vector<float> Dqn::flat_parameters() const {
 
 void Dqn::save(std::ostream& out) const {
   const std::lock_guard serialised(torch_shared_state_mutex());
-  torch::serialize::OutputArchive archive;
-  save_module(archive, "q", *impl_->q);
-  save_module(archive, "q_target", *impl_->q_target);
-  save_optimizer(archive, "opt", *impl_->opt);
-  archive.save_to(out);
+  TensorWriter w;
+  w.module("q", *impl_->q);
+  w.module("q_target", *impl_->q_target);
+  impl_->opt->save("opt", w);
+  out << w.bytes();
 }
 
 void Dqn::load(std::istream& in) {
   const std::lock_guard serialised(torch_shared_state_mutex());
-  torch::serialize::InputArchive archive;
-  archive.load_from(in);
-  load_module(archive, "q", *impl_->q);
-  load_module(archive, "q_target", *impl_->q_target);
-  load_optimizer(archive, "opt", *impl_->opt);
+  TensorReader r(std::string(std::istreambuf_iterator<char>(in), {}));
+  r.module("q", *impl_->q);
+  r.module("q_target", *impl_->q_target);
+  impl_->opt->load("opt", r);
+  r.finish();
 }
 
 }  // namespace couav::rl

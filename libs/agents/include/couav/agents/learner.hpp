@@ -79,8 +79,7 @@ class Learner final : public world::Policy {
   /// errors (a truncated, corrupt or mismatched checkpoint throws and changes nothing).
   void restore(std::string_view checkpoint, std::string_view what);
   /// Hash of the state that determines future behaviour (all network parameters, replay
-  /// buffers, RNG, counters): equal fingerprints mean identical learners. (checkpoint() bytes
-  /// are not comparable: torch orders optimiser state by memory address.)
+  /// buffers, RNG, counters): equal fingerprints mean identical learners.
   [[nodiscard]] std::uint64_t fingerprint() const;
   /// checkpoint() written atomically to a file, and restore() from one.
   void save(const std::filesystem::path& path) const;

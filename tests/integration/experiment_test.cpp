@@ -73,7 +73,10 @@ TEST(Experiment, APlanOfOnesOwnRunsAndResumesFromItsCompletedUnits) {
   EXPECT_NE(metrics.find(",masac@20,masac,20,default,1,0,train,average_reward,"),
             std::string::npos);
   EXPECT_TRUE(fs::exists(run / "models" / "masac_20" / "station_3.ckpt"));
-  EXPECT_TRUE(fs::exists(run / "versions.txt"));
+  // The CPU kind, on which bit-for-bit agreement of training runs depends (libtorch's kernels).
+  const std::string versions = couav::util::read_file(run / "versions.txt");
+  EXPECT_NE(versions.find("\ncpu "), std::string::npos) << versions;
+  EXPECT_NE(versions.find("avx"), std::string::npos) << versions;
   // The method table the report reads (it keeps no list of its own).
   const std::string methods = couav::util::read_file(run / "methods.csv");
   EXPECT_EQ(methods.rfind("name,label,learns,distributed,in_paper\ncouav-pro,CoUAV-Pro,1,1,1\n", 0),

@@ -12,6 +12,7 @@
 #include <cstdio>
 #include <exception>
 #include <filesystem>
+#include <fstream>
 #include <iostream>
 #include <limits>
 #include <memory>
@@ -133,6 +134,32 @@ bool unit_complete(const UnitFiles& f, std::string& why) {
   return true;
 }
 
+// The CPU: libtorch dispatches its kernels by the CPU's vector extensions (AVX2 or AVX-512), and
+// kernels that sum in another order round differently, so training runs of the same binary and
+// seed agree bit for bit on one kind of CPU, not across kinds (docs/EXPERIMENTS.md).
+std::string cpu_text() {
+  std::ifstream cpuinfo("/proc/cpuinfo");
+  std::string line;
+  std::string model = "unknown";
+  std::string extensions = "no avx2";
+  while (std::getline(cpuinfo, line)) {
+    const std::size_t colon = line.find(':');
+    const std::string value = colon == std::string::npos ? "" : line.substr(colon + 1);
+    const std::size_t first = value.find_first_not_of(' ');
+    if (line.rfind("model name", 0) == 0 && model == "unknown" && first != std::string::npos) {
+      model = value.substr(first);
+    }
+    if (line.rfind("flags", 0) == 0) {
+      const auto has = [&](const char* flag) {
+        return (" " + value + " ").find(std::string(" ") + flag + " ") != std::string::npos;
+      };
+      extensions = has("avx512f") ? "avx2, avx512f" : has("avx2") ? "avx2, no avx512f" : "no avx2";
+      break;
+    }
+  }
+  return "cpu " + model + " (" + extensions + ")\n";
+}
+
 std::string versions_text() {
   std::ostringstream v;
   v << "couav 0.1.0, commit " << git_commit() << "\n";
@@ -142,6 +169,7 @@ std::string versions_text() {
                    /*capture=*/true, /*quiet=*/true)
            .out;
   v << run_process({"/usr/bin/uname", "-srm"}, /*capture=*/true, /*quiet=*/true).out;
+  v << cpu_text();
   return v.str();
 }
 

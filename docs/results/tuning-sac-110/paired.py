@@ -1,4 +1,4 @@
-#!/usr/bin/env python3
+#!/usr/bin/python3
 """Paired differences of every variant against a reference variant, on the same evaluation
 scenarios (episode numbers), from one or more results folders' metrics.csv:
 
@@ -9,21 +9,14 @@ the per-scenario differences ± the 95 % Student-t interval over the scenarios (
 per variant: the interval says nothing of training seeds)."""
 import argparse
 import csv
-import math
 import statistics
 import sys
 from collections import defaultdict
 from pathlib import Path
 
-# Two-sided 95 % Student-t quantiles by degrees of freedom (then the normal's 1.96).
-T95 = {1: 12.706, 2: 4.303, 3: 3.182, 4: 2.776, 5: 2.571, 9: 2.262, 19: 2.093, 29: 2.045,
-       49: 2.010, 99: 1.984}
-
-
-def t95(df):
-    best = min((k for k in T95 if k >= df), default=None)
-    return T95[best] if best is not None else 1.96
-
+# The report's own statistics (scripts/report/stats.py): the same t interval as its tables.
+sys.path.insert(0, str(Path(__file__).resolve().parents[3] / "scripts"))
+from report.stats import mean_ci  # noqa: E402
 
 def main():
     ap = argparse.ArgumentParser()
@@ -45,10 +38,8 @@ def main():
         if ref is None or variant == a.reference:
             print(f"| {method} | {variant} | {mean:.3f} | | {len(by_episode)} |")
             continue
-        diffs = [v - ref[e] for e, v in by_episode.items() if e in ref]
-        half = t95(len(diffs) - 1) * statistics.stdev(diffs) / math.sqrt(len(diffs))
-        print(f"| {method} | {variant} | {mean:.3f} | {statistics.mean(diffs):+.3f} ± {half:.3f} |"
-              f" {len(diffs)} |")
+        n, diff, half = mean_ci([v - ref[e] for e, v in by_episode.items() if e in ref])
+        print(f"| {method} | {variant} | {mean:.3f} | {diff:+.3f} ± {half:.3f} | {n} |")
     return 0
 
 

@@ -30,20 +30,21 @@
                        be dropped there, and RELIABLE's heartbeat + acknack per sample only
                        cost time: half of a lockstep step here (docs/PERFORMANCE.md, "Services").
                        Never across processes: over UDP or shared memory a sample can be lost.
-    metrics            RELIABLE, KEEP_ALL, TRANSIENT_LOCAL: metrics topics, so a collector that
-                       joins late still receives every sample written before it matched.
+    metrics            RELIABLE, KEEP_ALL, TRANSIENT_LOCAL, 8192 samples: metrics topics, so a
+                       collector that joins late still receives the newest 8192 samples each
+                       writer wrote before it matched, and one that is matched loses none (a
+                       full history waits for its oldest sample to be acknowledged by every
+                       reader, then drops it; with no reader matched it drops it at once).
     latest_state       RELIABLE, KEEP_LAST 1 per instance, TRANSIENT_LOCAL: heartbeat/lifecycle,
                        a late joiner sees the current state of every participant.
-  Resource limits bound the lockstep and heartbeat histories (docs/INTERFACES.md, "QoS
-  profiles"): the lockstep profiles 1024 samples per instance and 8 instances (a topic's
-  instances are the stations; a step holds a few samples; Fast DDS wants max_samples to be their
-  product); a full reliable reader blocks its writer, a full best-effort one drops, and Fast DDS
-  counts it. latest_state 256 participants. The metrics profiles stay unlimited: their topics
-  make one instance per episode or step, Fast DDS 2.9 frees no instance that is alive and wants
-  max_samples unlimited when instances are, so any bound would fail a long run's writes.
-  allocated_samples is what is preallocated, at the type's maximum size (bounded in
-  idl/couav.idl): 8 for the lockstep topics, whose largest samples are 128 KiB. Payloads are
-  PREALLOCATED_WITH_REALLOC: a sample is sized as it is written.
+  Resource limits bound every history (docs/INTERFACES.md, "QoS profiles"): the lockstep
+  profiles 1024 samples per instance and 8 instances (a topic's instances are the stations; a
+  step holds a few samples; Fast DDS wants max_samples to be their product); a full reliable
+  reader blocks its writer, a full best-effort one drops, and Fast DDS counts it. latest_state
+  256 participants. The metrics topics have no key (idl/couav.idl), so their one instance holds
+  a writer's newest 8192 samples. allocated_samples is what is preallocated, at the type's
+  maximum size (bounded in idl/couav.idl): 8 for the lockstep topics, whose largest samples are
+  128 KiB. Payloads are PREALLOCATED_WITH_REALLOC: a sample is sized as it is written.
 -->
 <dds xmlns="http://www.eprosima.com/XMLSchemas/fastRTPS_Profiles">
   <!-- Intra-process delivery (the default, stated because in_process_keep_all relies on it). -->
@@ -227,9 +228,9 @@
           <kind>KEEP_ALL</kind>
         </historyQos>
         <resourceLimitsQos>
-          <max_samples>0</max_samples>
-          <max_instances>0</max_instances>
-          <max_samples_per_instance>0</max_samples_per_instance>
+          <max_samples>8192</max_samples>
+          <max_instances>1</max_instances>
+          <max_samples_per_instance>8192</max_samples_per_instance>
           <allocated_samples>64</allocated_samples>
         </resourceLimitsQos>
       </topic>
@@ -252,9 +253,9 @@
           <kind>KEEP_ALL</kind>
         </historyQos>
         <resourceLimitsQos>
-          <max_samples>0</max_samples>
-          <max_instances>0</max_instances>
-          <max_samples_per_instance>0</max_samples_per_instance>
+          <max_samples>8192</max_samples>
+          <max_instances>1</max_instances>
+          <max_samples_per_instance>8192</max_samples_per_instance>
           <allocated_samples>64</allocated_samples>
         </resourceLimitsQos>
       </topic>

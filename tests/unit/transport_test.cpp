@@ -13,6 +13,7 @@
 #include <fastdds/dds/subscriber/DataReader.hpp>
 #include <fastdds/dds/subscriber/qos/DataReaderQos.hpp>
 #include <string>
+#include <thread>
 #include <vector>
 
 #include "couav/control/control.grpc.pb.h"
@@ -270,6 +271,56 @@ TEST(Transport, TransientLocalMetricsReachALateReader) {
   for (int e = 0; e < kEpisodes; ++e) EXPECT_EQ(seen[e], 1) << "episode " << e;
 }
 
+msg::EpisodeMetrics numbered_metrics(std::uint32_t episode) {
+  msg::EpisodeMetrics m;
+  m.run_id("bounded");
+  m.method("sac");
+  m.episode(episode);
+  return m;
+}
+
+// The metrics profile bounds a writer's history (docs/INTERFACES.md, "QoS profiles"): written
+// with no reader, only the newest max_samples stay for a collector that joins later.
+TEST(Transport, AMetricsWriterKeepsItsNewestSamplesForALateReaderAndNoMore) {
+  Participant sim(test_domain());
+  Participant collector(test_domain());
+  Writer<msg::EpisodeMetrics> writer(sim, topics::kEpisodeMetrics, profiles::kMetrics);
+  const auto limits = writer.native().get_qos().resource_limits();
+  ASSERT_GT(limits.max_samples, 0) << "the metrics history is unbounded";
+  const auto kept = static_cast<std::uint32_t>(limits.max_samples);
+  const std::uint32_t written = kept + 100;
+  for (std::uint32_t e = 0; e < written; ++e) writer.write(numbered_metrics(e));
+  Reader<msg::EpisodeMetrics> reader(collector, topics::kEpisodeMetrics, profiles::kMetrics);
+  ASSERT_TRUE(reader.wait_for_matched(1, kGuard));
+  std::vector<msg::EpisodeMetrics> got;
+  ASSERT_TRUE(reader.wait_take(got, kept, kGuard)) << "received " << got.size();
+  ASSERT_TRUE(writer.wait_for_acknowledgments(kGuard));
+  EXPECT_FALSE(reader.take().has_value()) << "more than the newest " << kept;
+  ASSERT_EQ(got.size(), kept);
+  for (std::uint32_t i = 0; i < kept; ++i) ASSERT_EQ(got[i].episode(), written - kept + i);
+}
+
+// ... and the bound loses nothing for a reader that is matched: three histories' worth pass
+// through one that takes as they come (a full history waits for its oldest to be acknowledged).
+TEST(Transport, AMatchedMetricsReaderLosesNothingBeyondTheHistoryBound) {
+  Participant sim(test_domain());
+  Participant collector(test_domain());
+  Writer<msg::EpisodeMetrics> writer(sim, topics::kEpisodeMetrics, profiles::kMetrics);
+  Reader<msg::EpisodeMetrics> reader(collector, topics::kEpisodeMetrics, profiles::kMetrics);
+  ASSERT_TRUE(writer.wait_for_matched(1, kGuard));
+  ASSERT_TRUE(reader.wait_for_matched(1, kGuard));
+  const auto written =
+      3U * static_cast<std::uint32_t>(writer.native().get_qos().resource_limits().max_samples);
+  std::vector<msg::EpisodeMetrics> got;
+  bool all = false;
+  std::thread taker([&] { all = reader.wait_take(got, written, kGuard); });
+  for (std::uint32_t e = 0; e < written; ++e) writer.write(numbered_metrics(e));
+  taker.join();
+  ASSERT_TRUE(all) << "received " << got.size() << " of " << written;
+  for (std::uint32_t i = 0; i < written; ++i) ASSERT_EQ(got[i].episode(), i);
+  EXPECT_EQ(reader.lost(), 0U);
+}
+
 TEST(Transport, VolatileReaderCreatedLateGetsNoHistory) {
   Participant a(test_domain());
   Participant b(test_domain());
@@ -393,7 +444,7 @@ TEST(Transport, ProfilesSetTheQos) {
   struct Limits {
     int samples, instances, per_instance;
   };
-  // The lockstep and heartbeat histories are bounded (deploy/dds/profiles.xml).
+  // Every history is bounded (deploy/dds/profiles.xml).
   const auto check = [](const auto& qos, dds::DurabilityQosPolicyKind durability,
                         dds::HistoryQosPolicyKind history, Limits limits) {
     EXPECT_EQ(qos.reliability().kind, dds::RELIABLE_RELIABILITY_QOS);
@@ -404,7 +455,7 @@ TEST(Transport, ProfilesSetTheQos) {
     EXPECT_EQ(qos.resource_limits().max_samples_per_instance, limits.per_instance);
   };
   const Limits lockstep{8192, 8, 1024};
-  const Limits metrics{0, 0, 0};  // unlimited: deploy/dds/profiles.xml says why
+  const Limits metrics{8192, 1, 8192};  // no key: one instance, the newest 8192 samples
   const Limits latest{256, 256, 1};
   check(keep_all_w.native().get_qos(), dds::VOLATILE_DURABILITY_QOS, dds::KEEP_ALL_HISTORY_QOS,
         lockstep);

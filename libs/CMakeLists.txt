@@ -1,4 +1,5 @@
 add_subdirectory(util)
+add_subdirectory(security)
 add_subdirectory(config)
 add_subdirectory(model)
 add_subdirectory(world)

@@ -17,6 +17,7 @@ target_link_libraries(couav_test_support PUBLIC couav::config GTest::gtest PRIVA
 
 couav_add_test(model_test LABEL unit SOURCES unit/model_test.cpp DEPS couav::model)
 couav_add_test(util_test LABEL unit SOURCES unit/util_test.cpp DEPS couav::util)
+couav_add_test(security_test LABEL unit SOURCES unit/security_test.cpp DEPS couav::security couav::util)
 couav_add_test(config_test LABEL unit SOURCES unit/config_test.cpp DEPS couav::config)
 couav_add_test(world_test LABEL unit SOURCES unit/world_test.cpp DEPS couav::planners)
 couav_add_test(invariants_test LABEL unit SOURCES unit/invariants_test.cpp DEPS couav::planners)

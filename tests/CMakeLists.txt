@@ -36,12 +36,15 @@ couav_add_test(rejected_samples_test LABEL unit SOURCES unit/rejected_samples_te
   couav::transport couav::metrics_collector_core)
 couav_add_test(bounds_test LABEL unit SOURCES unit/bounds_test.cpp DEPS couav::transport couav::world)
 couav_add_test(transport_test LABEL unit SOURCES unit/transport_test.cpp DEPS couav::transport couav::msgs couav::control_proto)
+couav_add_test(dds_security_test LABEL unit SOURCES unit/dds_security_test.cpp DEPS couav::transport couav::security)
 couav_add_test(satellite_link_test LABEL unit SOURCES unit/satellite_link_test.cpp DEPS couav::satellite_link_core)
 couav_add_test(progress_test LABEL unit SOURCES unit/progress_test.cpp DEPS couav::ctl)
 couav_add_test(malformed_calls_test LABEL integration SOURCES integration/malformed_calls_test.cpp
   DEPS couav::cli couav::transport)
 couav_add_test(services_test LABEL integration SOURCES integration/services_test.cpp
   integration/foreign_participant.cpp DEPS couav::cli couav::agents couav::methods couav::transport)
+couav_add_test(secured_run_test LABEL integration SOURCES integration/secured_run_test.cpp
+  integration/foreign_participant.cpp DEPS couav::cli couav::transport couav::security)
 target_compile_definitions(services_test PRIVATE COUAV_BINARY="$<TARGET_FILE:couav>")
 add_dependencies(services_test couav)
 couav_add_test(collector_node_test LABEL integration SOURCES integration/collector_node_test.cpp

@@ -45,7 +45,8 @@ class Embedded final : public Deployment {
     if (trivial) {
       for (int g = 0; g < cfg.world.num_stations; ++g) {
         trivial_.push_back(
-            std::make_unique<TrivialStation>(domain, g, tp::profiles::kInProcessKeepAll));
+            std::make_unique<TrivialStation>(domain, g, tp::profiles::kInProcessKeepAll,
+                                             couav::cli::embedded_participant_profile()));
       }
       for (const auto& t : trivial_) {
         if (!t->wait_for_peers(std::chrono::seconds(30))) {

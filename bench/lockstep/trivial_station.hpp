@@ -32,14 +32,15 @@ std::vector<couav::world::Action> trivial_actions(int num_tasks, const std::vect
 // A station as a participant of its own: Observation in, Actions out, on a thread.
 class TrivialStation {
  public:
-  // `lockstep_profile`: the deployment's (in_process_keep_all beside an EmbeddedSystem).
+  // `lockstep_profile`: the deployment's (in_process_keep_all beside an EmbeddedSystem);
+  // `participant_profile`: the deployment's (cli::embedded_participant_profile() beside one).
   TrivialStation(std::uint32_t domain, int station,
-                 std::string_view lockstep_profile = tp::profiles::kReliableKeepAll)
+                 std::string_view lockstep_profile = tp::profiles::kReliableKeepAll,
+                 const std::string& participant_profile = tp::default_participant_profile())
       : station_(station),
-        participant_(domain, tp::default_participant_profile(), tp::default_profiles_file(),
+        participant_(domain, participant_profile, tp::default_profiles_file(),
                      "trivial_station/" + std::to_string(station)),
-        observations_(participant_,
-                      std::string(tp::topics::kObservation) + "/" + std::to_string(station),
+        observations_(participant_, tp::topics::station_topic(tp::topics::kObservation, station),
                       lockstep_profile),
         actions_(participant_, tp::topics::kActions, lockstep_profile),
         thread_([this] { serve(); }) {}

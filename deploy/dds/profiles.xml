@@ -9,6 +9,9 @@
   Participant profiles
     couav_participant         default transports: shared memory + UDPv4 (one host, one process
                               or several); simple multicast discovery.
+    couav_participant_local   shared memory only, builtin transports off: no socket, so nothing
+                              off this host can reach it. The embedded default (every service
+                              in one process: couav run, couav experiment).
     couav_participant_udp     UDPv4 only, builtin transports off: for containers, where shared
                               memory silently drops data across container boundaries.
     couav_participant_client  UDPv4 only, Discovery Server CLIENT of the server with GUID prefix
@@ -57,11 +60,25 @@
         <transport_id>couav_udpv4</transport_id>
         <type>UDPv4</type>
       </transport_descriptor>
+      <transport_descriptor>
+        <transport_id>couav_shm</transport_id>
+        <type>SHM</type>
+      </transport_descriptor>
     </transport_descriptors>
 
     <participant profile_name="couav_participant" is_default_profile="true">
       <rtps>
         <name>couav</name>
+      </rtps>
+    </participant>
+
+    <participant profile_name="couav_participant_local">
+      <rtps>
+        <name>couav</name>
+        <userTransports>
+          <transport_id>couav_shm</transport_id>
+        </userTransports>
+        <useBuiltinTransports>false</useBuiltinTransports>
       </rtps>
     </participant>
 

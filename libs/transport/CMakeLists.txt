@@ -2,8 +2,8 @@
 # with XML QoS profiles, and gRPC server / client helpers. No torch, no algorithm library.
 include(GNUInstallDirs)
 couav_add_library(transport
-  SOURCES src/checked_type.cpp src/dds.cpp src/grpc.cpp
-  PUBLIC_DEPS couav::msgs fastrtps gRPC::grpc++
+  SOURCES src/checked_type.cpp src/dds.cpp src/dds_security.cpp src/grpc.cpp
+  PUBLIC_DEPS couav::msgs couav::security fastrtps gRPC::grpc++
   PRIVATE_DEPS gRPC::grpc++_reflection)
 target_compile_definitions(couav_transport PRIVATE
   COUAV_DDS_PROFILES_SOURCE="${PROJECT_SOURCE_DIR}/deploy/dds/profiles.xml"

@@ -15,7 +15,7 @@ target_link_libraries(couav_ctl PUBLIC couav::control_proto couav::config couav:
   PRIVATE couav::warnings couav::transport)
 
 add_library(couav_cli src/cli.cpp src/services_cli.cpp src/embedded.cpp src/experiment.cpp
-  src/experiment_plan.cpp src/experiment_unit.cpp src/process.cpp)
+  src/experiment_plan.cpp src/experiment_unit.cpp src/process.cpp src/security_cli.cpp)
 add_library(couav::cli ALIAS couav_cli)
 # build_info.hpp (src/) is included by the generated build_info.cpp too.
 target_include_directories(couav_cli PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include
@@ -23,7 +23,7 @@ target_include_directories(couav_cli PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include
 target_link_libraries(couav_cli
   PUBLIC couav::agents couav::config couav::planners couav::world couav::util couav::methods
          couav::control_proto couav::ctl
-  PRIVATE couav::warnings couav::transport couav::service couav::fleet_sim_node
+  PRIVATE couav::warnings couav::transport couav::security couav::service couav::fleet_sim_node
           couav::station_agent_node couav::satellite_link_node couav::metrics_collector_node
           yaml-cpp)
 # The report script's path and the commit go into the results of `couav experiment`; the

@@ -7,6 +7,7 @@
 #include <limits>
 #include <utility>
 
+#include "couav/cli/embedded.hpp"
 #include "couav/transport/topics.hpp"
 
 namespace couav::test {
@@ -19,9 +20,7 @@ using namespace std::chrono_literals;
 constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 constexpr double kInf = std::numeric_limits<double>::infinity();
 
-std::string observation_topic(int station) {
-  return std::string(tp::kObservation) + "/" + std::to_string(station);
-}
+std::string observation_topic(int station) { return tp::station_topic(tp::kObservation, station); }
 
 template <class Sample>
 void stamp(Sample& m, const ForeignParticipant::Stamp& s) {
@@ -68,8 +67,9 @@ ForeignParticipant::ForeignParticipant(std::uint32_t domain, bool centralised,
     : centralised_(centralised),
       tasks_(cfg.world.num_tasks),
       uavs_per_station_(cfg.world.uavs_per_station),
-      participant_(domain, transport::default_participant_profile(),
-                   transport::default_profiles_file(), "foreign_participant"),
+      // Beside an EmbeddedSystem, so on its transport: a peer on the same host.
+      participant_(domain, cli::embedded_participant_profile(), transport::default_profiles_file(),
+                   "foreign_participant"),
       actions_writer_(participant_, tp::kActions, pr::kInProcessKeepAll),
       request_writer_(participant_, tp::kLinkRequest, pr::kInProcessKeepAll),
       response_writer_(participant_, tp::kLinkResponse, pr::kInProcessKeepAll),

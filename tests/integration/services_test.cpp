@@ -23,6 +23,7 @@
 #include "couav/config/loader.hpp"
 #include "couav/methods/methods.hpp"
 #include "couav/test/configs.hpp"
+#include "couav/test/run_rounds.hpp"
 #include "couav/test/service_process.hpp"
 #include "couav/test/temp_dir.hpp"
 #include "couav/transport/dds.hpp"
@@ -41,29 +42,9 @@ std::uint32_t domain_for(int /*test*/) { return couav::transport::reserve_free_d
 
 couav::config::Config small_config() { return couav::test::small_run_config(5); }
 
-using Rounds = std::map<std::pair<int, int>, std::map<std::string, double>>;  // (phase, episode)
-
-Rounds rounds_of(const ControlClient& metrics, const std::string& run_id) {
-  couav::control::QueryRequest q;
-  q.set_run_id(run_id);
-  q.set_source(couav::control::METRIC_SOURCE_EPISODE);
-  Rounds rounds;
-  const auto reply = metrics.query(q);
-  for (const auto& row : reply.rows()) {
-    rounds[{row.phase(), static_cast<int>(row.episode())}][row.metric()] = row.value();
-  }
-  return rounds;
-}
-
-// The metrics reach the collector asynchronously after the run ends: wait until all are in.
-void wait_for_samples(const ControlClient& metrics, const std::string& run_id,
-                      std::uint64_t expected) {
-  couav::control::CountRequest c;
-  c.set_run_id(run_id);
-  for (int i = 0; i < 200 && metrics.count(c).episode_samples() < expected; ++i) {
-    std::this_thread::sleep_for(std::chrono::milliseconds(25));  // polling an RPC, not DDS
-  }
-}
+using couav::test::Rounds;
+using couav::test::rounds_of;
+using couav::test::wait_for_samples;
 
 // A Query's limit and its phase and episode range, applied by the store in SQL, select what
 // filtering the whole answer would: the first rows of it, the rows of that episode.
@@ -349,12 +330,12 @@ TEST(Services, AStationsFailureFailsTheRunWithItsReason) {
   // This test's one participant plays the four stations: station 1 reports a failure at its
   // first observation; the others stay silent, so the step waits (up to its deadline) and the
   // failure is what ends it.
-  tp::Participant participant(domain, tp::default_participant_profile(),
+  tp::Participant participant(domain, couav::cli::embedded_participant_profile(),
                               tp::default_profiles_file(), "failing_station");
   std::vector<std::unique_ptr<tp::Reader<couav::msg::Observation>>> observations;
   for (int g = 0; g < 4; ++g) {
     observations.push_back(std::make_unique<tp::Reader<couav::msg::Observation>>(
-        participant, std::string(tp::topics::kObservation) + "/" + std::to_string(g),
+        participant, tp::topics::station_topic(tp::topics::kObservation, g),
         tp::profiles::kInProcessKeepAll));
   }
   // One Actions writer per station, as four station agents would have: the fleet waits for
@@ -453,7 +434,7 @@ TEST(Services, LinkSamplesWithCountsThatAreNotCountsAreRejected) {
   namespace tp = couav::transport;
   const std::uint32_t domain = domain_for(40);
   EmbeddedSystem system(small_config(), embedded(domain, "greedy"));
-  tp::Participant participant(domain, tp::default_participant_profile(),
+  tp::Participant participant(domain, couav::cli::embedded_participant_profile(),
                               tp::default_profiles_file(), "link_forger");
   tp::Writer<couav::msg::LinkMetrics> writer(participant, tp::topics::kLinkMetrics,
                                              tp::profiles::kMetrics);

@@ -19,7 +19,7 @@ ManagedNode::ManagedNode(std::string name, std::string role, const NodeEndpoints
       participant_(endpoints.domain_id,
                    endpoints.participant_profile.empty() ? transport::default_participant_profile()
                                                          : endpoints.participant_profile,
-                   transport::default_profiles_file(), name_),
+                   transport::default_profiles_file(), name_, endpoints.keystore),
       grpc_address_(endpoints.grpc_address) {}
 
 ManagedNode::~ManagedNode() {

@@ -2,6 +2,7 @@
 
 #include <fastdds/rtps/attributes/ServerAttributes.h>
 #include <fastdds/rtps/common/Locator.h>
+#include <fastrtps/config.h>
 #include <fastrtps/utils/IPLocator.h>
 #include <fcntl.h>
 #include <sys/file.h>
@@ -13,6 +14,7 @@
 #include <fastdds/dds/core/status/StatusMask.hpp>
 #include <fastdds/dds/domain/DomainParticipant.hpp>
 #include <fastdds/dds/domain/DomainParticipantFactory.hpp>
+#include <fastdds/dds/domain/DomainParticipantListener.hpp>
 #include <fastdds/dds/domain/qos/DomainParticipantQos.hpp>
 #include <fastdds/dds/publisher/DataWriter.hpp>
 #include <fastdds/dds/publisher/DataWriterListener.hpp>
@@ -24,6 +26,7 @@
 #include <fastdds/dds/topic/Topic.hpp>
 #include <filesystem>
 #include <functional>
+#include <iostream>
 #include <map>
 #include <mutex>
 #include <set>
@@ -31,6 +34,8 @@
 #include <string>
 #include <utility>
 #include <vector>
+
+#include "couav/transport/dds_security.hpp"
 
 #ifndef COUAV_DDS_PROFILES_SOURCE
 #define COUAV_DDS_PROFILES_SOURCE ""
@@ -158,6 +163,13 @@ void apply_discovery_server_env(dds::DomainParticipantQos& qos) {
   }
 }
 
+// For an entity Fast DDS refused: with DDS Security, the permissions are the likelier reason.
+std::string not_granted_hint(const Participant& participant) {
+  if (participant.security_identity().empty()) return "";
+  return " Or do the DDS Security permissions of '" + participant.security_identity() +
+         "' not grant it?";
+}
+
 }  // namespace
 
 std::string default_profiles_file() {
@@ -170,12 +182,82 @@ std::string default_profiles_file() {
                        " (looked for '" + source + "' and '" + installed + "')");
 }
 
-std::string default_participant_profile() {
+std::string default_participant_profile(std::string_view fallback) {
   if (const char* profile = env_or_null(kProfileEnv)) return profile;
-  return std::string(profiles::kParticipant);
+  return std::string(fallback);
 }
 
 // ---------------------------------------------------------------------------------------------
+
+// What DDS Security made of each remote participant discovered (docs/SECURITY.md): refused
+// ones are logged once; those neither authorized nor refused are pending. Fast DDS 2.9.1 now
+// and then leaves a handshake pending for good when five or more participants start together
+// (docs/SECURITY.md, "A handshake that never ends"): stalled_peers() names them, so that the
+// owner can make its participant anew.
+class AuthenticationLog : public dds::DomainParticipantListener {
+ public:
+  explicit AuthenticationLog(std::string name) : name_(std::move(name)) {}
+
+  void on_participant_discovery(
+      dds::DomainParticipant* /*participant*/,
+      eprosima::fastrtps::rtps::ParticipantDiscoveryInfo&& info) override {
+    using Status = eprosima::fastrtps::rtps::ParticipantDiscoveryInfo;
+    const std::string guid = text_of(info.info.m_guid);
+    const std::lock_guard lock(mutex_);
+    if (info.status == Status::DISCOVERED_PARTICIPANT) {
+      if (!authorized_.contains(guid)) discovered_.try_emplace(guid, Clock::now());
+    } else if (info.status == Status::REMOVED_PARTICIPANT ||
+               info.status == Status::DROPPED_PARTICIPANT) {
+      discovered_.erase(guid);
+    }
+  }
+#if HAVE_SECURITY
+  void onParticipantAuthentication(
+      dds::DomainParticipant* /*participant*/,
+      eprosima::fastrtps::rtps::ParticipantAuthenticationInfo&& info) override {
+    using Info = eprosima::fastrtps::rtps::ParticipantAuthenticationInfo;
+    const std::string guid = text_of(info.guid);
+    const std::lock_guard lock(mutex_);
+    discovered_.erase(guid);
+    if (info.status == Info::AUTHORIZED_PARTICIPANT) {
+      authorized_.insert(guid);
+      changed_.notify_all();
+    } else if (refused_.insert(guid).second) {
+      std::cerr << name_ << ": DDS Security refused participant " << guid
+                << " (it failed authentication)\n";
+    }
+  }
+#endif
+
+  bool wait_authorized(std::size_t count, std::chrono::milliseconds timeout) {
+    std::unique_lock lock(mutex_);
+    return changed_.wait_for(lock, timeout, [&] { return authorized_.size() >= count; });
+  }
+
+  std::vector<std::string> stalled_peers(std::chrono::milliseconds age) const {
+    const std::lock_guard lock(mutex_);
+    std::vector<std::string> stalled;
+    for (const auto& [guid, since] : discovered_) {
+      if (Clock::now() - since >= age) stalled.push_back(guid);
+    }
+    return stalled;
+  }
+
+ private:
+  using Clock = std::chrono::steady_clock;
+  static std::string text_of(const eprosima::fastrtps::rtps::GUID_t& guid) {
+    std::ostringstream text;
+    text << guid.guidPrefix;
+    return text.str();
+  }
+
+  std::string name_;
+  mutable std::mutex mutex_;
+  std::condition_variable changed_;
+  std::map<std::string, Clock::time_point> discovered_;  // neither authorized nor refused yet
+  std::set<std::string> authorized_;
+  std::set<std::string> refused_;
+};
 
 struct Participant::Impl {
   struct TopicEntry {
@@ -186,6 +268,8 @@ struct Participant::Impl {
   std::uint32_t domain_id = 0;
   std::string profile;
   std::string profiles_file;
+  std::string security_identity;
+  std::unique_ptr<AuthenticationLog> authentication_log;
   dds::DomainParticipant* participant = nullptr;
   dds::Publisher* publisher = nullptr;
   dds::Subscriber* subscriber = nullptr;
@@ -201,7 +285,7 @@ struct Participant::Impl {
 };
 
 Participant::Participant(std::uint32_t domain_id, std::string profile, std::string profiles_file,
-                         const std::string& name)
+                         const std::string& name, const std::string& keystore)
     : impl_(std::make_unique<Impl>()) {
   if (domain_id > kMaxDomainId) {
     throw TransportError("DDS domain id " + std::to_string(domain_id) + " is outside 0.." +
@@ -221,10 +305,28 @@ Participant::Participant(std::uint32_t domain_id, std::string profile, std::stri
   }
   if (!name.empty()) qos.name(name);
   apply_discovery_server_env(qos);
-  impl_->participant = factory->create_participant(domain_id, qos);
+  if (!keystore.empty()) {
+#if !HAVE_SECURITY
+    throw TransportError("this Fast DDS was built without DDS Security: --security cannot work");
+#endif
+    if (name.empty()) throw TransportError("a secured participant needs a name (its identity)");
+    impl_->security_identity = identity_of(name);
+    for (auto& [key, value] : dds_security_properties(keystore, impl_->security_identity)) {
+      qos.properties().properties().emplace_back(key, value);
+    }
+  }
+  impl_->authentication_log = std::make_unique<AuthenticationLog>(name.empty() ? "couav" : name);
+  impl_->participant = factory->create_participant(domain_id, qos, impl_->authentication_log.get(),
+                                                   dds::StatusMask::none());
   if (impl_->participant == nullptr) {
+    // With security, Fast DDS's log (stderr) has the plugin's reason: a library built without
+    // security, or files it refused.
     throw TransportError("cannot create a DDS participant on domain " + std::to_string(domain_id) +
-                         " with profile '" + impl_->profile + "'");
+                         " with profile '" + impl_->profile + "'" +
+                         (keystore.empty() ? std::string()
+                                           : " and DDS Security identity '" + identity_of(name) +
+                                                 "' of keystore '" + keystore +
+                                                 "' (Fast DDS's log above says why)"));
   }
   impl_->publisher = impl_->participant->create_publisher(dds::PUBLISHER_QOS_DEFAULT);
   impl_->subscriber = impl_->participant->create_subscriber(dds::SUBSCRIBER_QOS_DEFAULT);
@@ -239,6 +341,14 @@ Participant::~Participant() = default;
 std::uint32_t Participant::domain_id() const { return impl_->domain_id; }
 const std::string& Participant::profile() const { return impl_->profile; }
 const std::string& Participant::profiles_file() const { return impl_->profiles_file; }
+const std::string& Participant::security_identity() const { return impl_->security_identity; }
+bool Participant::wait_authorized(std::size_t count, std::chrono::milliseconds timeout) {
+  return impl_->authentication_log->wait_authorized(count, timeout);
+}
+std::vector<std::string> Participant::stalled_peers(std::chrono::milliseconds age) const {
+  if (impl_->security_identity.empty()) return {};
+  return impl_->authentication_log->stalled_peers(age);
+}
 dds::DomainParticipant& Participant::native() { return *impl_->participant; }
 dds::Publisher& Participant::publisher() { return *impl_->publisher; }
 dds::Subscriber& Participant::subscriber() { return *impl_->subscriber; }
@@ -351,7 +461,7 @@ WriterCore::WriterCore(Participant& participant, std::string_view topic, std::st
     throw TransportError("cannot create a DataWriter on topic '" + std::string(topic) +
                          "' with profile '" + std::string(profile) +
                          "' (is it a data_writer profile of '" + participant.profiles_file() +
-                         "'?)");
+                         "'?" + not_granted_hint(participant) + ")");
   }
 }
 
@@ -455,7 +565,7 @@ ReaderCore::ReaderCore(Participant& participant, std::string_view topic, std::st
     throw TransportError("cannot create a DataReader on topic '" + std::string(topic) +
                          "' with profile '" + std::string(profile) +
                          "' (is it a data_reader profile of '" + participant.profiles_file() +
-                         "'?)");
+                         "'?" + not_granted_hint(participant) + ")");
   }
 }
 

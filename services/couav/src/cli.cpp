@@ -13,6 +13,7 @@
 #include "couav/cli/command_line.hpp"
 #include "couav/cli/ctl.hpp"
 #include "couav/cli/experiment.hpp"
+#include "couav/cli/security_cli.hpp"
 #include "couav/cli/services_cli.hpp"
 #include "couav/config/loader.hpp"
 #include "couav/methods/methods.hpp"
@@ -317,6 +318,7 @@ int run_command_line(std::span<const std::string_view> args, std::ostream& out, 
   std::vector<Command> commands = add_service_commands(couav);
   commands.push_back(add_ctl_command(couav));
   commands.push_back(add_experiment_command(couav));
+  commands.push_back(add_security_command(couav));
   Options options;
   add_in_process_commands(couav, options, commands);
   CLI::App* help = couav.add_subcommand("help", "this list of commands (as couav --help)");

@@ -1,5 +1,6 @@
 #include "couav/cli/embedded.hpp"
 
+#include <iostream>
 #include <thread>
 
 #include "couav/config/loader.hpp"
@@ -8,6 +9,7 @@
 #include "couav/metrics_collector/metrics_collector_node.hpp"
 #include "couav/satellite_link/satellite_link_node.hpp"
 #include "couav/station_agent/station_agent_node.hpp"
+#include "couav/transport/dds.hpp"
 
 namespace couav::cli {
 namespace {
@@ -33,22 +35,35 @@ struct EmbeddedSystem::Impl {
   }
 };
 
-EmbeddedSystem::EmbeddedSystem(const config::Config& cfg, const EmbeddedOptions& options)
-    : impl_(std::make_unique<Impl>()) {
+// Off the network unless asked: every participant is in this process (docs/SECURITY.md).
+std::string embedded_participant_profile() {
+  return transport::default_participant_profile(transport::profiles::kParticipantLocal);
+}
+
+namespace {
+
+// Every node started, configured and activated.
+std::unique_ptr<EmbeddedSystem::Impl> start_nodes(const config::Config& cfg,
+                                                  const EmbeddedOptions& options) {
+  auto impl_ = std::make_unique<EmbeddedSystem::Impl>();
   const auto& info = methods::method_info(options.method);
+  const std::string profile = options.participant_profile.empty() ? embedded_participant_profile()
+                                                                   : options.participant_profile;
   // Every service of the lockstep is in this process: its topics need no RELIABLE protocol.
   const std::string in_process{transport::profiles::kInProcessKeepAll};
   impl_->collector = std::make_unique<metrics_collector::MetricsCollectorNode>(
       metrics_collector::NodeOptions{.domain_id = options.domain_id,
                                      .grpc_address = "127.0.0.1:0",
-                                     .participant_profile = options.participant_profile,
+                                     .participant_profile = profile,
+                                     .keystore = options.keystore,
                                      .database_path = options.database_path,
                                      .http_address = options.http_address,
                                      .data_dir = options.collector_data_dir});
   impl_->link = std::make_unique<satellite_link::SatelliteLinkNode>(
       satellite_link::NodeOptions{.domain_id = options.domain_id,
                                   .grpc_address = "127.0.0.1:0",
-                                  .participant_profile = options.participant_profile,
+                                  .participant_profile = profile,
+                                  .keystore = options.keystore,
                                   .lockstep_profile = in_process});
   std::vector<int> stations;
   if (!options.station_agents) {
@@ -64,7 +79,8 @@ EmbeddedSystem::EmbeddedSystem(const config::Config& cfg, const EmbeddedOptions&
                                    .grpc_address = "127.0.0.1:0",
                                    .method = info.name,
                                    .station = g,
-                                   .participant_profile = options.participant_profile,
+                                   .participant_profile = profile,
+                                   .keystore = options.keystore,
                                    .checkpoint_path = {},
                                    .data_dir = options.station_data_dir,
                                    .lockstep_profile = in_process}));
@@ -74,7 +90,8 @@ EmbeddedSystem::EmbeddedSystem(const config::Config& cfg, const EmbeddedOptions&
                              .grpc_address = "127.0.0.1:0",
                              .step_deadline = options.step_deadline,
                              .startup_timeout = std::chrono::milliseconds(30000),
-                             .participant_profile = options.participant_profile,
+                             .participant_profile = profile,
+                             .keystore = options.keystore,
                              .lockstep_profile = in_process});
   impl_->metrics_client.emplace(loopback(impl_->collector->grpc_port()));
   impl_->link_client.emplace(loopback(impl_->link->grpc_port()));
@@ -91,15 +108,46 @@ EmbeddedSystem::EmbeddedSystem(const config::Config& cfg, const EmbeddedOptions&
     c->change_state(control::TRANSITION_CONFIGURE, yaml);
     c->change_state(control::TRANSITION_ACTIVATE);
   }
-  // fleet_sim waits for its own endpoints at Start; the peers' side of each match is waited
-  // for here (the lockstep topics are best effort in one process: in_process_keep_all).
-  const auto peers_timeout = std::chrono::milliseconds(30000);
-  bool matched = impl_->link->wait_for_peers(peers_timeout);
-  for (const auto& a : impl_->agents) matched = matched && a->wait_for_peers(peers_timeout);
-  if (!matched) {
-    throw std::runtime_error(
-        "embedded: the services' DDS endpoints did not match within 30 s (DDS domain " +
-        std::to_string(options.domain_id) + ")");
+  return impl_;
+}
+
+// fleet_sim waits for its own endpoints at Start; the peers' side of each match is waited for
+// here (the lockstep topics are best effort in one process: in_process_keep_all). The names
+// of the nodes whose endpoints did not match within `timeout` ("" when all did).
+std::string unmatched_nodes(const EmbeddedSystem::Impl& impl, std::chrono::milliseconds timeout) {
+  std::string unmatched = impl.link->wait_for_peers(timeout) ? "" : " satellite_link";
+  for (const auto& a : impl.agents) {
+    if (!a->wait_for_peers(timeout)) unmatched += " " + a->participant_name();
+  }
+  return unmatched;
+}
+
+}  // namespace
+
+EmbeddedSystem::EmbeddedSystem(const config::Config& cfg, const EmbeddedOptions& options) {
+  // With DDS Security, Fast DDS 2.9.1 now and then never ends the handshake of a pair of
+  // participants that start together (docs/SECURITY.md, "A handshake that never ends"); new
+  // participants get past it, so the nodes are started again. A secured start here takes
+  // 1-4 s. Nothing of a run has happened yet, so the results are those of a first start.
+  const bool secured = !options.keystore.empty();
+  constexpr int kSecuredAttempts = 5;
+  const auto timeout = std::chrono::milliseconds(secured ? 12000 : 30000);
+  for (int attempt = 1;; ++attempt) {
+    impl_ = start_nodes(cfg, options);
+    const std::string unmatched = unmatched_nodes(*impl_, timeout);
+    if (unmatched.empty()) return;
+    if (!secured || attempt == kSecuredAttempts) {
+      throw std::runtime_error("embedded: the DDS endpoints of" + unmatched +
+                               " did not match within " + std::to_string(timeout.count() / 1000) +
+                               " s (DDS domain " + std::to_string(options.domain_id) +
+                               (secured ? ", attempt " + std::to_string(attempt) : "") + ")");
+    }
+    std::cerr << "embedded: the DDS endpoints of" << unmatched << " did not match within "
+              << timeout.count() / 1000
+              << " s (with DDS Security: a Fast DDS 2.9.1 handshake stall, docs/SECURITY.md); "
+                 "starting the services again (attempt "
+              << attempt + 1 << " of " << kSecuredAttempts << ")\n";
+    impl_.reset();
   }
 }
 

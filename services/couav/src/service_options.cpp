@@ -19,6 +19,11 @@ void add_participant_options(CLI::App& app, ServiceOptions& o) {
   app.add_option("--dds-profile", o.dds_profile,
                  "Fast DDS participant profile (default $COUAV_DDS_PROFILE)")
       ->type_name("NAME");
+  app.add_option("--security", o.security,
+                 "DDS Security with this keystore (made by `couav security init DIR`):\n"
+                 "each participant uses its own enclave (default $COUAV_SECURITY_DIR; none: off)")
+      ->envname("COUAV_SECURITY_DIR")
+      ->type_name("DIR");
 }
 
 void add_service_options(CLI::App& app, ServiceOptions& o) {

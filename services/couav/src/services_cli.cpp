@@ -80,7 +80,8 @@ int fleet_sim_command(const ServiceOptions& o, std::ostream& out, std::ostream& 
                                 .grpc_address = o.grpc,
                                 .step_deadline = std::chrono::milliseconds(o.step_deadline_ms),
                                 .startup_timeout = std::chrono::milliseconds(o.startup_timeout_ms),
-                                .participant_profile = o.dds_profile});
+                                .participant_profile = o.dds_profile,
+                                .keystore = o.security});
   return serve(node, o, "fleet_sim", out);
 }
 
@@ -95,14 +96,17 @@ int station_agent_command(const ServiceOptions& o, std::ostream& out, std::ostre
        .method = methods::method_info(o.method.empty() ? "couav-pro" : o.method).name,
        .station = o.central ? -1 : o.station,
        .participant_profile = o.dds_profile,
+       .keystore = o.security,
        .checkpoint_path = o.checkpoint,
        .data_dir = o.data_dir});
   return serve(node, o, node.participant_name(), out);
 }
 
 int satellite_link_command(const ServiceOptions& o, std::ostream& out, std::ostream& /*err*/) {
-  satellite_link::SatelliteLinkNode node(
-      {.domain_id = domain_of(o), .grpc_address = o.grpc, .participant_profile = o.dds_profile});
+  satellite_link::SatelliteLinkNode node({.domain_id = domain_of(o),
+                                          .grpc_address = o.grpc,
+                                          .participant_profile = o.dds_profile,
+                                          .keystore = o.security});
   return serve(node, o, "satellite_link", out);
 }
 
@@ -111,6 +115,7 @@ int metrics_collector_command(const ServiceOptions& o, std::ostream& out, std::o
       {.domain_id = domain_of(o),
        .grpc_address = o.grpc,
        .participant_profile = o.dds_profile,
+       .keystore = o.security,
        .database_path = o.db.empty() ? "couav-metrics.sqlite" : o.db,
        .http_address = o.http,
        .data_dir = o.data_dir});
@@ -133,6 +138,7 @@ int run_command(const ServiceOptions& o, std::ostream& out, std::ostream& err) {
   if (!o.csv.empty()) e.collector_data_dir = fs::absolute(o.csv).parent_path().string();
   e.step_deadline = std::chrono::milliseconds(o.step_deadline_ms);
   e.participant_profile = o.dds_profile;
+  e.keystore = o.security;
   EmbeddedSystem system(cfg, e);
   const control::StartRequest request =
       start_request(o.run_id.empty() ? info.name + "-" + std::to_string(cfg.seed) : o.run_id,

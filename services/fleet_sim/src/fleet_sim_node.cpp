@@ -30,10 +30,6 @@ namespace tp = transport::topics;
 namespace pr = transport::profiles;
 using Clock = std::chrono::steady_clock;
 
-std::string observation_topic(int station) {
-  return std::string(tp::kObservation) + "/" + std::to_string(station);
-}
-
 struct ParticipantState {
   bool live = true;
   int last_step = -1;
@@ -530,7 +526,7 @@ class FleetSimNode::Impl::RunControlService final : public control::RunControl::
 };
 
 FleetSimNode::Impl::Impl(NodeOptions o)
-    : ManagedNode("fleet_sim", "fleet_sim", {o.domain_id, o.grpc_address, o.participant_profile}),
+    : ManagedNode("fleet_sim", "fleet_sim", {o.domain_id, o.grpc_address, o.participant_profile, o.keystore}),
       options(std::move(o)),
       clock_writer(participant(), tp::kClock, options.lockstep_profile),
       global_writer(participant(), tp::kGlobalObservation, options.lockstep_profile),
@@ -540,7 +536,7 @@ FleetSimNode::Impl::Impl(NodeOptions o)
       metrics_writer(participant(), tp::kEpisodeMetrics, pr::kMetrics) {
   for (int g = 0; g < 4; ++g) {
     observation_writers.push_back(std::make_unique<transport::Writer<msg::Observation>>(
-        participant(), observation_topic(g), options.lockstep_profile));
+        participant(), tp::station_topic(tp::kObservation, g), options.lockstep_profile));
   }
   rejected_samples().track(actions_reader);
   rejected_samples().track(link_reader);

@@ -326,7 +326,7 @@ class SatelliteLinkNode::Impl::ControlService final : public control::SatelliteC
 
 SatelliteLinkNode::Impl::Impl(NodeOptions o)
     : ManagedNode("satellite_link", "satellite_link",
-                  {o.domain_id, o.grpc_address, o.participant_profile}),
+                  {o.domain_id, o.grpc_address, o.participant_profile, o.keystore}),
       options(std::move(o)),
       request_reader(participant(), tp::kLinkRequest, options.lockstep_profile),
       response_writer(participant(), tp::kLinkResponse, options.lockstep_profile),

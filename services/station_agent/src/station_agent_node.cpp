@@ -302,13 +302,13 @@ class StationAgentNode::Impl::ControlService final : public control::StationCont
 
 StationAgentNode::Impl::Impl(NodeOptions o)
     : ManagedNode(participant_name_of(o), "station_agent",
-                  {o.domain_id, o.grpc_address, o.participant_profile}),
+                  {o.domain_id, o.grpc_address, o.participant_profile, o.keystore}),
       options(std::move(o)),
       actions_writer(participant(), tp::kActions, options.lockstep_profile),
       training_writer(participant(), tp::kTrainingMetrics, pr::kMetrics) {
   if (options.station >= 0) {
     observation_reader.emplace(
-        participant(), std::string(tp::kObservation) + "/" + std::to_string(options.station),
+        participant(), tp::station_topic(tp::kObservation, options.station),
         options.lockstep_profile);
   } else {
     global_reader.emplace(participant(), tp::kGlobalObservation, options.lockstep_profile);

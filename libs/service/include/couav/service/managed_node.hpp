@@ -32,6 +32,9 @@ struct NodeEndpoints {
   std::uint32_t domain_id = 0;
   std::string grpc_address = "127.0.0.1:0";  // port 0: pick one (grpc_port() tells)
   std::string participant_profile;           // empty: $COUAV_DDS_PROFILE or couav_participant
+  /// A keystore folder (`couav security init`): DDS Security with the enclave of the node's
+  /// participant name (docs/SECURITY.md). Empty: off.
+  std::string keystore;
 };
 
 class ManagedNode {

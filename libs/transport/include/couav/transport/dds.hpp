@@ -48,8 +48,9 @@ inline constexpr const char* kDiscoveryServerEnv = "COUAV_DDS_DISCOVERY_SERVER";
 /// else the installed <prefix>/share/couav/dds/profiles.xml. Throws TransportError if the
 /// chosen file does not exist.
 [[nodiscard]] std::string default_profiles_file();
-/// $COUAV_DDS_PROFILE if set and not empty, else "couav_participant".
-[[nodiscard]] std::string default_participant_profile();
+/// $COUAV_DDS_PROFILE if set and not empty, else `fallback`.
+[[nodiscard]] std::string default_participant_profile(
+    std::string_view fallback = profiles::kParticipant);
 
 /// Highest domain id whose UDP ports Fast DDS can compute (RTPS port mapping).
 inline constexpr std::uint32_t kMaxDomainId = 232;
@@ -87,10 +88,14 @@ class Participant {
   /// Loads `profiles_file` (once per process), creates the participant on `domain_id` from
   /// `profile`. For a Discovery Server client profile, $COUAV_DDS_DISCOVERY_SERVER (host:port)
   /// replaces the server locators of the profile. `name` (optional) is the participant name
-  /// seen by discovery tools. Throws TransportError.
+  /// seen by discovery tools. With a `keystore` (a folder made by `couav security init`), the
+  /// participant enables DDS Security with the enclave of its name (identity_of(name),
+  /// dds_security.hpp): it then matches only participants the keystore's CA vouches for, on
+  /// the topics its permissions grant. Throws TransportError, or security::SecurityError
+  /// naming a keystore file that is missing or does not verify.
   explicit Participant(std::uint32_t domain_id, std::string profile = default_participant_profile(),
                        std::string profiles_file = default_profiles_file(),
-                       const std::string& name = {});
+                       const std::string& name = {}, const std::string& keystore = {});
   ~Participant();
   Participant(const Participant&) = delete;
   Participant& operator=(const Participant&) = delete;
@@ -100,6 +105,15 @@ class Participant {
   [[nodiscard]] std::uint32_t domain_id() const;
   [[nodiscard]] const std::string& profile() const;
   [[nodiscard]] const std::string& profiles_file() const;
+  /// The DDS Security identity (enclave) it uses; empty when it is not secured.
+  [[nodiscard]] const std::string& security_identity() const;
+  /// Waits until DDS Security has authorized `count` remote participants; false on timeout.
+  bool wait_authorized(std::size_t count, std::chrono::milliseconds timeout);
+  /// The GUID prefixes of remote participants discovered at least `age` ago whose DDS Security
+  /// handshake has neither succeeded nor failed (always empty without security). A handshake
+  /// here takes well under 2 s; one still pending after seconds is the Fast DDS 2.9.1 stall of
+  /// docs/SECURITY.md, which only a new participant (a new GUID) gets past.
+  [[nodiscard]] std::vector<std::string> stalled_peers(std::chrono::milliseconds age) const;
 
   [[nodiscard]] eprosima::fastdds::dds::DomainParticipant& native();
   [[nodiscard]] eprosima::fastdds::dds::Publisher& publisher();

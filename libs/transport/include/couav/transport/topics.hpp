@@ -3,6 +3,7 @@
 // renamed in one place.
 #pragma once
 
+#include <string>
 #include <string_view>
 
 namespace couav::transport {
@@ -10,7 +11,9 @@ namespace couav::transport {
 namespace topics {
 /// couav::msg::Clock, fleet_sim -> all; reliable_keep_all.
 inline constexpr std::string_view kClock = "couav/clock";
-/// couav::msg::Observation (key station), fleet_sim -> station_agent; reliable_keep_all.
+/// couav::msg::Observation (key station), fleet_sim -> station_agent; reliable_keep_all. One
+/// topic per station (station_topic): DDS Security permissions then let station g read only
+/// its own.
 inline constexpr std::string_view kObservation = "couav/observation";
 /// couav::msg::GlobalObservation, fleet_sim -> central station_agent; reliable_keep_all.
 inline constexpr std::string_view kGlobalObservation = "couav/global_observation";
@@ -28,11 +31,21 @@ inline constexpr std::string_view kTrainingMetrics = "couav/metrics/training";
 inline constexpr std::string_view kLinkMetrics = "couav/metrics/link";
 /// couav::msg::Heartbeat (key participant), every service -> fleet_sim; latest_state.
 inline constexpr std::string_view kHeartbeat = "couav/heartbeat";
+
+/// The topic of station `station` on a per-station topic: "<topic>/<station>" (0..3), or
+/// "<topic>/central" for the central agent (station -1).
+inline std::string station_topic(std::string_view topic, int station) {
+  return std::string(topic) + "/" +
+         (station < 0 ? std::string("central") : std::to_string(station));
+}
 }  // namespace topics
 
 namespace profiles {
 // Participant profiles (select with $COUAV_DDS_PROFILE).
 inline constexpr std::string_view kParticipant = "couav_participant";
+/// Shared memory only: no socket at all, so nothing off this host reaches the participant. The
+/// embedded default (EmbeddedSystem), where every participant is in one process.
+inline constexpr std::string_view kParticipantLocal = "couav_participant_local";
 inline constexpr std::string_view kParticipantUdp = "couav_participant_udp";
 inline constexpr std::string_view kParticipantClient = "couav_participant_client";
 inline constexpr std::string_view kDiscoveryServer = "discovery_server";

@@ -23,11 +23,18 @@ struct EmbeddedOptions {
   std::string collector_data_dir;  // the collector's ExportCsv folder (empty: the database's)
   std::string station_data_dir;    // the station agents' Checkpoint/Restore folder
   std::chrono::milliseconds step_deadline{10000};
-  std::string participant_profile;  // empty: $COUAV_DDS_PROFILE or couav_participant
+  std::string participant_profile;  // empty: $COUAV_DDS_PROFILE or couav_participant_local
+  std::string keystore;  // empty: no DDS Security; else each node uses its own enclave of it
   /// false: no station agent nodes; the caller runs its own participants on the Observation
   /// and Actions topics (the lockstep benchmark's trivial stations).
   bool station_agents = true;
 };
+
+/// The participant profile of an EmbeddedSystem's nodes when EmbeddedOptions::participant_profile
+/// is empty: $COUAV_DDS_PROFILE, else couav_participant_local (shared memory only: off the
+/// network). A participant that joins an EmbeddedSystem (a test's, the lockstep benchmark's
+/// stations) takes the same, or it does not discover the nodes.
+[[nodiscard]] std::string embedded_participant_profile();
 
 /// Every node of one run, started in process, configured (Lifecycle configure with the same
 /// YAML for every service) and activated.
@@ -49,8 +56,9 @@ class EmbeddedSystem {
   control::StatusReply run(const control::StartRequest& request,
                            const std::function<void(const control::StatusReply&)>& progress = {});
 
+  struct Impl;  // the nodes and their clients (embedded.cpp)
+
  private:
-  struct Impl;
   std::unique_ptr<Impl> impl_;
 };
 

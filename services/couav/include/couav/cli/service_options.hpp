@@ -17,6 +17,7 @@ struct ServiceOptions {
   std::vector<std::string> overrides;
   std::optional<std::uint32_t> domain;
   std::string dds_profile;
+  std::string security;  // a keystore folder (`couav security init`): DDS Security on
   std::string grpc = "127.0.0.1:0";
   std::string method;  // run: couav-pro when not given
   int episodes = -1;
@@ -45,7 +46,8 @@ struct ServiceOptions {
   int scale = 0;
 };
 
-/// What `couav run` and every service share: --config, --set, --domain, --dds-profile.
+/// What `couav run` and every service share: --config, --set, --domain, --dds-profile,
+/// --security.
 void add_participant_options(CLI::App& app, ServiceOptions& o);
 /// The options of every service: the participant's and --grpc HOST:PORT.
 void add_service_options(CLI::App& app, ServiceOptions& o);

@@ -27,6 +27,7 @@ struct NodeOptions {
   std::chrono::milliseconds step_deadline{10000};
   std::chrono::milliseconds startup_timeout{30000};  // for the participants to be matched
   std::string participant_profile;  // empty: $COUAV_DDS_PROFILE or couav_participant
+  std::string keystore;             // empty: no DDS Security; else `couav security init`'s folder
   /// The writer/reader profile of the lockstep topics: reliable_keep_all between processes,
   /// in_process_keep_all when every service is in this process (EmbeddedSystem).
   std::string lockstep_profile{transport::profiles::kReliableKeepAll};

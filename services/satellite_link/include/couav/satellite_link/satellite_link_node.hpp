@@ -18,6 +18,7 @@ struct NodeOptions {
   std::uint32_t domain_id = 0;
   std::string grpc_address = "127.0.0.1:0";
   std::string participant_profile;  // empty: $COUAV_DDS_PROFILE or couav_participant
+  std::string keystore;             // empty: no DDS Security; else `couav security init`'s folder
   /// The writer/reader profile of the lockstep topics: reliable_keep_all between processes,
   /// in_process_keep_all when every service is in this process (EmbeddedSystem).
   std::string lockstep_profile{transport::profiles::kReliableKeepAll};

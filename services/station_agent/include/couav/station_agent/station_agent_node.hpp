@@ -19,6 +19,7 @@ struct NodeOptions {
   std::string method = "couav-pro";
   int station = -1;                 // 0..3, or -1 (kCentral) for a centralised method
   std::string participant_profile;  // empty: $COUAV_DDS_PROFILE or couav_participant
+  std::string keystore;             // empty: no DDS Security; else `couav security init`'s folder
   std::string checkpoint_path;      // if set: saved atomically after every training episode
   /// Where the Checkpoint and Restore RPCs' paths are resolved (util::file_inside: relative
   /// names inside it only); empty: those RPCs are refused (FAILED_PRECONDITION).

@@ -39,6 +39,7 @@
 #include "couav/satellite_link/satellite_link.hpp"
 #include "couav/station_agent/station_agent.hpp"
 #include "couav/transport/dds.hpp"
+#include "couav/transport/dds_security.hpp"
 #include "couav/util/rng.hpp"
 
 namespace lockstep_bench {

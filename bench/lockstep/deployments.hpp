@@ -29,6 +29,13 @@ inline double self_cpu_s() {
   return s(usage.ru_utime) + s(usage.ru_stime);
 }
 
+// $COUAV_SECURITY_DIR: DDS Security in every set-up (the services of the processes set-up read
+// it themselves); trivial stations have no identity, so use --stations agents with it.
+inline std::string keystore_from_env() {
+  const char* dir = std::getenv(couav::transport::kSecurityDirEnv);
+  return dir != nullptr ? dir : "";
+}
+
 class Embedded final : public Deployment {
  public:
   Embedded(const couav::config::Config& cfg, const std::string& method, std::uint32_t domain,
@@ -41,6 +48,7 @@ class Embedded final : public Deployment {
                       .station_data_dir = {},
                       .step_deadline = std::chrono::milliseconds(10000),
                       .participant_profile = {},
+                      .keystore = keystore_from_env(),
                       .station_agents = !trivial}) {
     if (trivial) {
       for (int g = 0; g < cfg.world.num_stations; ++g) {

@@ -8,6 +8,7 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <chrono>
 #include <cstdlib>
 #include <iostream>
@@ -72,6 +73,33 @@ msg::Observation observation(int station, int step) {
   o.station(station);
   o.step(step);
   return o;
+}
+
+std::size_t occurrences(const std::string& text, const std::string& part) {
+  std::size_t n = 0;
+  for (std::size_t at = text.find(part); at != std::string::npos; at = text.find(part, at + 1)) ++n;
+  return n;
+}
+
+TEST(DdsSecurity, TheDocumentsProtectAsAskedAndGrantEachIdentityItsTopicsOnly) {
+  const std::string encrypted = tp::governance_xml();
+  EXPECT_NE(encrypted.find("<allow_unauthenticated_participants>false"), std::string::npos);
+  EXPECT_NE(encrypted.find("<data_protection_kind>ENCRYPT"), std::string::npos);
+  EXPECT_NE(encrypted.find("<enable_write_access_control>true"), std::string::npos);
+  for (const auto& grant : tp::couav_grants()) {
+    SCOPED_TRACE(grant.identity);
+    const std::string xml = tp::permissions_xml(grant, "CN=" + grant.identity, "a", "b");
+    EXPECT_EQ(occurrences(xml, "<topic>"), grant.publish.size() + grant.subscribe.size());
+    EXPECT_NE(xml.find("<default>DENY</default>"), std::string::npos);
+    const bool fleet = grant.identity == "fleet_sim";
+    for (int g = 0; g < 4; ++g) {
+      const std::string topic = topics::station_topic(topics::kObservation, g);
+      const bool publishes = std::count(grant.publish.begin(), grant.publish.end(), topic) > 0;
+      const bool reads = std::count(grant.subscribe.begin(), grant.subscribe.end(), topic) > 0;
+      EXPECT_EQ(publishes, fleet) << topic;
+      EXPECT_EQ(reads, grant.identity == "station_agent_" + std::to_string(g)) << topic;
+    }
+  }
 }
 
 TEST(DdsSecurity, ParticipantsOfTheKeystoreMatchOnTheirGrantedTopicsAndExchangeData) {

@@ -55,8 +55,9 @@ void check_name(const std::string& name) {
   const bool ok = !name.empty() && std::all_of(name.begin(), name.end(), [](unsigned char c) {
     return std::isalnum(c) != 0 || c == '_';
   });
-  if (!ok)
+  if (!ok) {
     throw SecurityError("security: an enclave name must be [A-Za-z0-9_]+, not '" + name + "'");
+  }
 }
 
 // The enclave's key and certificate: kept if they still verify against the identity CA,
@@ -68,7 +69,7 @@ std::string enclave_certificate(const EnclaveFiles& files, const EnclaveSpec& en
   wanted.insert(wanted.end(), enclave.ip_addresses.begin(), enclave.ip_addresses.end());
   if (!rotate && fs::exists(files.key) && fs::exists(files.certificate)) {
     const std::string key = util::read_file(files.key);
-    const std::string cert = util::read_file(files.certificate);
+    std::string cert = util::read_file(files.certificate);
     if (certificate_verifies(cert, identity_ca.cert, key) && alternative_names_of(cert) == wanted) {
       report.kept.push_back(files.certificate.string());
       return cert;
@@ -76,11 +77,11 @@ std::string enclave_certificate(const EnclaveFiles& files, const EnclaveSpec& en
   }
   const std::string key =
       (!rotate && fs::exists(files.key)) ? util::read_file(files.key) : generate_private_key();
-  const std::string cert = issue_certificate(identity_ca.cert, identity_ca.key, key,
-                                             {.common_name = enclave.name,
-                                              .dns_names = enclave.dns_names,
-                                              .ip_addresses = enclave.ip_addresses},
-                                             days);
+  std::string cert = issue_certificate(identity_ca.cert, identity_ca.key, key,
+                                       {.common_name = enclave.name,
+                                        .dns_names = enclave.dns_names,
+                                        .ip_addresses = enclave.ip_addresses},
+                                       days);
   write(files.key, key, Visibility::kPrivate);
   write(files.certificate, cert, Visibility::kPublic);
   report.created.push_back(files.certificate.string());

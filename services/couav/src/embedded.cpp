@@ -45,13 +45,13 @@ namespace {
 // Every node started, configured and activated.
 std::unique_ptr<EmbeddedSystem::Impl> start_nodes(const config::Config& cfg,
                                                   const EmbeddedOptions& options) {
-  auto impl_ = std::make_unique<EmbeddedSystem::Impl>();
+  auto impl = std::make_unique<EmbeddedSystem::Impl>();
   const auto& info = methods::method_info(options.method);
   const std::string profile = options.participant_profile.empty() ? embedded_participant_profile()
-                                                                   : options.participant_profile;
+                                                                  : options.participant_profile;
   // Every service of the lockstep is in this process: its topics need no RELIABLE protocol.
   const std::string in_process{transport::profiles::kInProcessKeepAll};
-  impl_->collector = std::make_unique<metrics_collector::MetricsCollectorNode>(
+  impl->collector = std::make_unique<metrics_collector::MetricsCollectorNode>(
       metrics_collector::NodeOptions{.domain_id = options.domain_id,
                                      .grpc_address = "127.0.0.1:0",
                                      .participant_profile = profile,
@@ -59,7 +59,7 @@ std::unique_ptr<EmbeddedSystem::Impl> start_nodes(const config::Config& cfg,
                                      .database_path = options.database_path,
                                      .http_address = options.http_address,
                                      .data_dir = options.collector_data_dir});
-  impl_->link = std::make_unique<satellite_link::SatelliteLinkNode>(
+  impl->link = std::make_unique<satellite_link::SatelliteLinkNode>(
       satellite_link::NodeOptions{.domain_id = options.domain_id,
                                   .grpc_address = "127.0.0.1:0",
                                   .participant_profile = profile,
@@ -74,7 +74,7 @@ std::unique_ptr<EmbeddedSystem::Impl> start_nodes(const config::Config& cfg,
     stations.push_back(-1);
   }
   for (int g : stations) {
-    impl_->agents.push_back(std::make_unique<station_agent::StationAgentNode>(
+    impl->agents.push_back(std::make_unique<station_agent::StationAgentNode>(
         station_agent::NodeOptions{.domain_id = options.domain_id,
                                    .grpc_address = "127.0.0.1:0",
                                    .method = info.name,
@@ -85,7 +85,7 @@ std::unique_ptr<EmbeddedSystem::Impl> start_nodes(const config::Config& cfg,
                                    .data_dir = options.station_data_dir,
                                    .lockstep_profile = in_process}));
   }
-  impl_->fleet = std::make_unique<fleet_sim::FleetSimNode>(
+  impl->fleet = std::make_unique<fleet_sim::FleetSimNode>(
       fleet_sim::NodeOptions{.domain_id = options.domain_id,
                              .grpc_address = "127.0.0.1:0",
                              .step_deadline = options.step_deadline,
@@ -93,22 +93,22 @@ std::unique_ptr<EmbeddedSystem::Impl> start_nodes(const config::Config& cfg,
                              .participant_profile = profile,
                              .keystore = options.keystore,
                              .lockstep_profile = in_process});
-  impl_->metrics_client.emplace(loopback(impl_->collector->grpc_port()));
-  impl_->link_client.emplace(loopback(impl_->link->grpc_port()));
-  impl_->fleet_client.emplace(loopback(impl_->fleet->grpc_port()));
-  for (const auto& a : impl_->agents) impl_->station_clients.emplace_back(loopback(a->grpc_port()));
+  impl->metrics_client.emplace(loopback(impl->collector->grpc_port()));
+  impl->link_client.emplace(loopback(impl->link->grpc_port()));
+  impl->fleet_client.emplace(loopback(impl->fleet->grpc_port()));
+  for (const auto& a : impl->agents) impl->station_clients.emplace_back(loopback(a->grpc_port()));
 
   // The same configuration for every service, through Lifecycle configure + activate.
   const std::string yaml = config::dump_yaml(cfg);
-  std::vector<const ControlClient*> all = {&*impl_->metrics_client, &*impl_->link_client};
-  for (const auto& c : impl_->station_clients) all.push_back(&c);
-  all.push_back(&*impl_->fleet_client);
+  std::vector<const ControlClient*> all = {&*impl->metrics_client, &*impl->link_client};
+  for (const auto& c : impl->station_clients) all.push_back(&c);
+  all.push_back(&*impl->fleet_client);
   for (const ControlClient* c : all) {
     c->wait_until_serving(std::chrono::seconds(10));
     c->change_state(control::TRANSITION_CONFIGURE, yaml);
     c->change_state(control::TRANSITION_ACTIVATE);
   }
-  return impl_;
+  return impl;
 }
 
 // fleet_sim waits for its own endpoints at Start; the peers' side of each match is waited for

@@ -307,9 +307,8 @@ StationAgentNode::Impl::Impl(NodeOptions o)
       actions_writer(participant(), tp::kActions, options.lockstep_profile),
       training_writer(participant(), tp::kTrainingMetrics, pr::kMetrics) {
   if (options.station >= 0) {
-    observation_reader.emplace(
-        participant(), tp::station_topic(tp::kObservation, options.station),
-        options.lockstep_profile);
+    observation_reader.emplace(participant(), tp::station_topic(tp::kObservation, options.station),
+                               options.lockstep_profile);
   } else {
     global_reader.emplace(participant(), tp::kGlobalObservation, options.lockstep_profile);
   }

@@ -23,6 +23,14 @@ export TSAN_OPTIONS="halt_on_error=1:second_deadlock_stack=1:suppressions=${supp
 # default deadline when two experiment units start at once (seen under TSan).
 export COUAV_GRPC_TIMEOUT_MS=60000
 jobs="$(nproc)"
-if [ "${preset}" = tsan ]; then jobs=1; fi  # one at a time: TSan's shadow memory is 5-10x
+excluded=()
+if [ "${preset}" = tsan ]; then
+  jobs=1  # one at a time: TSan's shadow memory is 5-10x
+  # Not under TSan: the DDS Security tests. Fast DDS 2.9.1's security code races on its
+  # receive threads (a std::string of the participant written by two of them) in a frame
+  # with no symbol, so no suppression can name it without hiding every race under a Fast DDS
+  # callback, ours included (docs/CONTRIBUTING.md, "Sanitizers"). They run under ASan.
+  excluded=(-E '^(DdsSecurity|SecuredRun)\.')
+fi
 # The canaries (label canary) pass only when the sanitizer reports their deliberate bug.
-ctest --preset "${preset}" -L 'unit|integration|canary' -j "${jobs}" "$@"
+ctest --preset "${preset}" -L 'unit|integration|canary' -j "${jobs}" "${excluded[@]}" "$@"

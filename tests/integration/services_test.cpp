@@ -288,7 +288,9 @@ TEST(Services, AStationKilledMidRunIsCountedAndTheRunCompletes) {
 // to wait for, fleet_sim raced through the rest of the run with every decision missed.
 TEST(Services, ACentralAgentPausedPastTheDeadlineRejoinsAtTheNextEpisode) {
   const auto cfg = small_config();
-  Deployment d(domain_for(21), "greedy", 0, sets_of(cfg), /*step_deadline_ms=*/1000);
+  // A 3 s deadline and a 4.5 s pause: under TSan a step across processes once took more than
+  // the former 1 s without any pause (a sample recovered by a retransmission).
+  Deployment d(domain_for(21), "greedy", 0, sets_of(cfg), /*step_deadline_ms=*/3000);
   const ControlClient fleet(d.fleet->target());
   const ControlClient metrics(d.metrics->target());
   fleet.start(start_request("pause", "greedy", 0, 4, cfg.seed));
@@ -299,7 +301,7 @@ TEST(Services, ACentralAgentPausedPastTheDeadlineRejoinsAtTheNextEpisode) {
     }
     std::this_thread::sleep_for(std::chrono::milliseconds(10));
   }
-  d.stations[0]->pause_for(std::chrono::milliseconds(1500));
+  d.stations[0]->pause_for(std::chrono::milliseconds(4500));
   const auto status = couav::cli::wait_for_run(fleet, {});
   ASSERT_EQ(status.state(), couav::control::RUN_STATE_DONE);
   EXPECT_GT(status.missed_decisions(), 0U);
@@ -326,6 +328,7 @@ TEST(Services, AStationsFailureFailsTheRunWithItsReason) {
                               .station_data_dir = {},
                               .step_deadline = std::chrono::milliseconds(20000),
                               .participant_profile = {},
+                              .keystore = {},
                               .station_agents = false});
   // This test's one participant plays the four stations: station 1 reports a failure at its
   // first observation; the others stay silent, so the step waits (up to its deadline) and the

@@ -218,7 +218,7 @@ TEST(DdsSecurity, APeerWhoseHandshakeSucceededIsNotPending) {
 // A measurement, run by hand (docs/SECURITY.md, "A handshake that never ends"): how often
 // Fast DDS 2.9.1 leaves a handshake pending when N (default 7) secured participants start at
 // once, over ROUNDS (default 20) rounds, each pending pair given 8 s.
-//   build/release/tests/dds_security_test --gtest_also_run_disabled_tests \
+//   build/release/tests/dds_security_test --gtest_also_run_disabled_tests
 //     --gtest_filter='*HowOftenParticipantsStartingTogetherStall*'
 TEST(DdsSecurity, DISABLED_HowOftenParticipantsStartingTogetherStall) {
   const char* n_text = std::getenv("N");

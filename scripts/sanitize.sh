@@ -24,13 +24,23 @@ export TSAN_OPTIONS="halt_on_error=1:second_deadlock_stack=1:suppressions=${supp
 export COUAV_GRPC_TIMEOUT_MS=60000
 jobs="$(nproc)"
 excluded=()
+secured='^(DdsSecurity|SecuredRun)\.'
 if [ "${preset}" = tsan ]; then
   jobs=1  # one at a time: TSan's shadow memory is 5-10x
   # Not under TSan: the DDS Security tests. Fast DDS 2.9.1's security code races on its
   # receive threads (a std::string of the participant written by two of them) in a frame
   # with no symbol, so no suppression can name it without hiding every race under a Fast DDS
   # callback, ours included (docs/CONTRIBUTING.md, "Sanitizers"). They run under ASan.
-  excluded=(-E '^(DdsSecurity|SecuredRun)\.')
+  excluded=(-E "${secured}")
+else
+  excluded=(-E "${secured}")  # run below, with the slow unwinder
 fi
 # The canaries (label canary) pass only when the sanitizer reports their deliberate bug.
 ctest --preset "${preset}" -L 'unit|integration|canary' -j "${jobs}" "${excluded[@]}" "$@"
+if [ "${preset}" = asan ]; then
+  # The DDS Security tests once more with the slow unwinder: Fast DDS 2.9.1 leaks the peer
+  # certificates it parses in a handshake that fails, and the fast unwinder stops inside
+  # libcrypto (no frame pointers), before the Fast DDS frame that lsan.supp names.
+  ASAN_OPTIONS="${ASAN_OPTIONS}:fast_unwind_on_malloc=0" \
+    ctest --preset asan -L 'unit|integration' -j "${jobs}" -R "${secured}" "$@"
+fi

@@ -36,6 +36,7 @@ couav_add_test(rejected_samples_test LABEL unit SOURCES unit/rejected_samples_te
   couav::transport couav::metrics_collector_core)
 couav_add_test(bounds_test LABEL unit SOURCES unit/bounds_test.cpp DEPS couav::transport couav::world)
 couav_add_test(transport_test LABEL unit SOURCES unit/transport_test.cpp DEPS couav::transport couav::msgs couav::control_proto)
+couav_add_test(grpc_tls_test LABEL unit SOURCES unit/grpc_tls_test.cpp DEPS couav::transport couav::security couav::util)
 couav_add_test(dds_security_test LABEL unit SOURCES unit/dds_security_test.cpp DEPS couav::transport couav::security)
 couav_add_test(satellite_link_test LABEL unit SOURCES unit/satellite_link_test.cpp DEPS couav::satellite_link_core)
 couav_add_test(progress_test LABEL unit SOURCES unit/progress_test.cpp DEPS couav::ctl)

@@ -49,6 +49,7 @@ class Embedded final : public Deployment {
                       .step_deadline = std::chrono::milliseconds(10000),
                       .participant_profile = {},
                       .keystore = keystore_from_env(),
+                      .tls = {},
                       .station_agents = !trivial}) {
     if (trivial) {
       for (int g = 0; g < cfg.world.num_stations; ++g) {

@@ -2,7 +2,7 @@
 # with XML QoS profiles, and gRPC server / client helpers. No torch, no algorithm library.
 include(GNUInstallDirs)
 couav_add_library(transport
-  SOURCES src/checked_type.cpp src/dds.cpp src/dds_security.cpp src/grpc.cpp
+  SOURCES src/checked_type.cpp src/dds.cpp src/dds_security.cpp src/grpc.cpp src/grpc_tls.cpp
   PUBLIC_DEPS couav::msgs couav::security fastrtps gRPC::grpc++
   PRIVATE_DEPS gRPC::grpc++_reflection)
 target_compile_definitions(couav_transport PRIVATE

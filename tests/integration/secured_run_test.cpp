@@ -1,13 +1,20 @@
 // The embedded system with DDS Security, and the embedded default's isolation (docs/SECURITY.md):
 // a secured run gives exactly the rounds of an unsecured one; a participant without the
 // keystore's identity, hammering every topic during a secured run, reaches no service and
-// changes nothing; the default embedded system cannot be reached over the network at all.
+// changes nothing; the default embedded system cannot be reached over the network at all;
+// with mutual TLS on the control APIs, every verb of `couav ctl` works with the ctl identity,
+// and none without it.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <chrono>
+#include <set>
+#include <sstream>
 #include <string>
+#include <utility>
 #include <vector>
 
+#include "couav/cli/ctl.hpp"
 #include "couav/cli/embedded.hpp"
 #include "couav/cli/experiment.hpp"
 #include "couav/security/keystore.hpp"
@@ -115,6 +122,90 @@ TEST(EmbeddedDefault, IsNotReachableOverTheNetwork) {
   ASSERT_TRUE(local_reader.wait_take(got, 2, std::chrono::seconds(30)));
   EXPECT_EQ(remote_reader.matched(), 0);
   EXPECT_FALSE(remote_reader.take().has_value());
+}
+
+// One `couav ctl` call with --tls (the keystore) and `extra`: its exit code and output.
+struct CtlResult {
+  int code = 0;
+  std::string out, err;
+};
+CtlResult ctl(const std::string& target, const std::vector<std::string>& extra,
+              const std::string& tls) {
+  std::vector<std::string> words = {"ctl", "--target", target};
+  if (!tls.empty()) words.insert(words.end(), {"--tls", tls});
+  words.insert(words.end(), extra.begin(), extra.end());
+  const std::vector<std::string_view> args(words.begin(), words.end());
+  std::ostringstream out, err;
+  const int code = couav::cli::ctl_main(args, out, err);
+  return {code, out.str(), err.str()};
+}
+
+TEST(ControlTls, EveryVerbOfCtlWorksWithTheClientIdentityAndNoneWithoutIt) {
+  const auto cfg = couav::test::small_run_config(5);
+  const couav::test::TempDir data;
+  EmbeddedOptions o = options(fresh_domain(), "couav-pro");
+  o.tls = keystore();  // mutual TLS only: DDS Security is the other tests'
+  o.station_data_dir = data.path().string();
+  o.collector_data_dir = data.path().string();
+  EmbeddedSystem system(cfg, o);
+  const std::string fleet = system.fleet().target();
+  const std::string link = system.satellite().target();
+  const std::string station = system.stations()[0].target();
+  const std::string metrics = system.metrics().target();
+  struct Call {
+    const std::string& target;
+    std::vector<std::string> args;  // the verb first
+    std::string expect;             // in the output
+  };
+  const std::vector<Call> calls = {
+      {fleet, {"health"}, "SERVING"},
+      {fleet, {"state"}, "STATE_ACTIVE"},
+      {link, {"impairments"}, "geo"},
+      {link, {"impair", "--field", "uplink_latency_s=0.5"}, ""},
+      {link, {"reset-impairments"}, ""},
+      {link, {"link-stats"}, ""},
+      {fleet,
+       {"start", "--method", "couav-pro", "--episodes", "1", "--eval-episodes", "1", "--run-id",
+        "tls", "--seed", "5"},
+       "tls"},
+      {fleet, {"wait", "--quiet"}, "RUN_STATE_DONE"},
+      {fleet, {"status"}, "RUN_STATE_DONE"},
+      {fleet, {"stop", "--run-id", "tls"}, "tls"},
+      {station, {"station-status"}, ""},
+      {station, {"mode", "eval"}, "PHASE_EVAL"},
+      {station, {"mode", "train"}, "couav-pro"},  // PHASE_TRAIN is proto3's default: not printed
+      {station, {"checkpoint", "model.pt"}, "model.pt"},
+      {station, {"restore", "model.pt"}, ""},
+      {metrics, {"runs"}, "tls"},
+      {metrics, {"count", "--run-id", "tls"}, ""},
+      {metrics, {"query", "--run-id", "tls"}, "tls"},
+      {metrics, {"export", "tls.csv", "--run-id", "tls"}, "tls.csv"},
+      {link, {"deactivate"}, "STATE_INACTIVE"},
+      {link, {"activate"}, "STATE_ACTIVE"},
+      {link, {"deactivate"}, "STATE_INACTIVE"},
+      {link, {"cleanup"}, "STATE_UNCONFIGURED"},
+      {link, {"configure"}, "STATE_ACTIVE"},
+      {link, {"shutdown"}, "STATE_FINALIZED"},
+  };
+  std::set<std::string> verbs;
+  for (const auto& call : calls) {
+    // Refused first (the service is still in the state the next call expects): in plaintext,
+    // and with an identity of the same CA that is not the operator's.
+    const CtlResult plaintext = ctl(call.target, call.args, "");
+    EXPECT_EQ(plaintext.code, 1) << call.args[0] << ": " << plaintext.out;
+    std::vector<std::string> as_station = {"--identity", "station_agent_1"};
+    as_station.insert(as_station.end(), call.args.begin(), call.args.end());
+    const CtlResult denied = ctl(call.target, as_station, keystore());
+    EXPECT_EQ(denied.code, 1) << call.args[0] << ": " << denied.out;
+    EXPECT_NE(denied.err.find("'station_agent_1' may not call"), std::string::npos)
+        << call.args[0] << ": " << denied.err;
+
+    const CtlResult r = ctl(call.target, call.args, keystore());
+    EXPECT_EQ(r.code, 0) << call.args[0] << ": " << r.err;
+    EXPECT_NE(r.out.find(call.expect), std::string::npos) << call.args[0] << ": " << r.out;
+    verbs.insert(call.args[0]);
+  }
+  EXPECT_EQ(verbs.size(), 23U) << "every verb of couav ctl";
 }
 
 }  // namespace

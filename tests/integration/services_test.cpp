@@ -329,6 +329,7 @@ TEST(Services, AStationsFailureFailsTheRunWithItsReason) {
                               .step_deadline = std::chrono::milliseconds(20000),
                               .participant_profile = {},
                               .keystore = {},
+                              .tls = {},
                               .station_agents = false});
   // This test's one participant plays the four stations: station 1 reports a failure at its
   // first observation; the others stay silent, so the step waits (up to its deadline) and the

@@ -25,7 +25,7 @@ using couav::service::ManagedNode;
 class CountingNode final : public ManagedNode {
  public:
   explicit CountingNode(std::uint32_t domain)
-      : ManagedNode("counting_node", "test", {domain, "127.0.0.1:0", "", ""}) {
+      : ManagedNode("counting_node", "test", {domain, "127.0.0.1:0", "", "", "", false}) {
     start_serving({});
   }
   ~CountingNode() override { stop(); }

@@ -5,6 +5,8 @@
 #include <thread>
 #include <utility>
 
+#include "couav/transport/dds_security.hpp"
+
 namespace couav::service {
 
 ManagedNode::ManagedNode(std::string name, std::string role, const NodeEndpoints& endpoints)
@@ -20,7 +22,12 @@ ManagedNode::ManagedNode(std::string name, std::string role, const NodeEndpoints
                    endpoints.participant_profile.empty() ? transport::default_participant_profile()
                                                          : endpoints.participant_profile,
                    transport::default_profiles_file(), name_, endpoints.keystore),
-      grpc_address_(endpoints.grpc_address) {}
+      grpc_address_(endpoints.grpc_address),
+      grpc_security_{
+          .keystore = endpoints.tls,
+          .identity = transport::identity_of(name_),
+          .allowed_clients = {transport::kControlClientIdentity, transport::identity_of(name_)},
+          .insecure = endpoints.insecure} {}
 
 ManagedNode::~ManagedNode() {
   if (!stopped_ && port_ != 0) {
@@ -38,7 +45,7 @@ void ManagedNode::start_serving(std::initializer_list<grpc::Service*> services) 
   std::vector<grpc::Service*> all(services);
   all.push_back(lifecycle_service_.get());
   const std::lock_guard lock(server_mutex_);
-  server_.emplace(transport::start_server(grpc_address_, all));
+  server_.emplace(transport::start_server(grpc_address_, all, grpc_security_));
   port_ = server_->port();
 }
 

@@ -210,12 +210,14 @@ void GrpcServer::wait() {
   if (server_) server_->Wait();
 }
 
-GrpcServer start_server(std::string_view address, std::span<grpc::Service* const> services) {
+GrpcServer start_server(std::string_view address, std::span<grpc::Service* const> services,
+                        const GrpcSecurity& security) {
   // Both are process-wide switches read when a ServerBuilder is made.
   grpc::EnableDefaultHealthCheckService(true);
   grpc::reflection::InitProtoReflectionServerBuilderPlugin();
 
   auto [host, bind] = bind_address(address);
+  const auto credentials = server_credentials(security, host);
   grpc::ServerBuilder builder;
   int port = 0;
   // Without SO_REUSEPORT a second server on a taken port fails instead of sharing it.
@@ -225,7 +227,7 @@ GrpcServer start_server(std::string_view address, std::span<grpc::Service* const
   // beyond gRPC's 8 KiB default. Replies may be larger (a Query of many rows).
   builder.SetMaxReceiveMessageSize(kMaxRequestBytes);
   builder.AddChannelArgument(GRPC_ARG_MAX_METADATA_SIZE, 8 * 1024);
-  builder.AddListeningPort(bind, grpc::InsecureServerCredentials(), &port);
+  builder.AddListeningPort(bind, credentials, &port);
   for (grpc::Service* service : services) builder.RegisterService(service);
   std::unique_ptr<grpc::Server> server = builder.BuildAndStart();
   if (!server || port == 0) {
@@ -248,8 +250,9 @@ std::chrono::system_clock::time_point default_deadline() {
   return std::chrono::system_clock::now() + default_timeout();
 }
 
-std::shared_ptr<grpc::Channel> make_channel(const std::string& target) {
-  return grpc::CreateChannel(target, grpc::InsecureChannelCredentials());
+std::shared_ptr<grpc::Channel> make_channel(const std::string& target,
+                                            const GrpcSecurity& security) {
+  return grpc::CreateChannel(target, channel_credentials(security));
 }
 
 grpc::Status health_check(const std::shared_ptr<grpc::Channel>& channel, const std::string& service,

@@ -49,8 +49,8 @@ control::StartRequest start_request(const std::string& run_id, const std::string
   return r;
 }
 
-ControlClient::ControlClient(std::string target)
-    : target_(std::move(target)), channel_(transport::make_channel(target_)) {}
+ControlClient::ControlClient(std::string target, const transport::GrpcSecurity& security)
+    : target_(std::move(target)), channel_(transport::make_channel(target_, security)) {}
 
 void ControlClient::wait_until_serving(std::chrono::milliseconds timeout) const {
   const auto deadline = std::chrono::system_clock::now() + timeout;
@@ -58,13 +58,17 @@ void ControlClient::wait_until_serving(std::chrono::milliseconds timeout) const 
   for (;;) {
     const auto call_deadline =
         std::min(deadline, std::chrono::system_clock::now() + std::chrono::seconds(1));
-    if (transport::health_check(channel_, "", status, call_deadline).ok() &&
-        status == transport::ServingStatus::kServing) {
-      return;
+    const grpc::Status rpc = transport::health_check(channel_, "", status, call_deadline);
+    if (rpc.ok() && status == transport::ServingStatus::kServing) return;
+    // A server that answers with a refusal will not change its mind by being asked again.
+    if (rpc.error_code() == grpc::StatusCode::PERMISSION_DENIED ||
+        rpc.error_code() == grpc::StatusCode::UNAUTHENTICATED) {
+      throw ControlError("Health.Check on " + target_ + ": " + rpc.error_message() +
+                         " (gRPC code " + std::to_string(rpc.error_code()) + ")");
     }
     if (std::chrono::system_clock::now() >= deadline) {
       throw ControlError(target_ + " is not serving after " + std::to_string(timeout.count()) +
-                         " ms");
+                         " ms" + (rpc.ok() ? "" : " (last: " + rpc.error_message() + ")"));
     }
     // A refused connection returns at once: wait for the channel to change state instead.
     channel_->WaitForStateChange(channel_->GetState(true), call_deadline);

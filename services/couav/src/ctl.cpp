@@ -161,7 +161,7 @@ constexpr std::array<std::pair<std::string_view, Verb>, 23> kVerbs = {{
 int ctl_verb(const ServiceOptions& o, std::ostream& out, std::ostream& err) {
   for (const auto& [name, verb] : kVerbs) {
     if (name != o.verb) continue;
-    const ControlClient client(o.target);
+    const ControlClient client(o.target, client_security(o));
     verb(VerbCall{o, client, out, err});
     return 0;
   }
@@ -175,6 +175,10 @@ void add_ctl_options(CLI::App& app, ServiceOptions& o) {
   app.add_option("verb", o.verb, "the call (see the verbs below)")->required();
   app.add_option("argument", o.verb_argument,
                  "FILE of checkpoint, restore, export; train|eval of mode");
+  add_tls_option(
+      app, o, "the client presents the --identity\nenclave's certificate and checks the server's");
+  app.add_option("--identity", o.identity, "with --tls: the enclave to present (default ctl)")
+      ->type_name("NAME");
   add_config_options(app, o.config_file, o.overrides);
   add_method_option(app, o, "start: the method (required); query: its rows only");
   add_episode_options(app, o, "start: training episodes (default 0; ignored for planners)",

@@ -56,6 +56,7 @@ std::unique_ptr<EmbeddedSystem::Impl> start_nodes(const config::Config& cfg,
                                      .grpc_address = "127.0.0.1:0",
                                      .participant_profile = profile,
                                      .keystore = options.keystore,
+                                     .tls = options.tls,
                                      .database_path = options.database_path,
                                      .http_address = options.http_address,
                                      .data_dir = options.collector_data_dir});
@@ -64,6 +65,7 @@ std::unique_ptr<EmbeddedSystem::Impl> start_nodes(const config::Config& cfg,
                                   .grpc_address = "127.0.0.1:0",
                                   .participant_profile = profile,
                                   .keystore = options.keystore,
+                                  .tls = options.tls,
                                   .lockstep_profile = in_process});
   std::vector<int> stations;
   if (!options.station_agents) {
@@ -81,6 +83,7 @@ std::unique_ptr<EmbeddedSystem::Impl> start_nodes(const config::Config& cfg,
                                    .station = g,
                                    .participant_profile = profile,
                                    .keystore = options.keystore,
+                                   .tls = options.tls,
                                    .checkpoint_path = {},
                                    .data_dir = options.station_data_dir,
                                    .lockstep_profile = in_process}));
@@ -92,11 +95,17 @@ std::unique_ptr<EmbeddedSystem::Impl> start_nodes(const config::Config& cfg,
                              .startup_timeout = std::chrono::milliseconds(30000),
                              .participant_profile = profile,
                              .keystore = options.keystore,
+                             .tls = options.tls,
                              .lockstep_profile = in_process});
-  impl->metrics_client.emplace(loopback(impl->collector->grpc_port()));
-  impl->link_client.emplace(loopback(impl->link->grpc_port()));
-  impl->fleet_client.emplace(loopback(impl->fleet->grpc_port()));
-  for (const auto& a : impl->agents) impl->station_clients.emplace_back(loopback(a->grpc_port()));
+  // The driver is the operator's client: the "ctl" identity when the servers speak TLS.
+  const transport::GrpcSecurity driver =
+      transport::client_tls(options.tls, transport::kControlClientIdentity);
+  impl->metrics_client.emplace(loopback(impl->collector->grpc_port()), driver);
+  impl->link_client.emplace(loopback(impl->link->grpc_port()), driver);
+  impl->fleet_client.emplace(loopback(impl->fleet->grpc_port()), driver);
+  for (const auto& a : impl->agents) {
+    impl->station_clients.emplace_back(loopback(a->grpc_port()), driver);
+  }
 
   // The same configuration for every service, through Lifecycle configure + activate.
   const std::string yaml = config::dump_yaml(cfg);
@@ -117,7 +126,7 @@ std::unique_ptr<EmbeddedSystem::Impl> start_nodes(const config::Config& cfg,
 std::string unmatched_nodes(const EmbeddedSystem::Impl& impl, std::chrono::milliseconds timeout) {
   std::string unmatched = impl.link->wait_for_peers(timeout) ? "" : " satellite_link";
   for (const auto& a : impl.agents) {
-    if (!a->wait_for_peers(timeout)) unmatched += " " + a->participant_name();
+    if (!a->wait_for_peers(timeout)) unmatched.append(" ").append(a->participant_name());
   }
   return unmatched;
 }

@@ -26,12 +26,30 @@ void add_participant_options(CLI::App& app, ServiceOptions& o) {
       ->type_name("DIR");
 }
 
+void add_tls_option(CLI::App& app, ServiceOptions& o, const std::string& what) {
+  app.add_option("--tls", o.tls,
+                 "mutual TLS with this keystore (`couav security init DIR`): " + what +
+                     "\n(default $COUAV_TLS_DIR; none: plaintext)")
+      ->envname(transport::kTlsDirEnv)
+      ->type_name("DIR");
+}
+
 void add_service_options(CLI::App& app, ServiceOptions& o) {
   add_participant_options(app, o);
   app.add_option("--grpc", o.grpc,
                  "gRPC address of the service (default 127.0.0.1:0 = any port;\n"
                  "the bound address is printed)")
       ->type_name("HOST:PORT");
+  add_tls_option(app, o,
+                 "the control API presents the service's\n"
+                 "enclave and lets in only clients with the ctl identity (and itself)");
+  app.add_flag("--insecure", o.insecure,
+               "serve the control API in plaintext on a non-loopback --grpc address\n"
+               "(refused without it: anyone who reaches the port controls the service)");
+}
+
+transport::GrpcSecurity client_security(const ServiceOptions& o) {
+  return transport::client_tls(o.tls, o.identity);
 }
 
 void add_method_option(CLI::App& app, ServiceOptions& o, const std::string& description) {

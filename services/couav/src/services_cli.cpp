@@ -30,6 +30,7 @@
 #include "couav/service/lifecycle.hpp"
 #include "couav/station_agent/station_agent_node.hpp"
 #include "couav/transport/dds.hpp"
+#include "couav/transport/dds_security.hpp"
 #include "couav/util/table.hpp"
 
 namespace couav::cli {
@@ -63,7 +64,8 @@ int serve(Node& node, const ServiceOptions& o, const std::string& name, std::ost
   std::string host = o.grpc.substr(0, o.grpc.rfind(':'));
   if (host.empty() || host == "0.0.0.0" || host == "[::]" || host == o.grpc) host = "127.0.0.1";
   const std::string target = host + ":" + std::to_string(node.grpc_port());
-  ControlClient self(target);
+  // The service configures itself as its own client: with TLS, with its own identity.
+  ControlClient self(target, transport::client_tls(o.tls, transport::identity_of(name)));
   self.change_state(control::TRANSITION_CONFIGURE, config::dump_yaml(load(o)));
   self.change_state(control::TRANSITION_ACTIVATE);
   out << name << ": gRPC on port " << node.grpc_port() << ", DDS domain " << domain_of(o)
@@ -81,7 +83,9 @@ int fleet_sim_command(const ServiceOptions& o, std::ostream& out, std::ostream& 
                                 .step_deadline = std::chrono::milliseconds(o.step_deadline_ms),
                                 .startup_timeout = std::chrono::milliseconds(o.startup_timeout_ms),
                                 .participant_profile = o.dds_profile,
-                                .keystore = o.security});
+                                .keystore = o.security,
+                                .tls = o.tls,
+                                .insecure = o.insecure});
   return serve(node, o, "fleet_sim", out);
 }
 
@@ -97,6 +101,8 @@ int station_agent_command(const ServiceOptions& o, std::ostream& out, std::ostre
        .station = o.central ? -1 : o.station,
        .participant_profile = o.dds_profile,
        .keystore = o.security,
+       .tls = o.tls,
+       .insecure = o.insecure,
        .checkpoint_path = o.checkpoint,
        .data_dir = o.data_dir});
   return serve(node, o, node.participant_name(), out);
@@ -106,7 +112,9 @@ int satellite_link_command(const ServiceOptions& o, std::ostream& out, std::ostr
   satellite_link::SatelliteLinkNode node({.domain_id = domain_of(o),
                                           .grpc_address = o.grpc,
                                           .participant_profile = o.dds_profile,
-                                          .keystore = o.security});
+                                          .keystore = o.security,
+                                          .tls = o.tls,
+                                          .insecure = o.insecure});
   return serve(node, o, "satellite_link", out);
 }
 
@@ -116,6 +124,8 @@ int metrics_collector_command(const ServiceOptions& o, std::ostream& out, std::o
        .grpc_address = o.grpc,
        .participant_profile = o.dds_profile,
        .keystore = o.security,
+       .tls = o.tls,
+       .insecure = o.insecure,
        .database_path = o.db.empty() ? "couav-metrics.sqlite" : o.db,
        .http_address = o.http,
        .data_dir = o.data_dir});
@@ -139,6 +149,7 @@ int run_command(const ServiceOptions& o, std::ostream& out, std::ostream& err) {
   e.step_deadline = std::chrono::milliseconds(o.step_deadline_ms);
   e.participant_profile = o.dds_profile;
   e.keystore = o.security;
+  e.tls = o.tls;
   EmbeddedSystem system(cfg, e);
   const control::StartRequest request =
       start_request(o.run_id.empty() ? info.name + "-" + std::to_string(cfg.seed) : o.run_id,
@@ -236,6 +247,7 @@ Command add_run_command(CLI::App& couav) {
                       run_command);
   CLI::App& app = *command.app;
   add_participant_options(app, *o);
+  add_tls_option(app, *o, "every service's control API on loopback,\ndriven with the ctl identity");
   add_method_option(app, *o, "couav-pro (default), masac, sac, dqn, ga, rnd, greedy, alns");
   add_episode_options(app, *o, "training episodes (default 20; planners: none)",
                       "evaluation episodes on unseen scenarios (default 5)");

@@ -526,8 +526,9 @@ class FleetSimNode::Impl::RunControlService final : public control::RunControl::
 };
 
 FleetSimNode::Impl::Impl(NodeOptions o)
-    : ManagedNode("fleet_sim", "fleet_sim",
-                  {o.domain_id, o.grpc_address, o.participant_profile, o.keystore}),
+    : ManagedNode(
+          "fleet_sim", "fleet_sim",
+          {o.domain_id, o.grpc_address, o.participant_profile, o.keystore, o.tls, o.insecure}),
       options(std::move(o)),
       clock_writer(participant(), tp::kClock, options.lockstep_profile),
       global_writer(participant(), tp::kGlobalObservation, options.lockstep_profile),

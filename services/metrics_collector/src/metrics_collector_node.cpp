@@ -515,8 +515,9 @@ class MetricsCollectorNode::Impl::QueryService final : public control::MetricsQu
 };
 
 MetricsCollectorNode::Impl::Impl(NodeOptions o)
-    : ManagedNode("metrics_collector", "metrics_collector",
-                  {o.domain_id, o.grpc_address, o.participant_profile, o.keystore}),
+    : ManagedNode(
+          "metrics_collector", "metrics_collector",
+          {o.domain_id, o.grpc_address, o.participant_profile, o.keystore, o.tls, o.insecure}),
       options(with_data_dir(std::move(o))),
       store(StoreOptions{.path = options.database_path,
                          .busy_timeout_ms = options.database_busy_timeout_ms}),

@@ -325,8 +325,9 @@ class SatelliteLinkNode::Impl::ControlService final : public control::SatelliteC
 };
 
 SatelliteLinkNode::Impl::Impl(NodeOptions o)
-    : ManagedNode("satellite_link", "satellite_link",
-                  {o.domain_id, o.grpc_address, o.participant_profile, o.keystore}),
+    : ManagedNode(
+          "satellite_link", "satellite_link",
+          {o.domain_id, o.grpc_address, o.participant_profile, o.keystore, o.tls, o.insecure}),
       options(std::move(o)),
       request_reader(participant(), tp::kLinkRequest, options.lockstep_profile),
       response_writer(participant(), tp::kLinkResponse, options.lockstep_profile),

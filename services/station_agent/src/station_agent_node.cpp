@@ -301,8 +301,9 @@ class StationAgentNode::Impl::ControlService final : public control::StationCont
 };
 
 StationAgentNode::Impl::Impl(NodeOptions o)
-    : ManagedNode(participant_name_of(o), "station_agent",
-                  {o.domain_id, o.grpc_address, o.participant_profile, o.keystore}),
+    : ManagedNode(
+          participant_name_of(o), "station_agent",
+          {o.domain_id, o.grpc_address, o.participant_profile, o.keystore, o.tls, o.insecure}),
       options(std::move(o)),
       actions_writer(participant(), tp::kActions, options.lockstep_profile),
       training_writer(participant(), tp::kTrainingMetrics, pr::kMetrics) {

@@ -35,6 +35,11 @@ struct NodeEndpoints {
   /// A keystore folder (`couav security init`): DDS Security with the enclave of the node's
   /// participant name (docs/SECURITY.md). Empty: off.
   std::string keystore;
+  /// A keystore folder: the gRPC server speaks mutual TLS with the same enclave and lets in only
+  /// the operator's client identity ("ctl") and the node itself. Empty: plaintext, which a
+  /// non-loopback grpc_address refuses unless `insecure` (docs/SECURITY.md, "Control APIs").
+  std::string tls;
+  bool insecure = false;
 };
 
 class ManagedNode {
@@ -98,6 +103,7 @@ class ManagedNode {
   transport::Participant participant_;
   std::unique_ptr<LifecycleService> lifecycle_service_;
   std::string grpc_address_;
+  transport::GrpcSecurity grpc_security_;
   mutable std::mutex server_mutex_;  // server_ and worker_failure_: a worker's thread reports
   std::optional<transport::GrpcServer> server_;
   std::string worker_failure_;

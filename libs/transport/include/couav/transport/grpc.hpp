@@ -1,6 +1,7 @@
 // The gRPC side of couav::transport: start a server with grpc.health.v1 and server reflection
-// on, bound to loopback unless told otherwise; a default deadline for every client call; and
-// two generic probes (health check, reflection service list) that need no generated stubs.
+// on, bound to loopback unless told otherwise, plaintext or mutual TLS (grpc_tls.hpp); a default
+// deadline for every client call; and two generic probes (health check, reflection service
+// list) that need no generated stubs.
 #pragma once
 
 #include <grpcpp/grpcpp.h>
@@ -15,6 +16,7 @@
 #include <vector>
 
 #include "couav/transport/error.hpp"
+#include "couav/transport/grpc_tls.hpp"
 
 namespace couav::transport {
 
@@ -57,10 +59,12 @@ class GrpcServer {
 /// The largest request a server accepts (bytes).
 inline constexpr int kMaxRequestBytes = 1 << 20;
 
-/// Starts an insecure server on `address` ("host:port"; no host = 127.0.0.1; port 0 = pick)
-/// serving `services` plus grpc.health.v1.Health (SERVING) and
-/// grpc.reflection.v1alpha.ServerReflection. Throws TransportError if it cannot bind.
-GrpcServer start_server(std::string_view address, std::span<grpc::Service* const> services);
+/// Starts a server on `address` ("host:port"; no host = 127.0.0.1; port 0 = pick) serving
+/// `services` plus grpc.health.v1.Health (SERVING) and grpc.reflection.v1alpha.ServerReflection,
+/// with `security`'s credentials (server_credentials: plaintext off loopback is refused unless
+/// insecure). Throws TransportError if it cannot bind, security::SecurityError for a bad enclave.
+GrpcServer start_server(std::string_view address, std::span<grpc::Service* const> services,
+                        const GrpcSecurity& security = {});
 
 template <class... Services>
 requires(std::derived_from<Services, grpc::Service>&&...) GrpcServer
@@ -73,8 +77,9 @@ requires(std::derived_from<Services, grpc::Service>&&...) GrpcServer
 [[nodiscard]] std::chrono::milliseconds default_timeout();
 /// now + default_timeout(), for grpc::ClientContext::set_deadline on every call.
 [[nodiscard]] std::chrono::system_clock::time_point default_deadline();
-/// An insecure channel to `target` ("host:port").
-[[nodiscard]] std::shared_ptr<grpc::Channel> make_channel(const std::string& target);
+/// A channel to `target` ("host:port"), plaintext or TLS (channel_credentials).
+[[nodiscard]] std::shared_ptr<grpc::Channel> make_channel(const std::string& target,
+                                                          const GrpcSecurity& security = {});
 
 /// grpc.health.v1.HealthCheckResponse.ServingStatus.
 enum class ServingStatus { kUnknown = 0, kServing = 1, kNotServing = 2, kServiceUnknown = 3 };

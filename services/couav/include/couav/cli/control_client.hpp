@@ -11,6 +11,7 @@
 #include <vector>
 
 #include "couav/control/control.grpc.pb.h"
+#include "couav/transport/grpc_tls.hpp"
 
 namespace couav::cli {
 
@@ -24,11 +25,12 @@ class ControlError : public std::runtime_error {
 control::StartRequest start_request(const std::string& run_id, const std::string& method,
                                     int episodes, int eval_episodes, std::uint64_t seed);
 
-/// One service's control endpoint ("host:port"). Every call throws ControlError naming the
-/// RPC, the target and the server's status message when it does not succeed.
+/// One service's control endpoint ("host:port"), reached in plaintext or with mutual TLS as
+/// `security` says (transport/grpc_tls.hpp). Every call throws ControlError naming the RPC,
+/// the target and the server's status message when it does not succeed.
 class ControlClient {
  public:
-  explicit ControlClient(std::string target);
+  explicit ControlClient(std::string target, const transport::GrpcSecurity& security = {});
 
   [[nodiscard]] const std::string& target() const { return target_; }
   /// Waits until the server answers grpc.health.v1 with SERVING; throws on timeout.

@@ -25,6 +25,7 @@ struct EmbeddedOptions {
   std::chrono::milliseconds step_deadline{10000};
   std::string participant_profile;  // empty: $COUAV_DDS_PROFILE or couav_participant_local
   std::string keystore;  // empty: no DDS Security; else each node uses its own enclave of it
+  std::string tls;       // empty: plaintext gRPC on loopback; else mutual TLS with this keystore
   /// false: no station agent nodes; the caller runs its own participants on the Observation
   /// and Actions topics (the lockstep benchmark's trivial stations).
   bool station_agents = true;

@@ -9,6 +9,7 @@
 
 #include "couav/cli/command_line.hpp"
 #include "couav/config/config.hpp"
+#include "couav/transport/grpc_tls.hpp"
 
 namespace couav::cli {
 
@@ -17,7 +18,10 @@ struct ServiceOptions {
   std::vector<std::string> overrides;
   std::optional<std::uint32_t> domain;
   std::string dds_profile;
-  std::string security;  // a keystore folder (`couav security init`): DDS Security on
+  std::string security;          // a keystore folder (`couav security init`): DDS Security on
+  std::string tls;               // a keystore folder: mutual TLS on the control API (and for ctl)
+  bool insecure = false;         // a service: plaintext gRPC on a non-loopback address allowed
+  std::string identity = "ctl";  // ctl: the client identity (enclave) it presents with --tls
   std::string grpc = "127.0.0.1:0";
   std::string method;  // run: couav-pro when not given
   int episodes = -1;
@@ -49,8 +53,12 @@ struct ServiceOptions {
 /// What `couav run` and every service share: --config, --set, --domain, --dds-profile,
 /// --security.
 void add_participant_options(CLI::App& app, ServiceOptions& o);
-/// The options of every service: the participant's and --grpc HOST:PORT.
+/// --tls DIR ($COUAV_TLS_DIR): mutual TLS on the control APIs, `what` saying for whom.
+void add_tls_option(CLI::App& app, ServiceOptions& o, const std::string& what);
+/// The options of every service: the participant's, --grpc HOST:PORT, --tls and --insecure.
 void add_service_options(CLI::App& app, ServiceOptions& o);
+/// The client side of --tls: ctl's identity (o.identity) with o.tls's keystore, or plaintext.
+[[nodiscard]] transport::GrpcSecurity client_security(const ServiceOptions& o);
 /// --method NAME, with what it means to the command.
 void add_method_option(CLI::App& app, ServiceOptions& o, const std::string& description);
 /// --episodes N and --eval-episodes N (0..10^7), with their meaning to the command.

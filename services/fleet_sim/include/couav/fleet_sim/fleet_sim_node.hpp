@@ -28,6 +28,8 @@ struct NodeOptions {
   std::chrono::milliseconds startup_timeout{30000};  // for the participants to be matched
   std::string participant_profile;  // empty: $COUAV_DDS_PROFILE or couav_participant
   std::string keystore;             // empty: no DDS Security; else `couav security init`'s folder
+  std::string tls;        // empty: plaintext gRPC; else mutual TLS with that keystore's enclave
+  bool insecure = false;  // plaintext gRPC allowed on a non-loopback address
   /// The writer/reader profile of the lockstep topics: reliable_keep_all between processes,
   /// in_process_keep_all when every service is in this process (EmbeddedSystem).
   std::string lockstep_profile{transport::profiles::kReliableKeepAll};

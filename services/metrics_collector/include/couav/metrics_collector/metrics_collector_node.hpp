@@ -16,6 +16,8 @@ struct NodeOptions {
   std::string grpc_address = "127.0.0.1:0";
   std::string participant_profile;  // empty: $COUAV_DDS_PROFILE or couav_participant
   std::string keystore;             // empty: no DDS Security; else `couav security init`'s folder
+  std::string tls;        // empty: plaintext gRPC; else mutual TLS with that keystore's enclave
+  bool insecure = false;  // plaintext gRPC allowed on a non-loopback address
   std::string database_path = ":memory:";
   /// How long one insert waits for another connection's lock before the batch is retried
   /// with back-off (StoreOptions::busy_timeout_ms).

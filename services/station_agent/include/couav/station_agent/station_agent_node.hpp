@@ -20,7 +20,9 @@ struct NodeOptions {
   int station = -1;                 // 0..3, or -1 (kCentral) for a centralised method
   std::string participant_profile;  // empty: $COUAV_DDS_PROFILE or couav_participant
   std::string keystore;             // empty: no DDS Security; else `couav security init`'s folder
-  std::string checkpoint_path;      // if set: saved atomically after every training episode
+  std::string tls;        // empty: plaintext gRPC; else mutual TLS with that keystore's enclave
+  bool insecure = false;  // plaintext gRPC allowed on a non-loopback address
+  std::string checkpoint_path;  // if set: saved atomically after every training episode
   /// Where the Checkpoint and Restore RPCs' paths are resolved (util::file_inside: relative
   /// names inside it only); empty: those RPCs are refused (FAILED_PRECONDITION).
   std::string data_dir;

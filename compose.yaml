@@ -27,6 +27,16 @@
 #   monitoring   prometheus (Debian's, deploy/prometheus/Dockerfile, built by `up --build` or
 #                `build prometheus`), scraping metrics_collector:9464/metrics with
 #                deploy/prometheus.yml; its UI on COUAV_PROMETHEUS_PORT (9090)
+#   COUAV_KEYSTORE       the keystore on the host (./keystore): deploy/compose.sh makes it with
+#                        `couav security init` before the first `up`; each container gets only
+#                        its own enclave, read-only, at /keys/enclaves/<identity>
+#
+# Security (docs/SECURITY.md): on. Every participant uses DDS Security with its own identity
+# (authenticated, access-controlled, encrypted topics) and every control API mutual TLS (only
+# the runner's and the host's `ctl` identity, and the service itself, may call it).
+# COUAV_DDS_SECURITY_DIR= (empty) turns DDS Security off (deploy/compose.discovery.yaml does:
+# Fast DDS 2.9 cannot combine its Discovery Server with DDS Security); gRPC keeps mutual TLS.
+#
 # Multi-host / no multicast: add deploy/compose.discovery.yaml (Fast DDS Discovery Server).
 # Real packet delay between containers: deploy/netem.sh (a short-lived helper container in
 # the target's network namespace holds NET_ADMIN for the one `tc` call; no service does).
@@ -67,11 +77,13 @@ x-couav: &couav
     # Deadline of the gRPC client calls, the services' own configure call included: building
     # a learner while six other containers start on two cores takes longer than the 5 s default.
     COUAV_GRPC_TIMEOUT_MS: ${COUAV_GRPC_TIMEOUT_MS:-60000}
-  volumes:
-    - ${COUAV_CONFIG:-./config/default.yaml}:/etc/couav/config.yaml:ro
+    # The keystore inside every container (only the container's own enclave is mounted there).
+    COUAV_SECURITY_DIR: ${COUAV_DDS_SECURITY_DIR-/keys}
+    COUAV_TLS_DIR: /keys
   # grpc.health.v1 Check SERVING and Lifecycle.GetState ACTIVE (the service configures and
-  # activates itself just after its server answers): deploy/healthcheck.sh, the two calls of
-  # `couav ctl health` / `couav ctl state` without starting the couav binary each time.
+  # activates itself just after its server answers): deploy/healthcheck.sh, `couavctl health`
+  # and `couavctl state` over mutual TLS with the container's own identity (couavctl: the
+  # client without libtorch; 0.11 CPU seconds a probe, docs/DEPLOYMENT.md).
   healthcheck:
     test: ["CMD", "couav-healthcheck", "50051"]
     interval: 2s
@@ -94,6 +106,9 @@ services:
     <<: *couav
     command: [fleet_sim, --grpc, "0.0.0.0:50051", --config, /etc/couav/config.yaml,
               --set, "seed=${COUAV_SEED:-1}"]
+    volumes:
+      - ${COUAV_CONFIG:-./config/default.yaml}:/etc/couav/config.yaml:ro
+      - ${COUAV_KEYSTORE:-./keystore}/enclaves/fleet_sim:/keys/enclaves/fleet_sim:ro
     ports:
       - "${COUAV_PUBLISH:-127.0.0.1}:${COUAV_FLEET_PORT-50051}:50051"
 
@@ -101,6 +116,9 @@ services:
     <<: *couav
     command: [satellite_link, --grpc, "0.0.0.0:50051", --config, /etc/couav/config.yaml,
               --set, "seed=${COUAV_SEED:-1}"]
+    volumes:
+      - ${COUAV_CONFIG:-./config/default.yaml}:/etc/couav/config.yaml:ro
+      - ${COUAV_KEYSTORE:-./keystore}/enclaves/satellite_link:/keys/enclaves/satellite_link:ro
 
   metrics_collector:
     <<: *couav
@@ -109,6 +127,7 @@ services:
               --set, "seed=${COUAV_SEED:-1}"]
     volumes:
       - ${COUAV_CONFIG:-./config/default.yaml}:/etc/couav/config.yaml:ro
+      - ${COUAV_KEYSTORE:-./keystore}/enclaves/metrics_collector:/keys/enclaves/metrics_collector:ro
       - results:/var/lib/couav
     ports:
       - "${COUAV_PUBLISH:-127.0.0.1}:${COUAV_METRICS_GRPC_PORT-50052}:50051"
@@ -119,21 +138,33 @@ services:
     command: [station_agent, --station, "0", --method, "${COUAV_METHOD:-couav-pro}",
               --grpc, "0.0.0.0:50051", --config, /etc/couav/config.yaml,
               --set, "seed=${COUAV_SEED:-1}"]
+    volumes:
+      - ${COUAV_CONFIG:-./config/default.yaml}:/etc/couav/config.yaml:ro
+      - ${COUAV_KEYSTORE:-./keystore}/enclaves/station_agent_0:/keys/enclaves/station_agent_0:ro
   station_1:
     <<: *station
     command: [station_agent, --station, "1", --method, "${COUAV_METHOD:-couav-pro}",
               --grpc, "0.0.0.0:50051", --config, /etc/couav/config.yaml,
               --set, "seed=${COUAV_SEED:-1}"]
+    volumes:
+      - ${COUAV_CONFIG:-./config/default.yaml}:/etc/couav/config.yaml:ro
+      - ${COUAV_KEYSTORE:-./keystore}/enclaves/station_agent_1:/keys/enclaves/station_agent_1:ro
   station_2:
     <<: *station
     command: [station_agent, --station, "2", --method, "${COUAV_METHOD:-couav-pro}",
               --grpc, "0.0.0.0:50051", --config, /etc/couav/config.yaml,
               --set, "seed=${COUAV_SEED:-1}"]
+    volumes:
+      - ${COUAV_CONFIG:-./config/default.yaml}:/etc/couav/config.yaml:ro
+      - ${COUAV_KEYSTORE:-./keystore}/enclaves/station_agent_2:/keys/enclaves/station_agent_2:ro
   station_3:
     <<: *station
     command: [station_agent, --station, "3", --method, "${COUAV_METHOD:-couav-pro}",
               --grpc, "0.0.0.0:50051", --config, /etc/couav/config.yaml,
               --set, "seed=${COUAV_SEED:-1}"]
+    volumes:
+      - ${COUAV_CONFIG:-./config/default.yaml}:/etc/couav/config.yaml:ro
+      - ${COUAV_KEYSTORE:-./keystore}/enclaves/station_agent_3:/keys/enclaves/station_agent_3:ro
 
   station_central:
     <<: *station
@@ -141,6 +172,9 @@ services:
     command: [station_agent, --central, --method, "${COUAV_METHOD:-sac}",
               --grpc, "0.0.0.0:50051", --config, /etc/couav/config.yaml,
               --set, "seed=${COUAV_SEED:-1}"]
+    volumes:
+      - ${COUAV_CONFIG:-./config/default.yaml}:/etc/couav/config.yaml:ro
+      - ${COUAV_KEYSTORE:-./keystore}/enclaves/station_agent_central:/keys/enclaves/station_agent_central:ro
 
   # One experiment through the control APIs, then the collector's count and a CSV export on
   # the results volume (/var/lib/couav/<run id>.csv, next to metrics.sqlite). The fleet
@@ -160,6 +194,7 @@ services:
       COUAV_SEED: ${COUAV_SEED:-1}
       COUAV_RUN_ID: ${COUAV_RUN_ID:-}
     volumes:
+      - ${COUAV_KEYSTORE:-./keystore}/enclaves/ctl:/keys/enclaves/ctl:ro
       - results:/var/lib/couav
     healthcheck: {disable: true}
     restart: "no"

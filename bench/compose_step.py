@@ -36,6 +36,8 @@ import yaml
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 COMPOSE = [os.path.join(ROOT, "deploy", "compose.sh")]
 CTL = os.path.join(ROOT, "build", "release", "bin", "couavctl")
+# The stack's keystore (deploy/compose.sh makes it): the host's calls use its ctl identity.
+KEYSTORE = os.environ.get("COUAV_KEYSTORE", os.path.join(ROOT, "keystore"))
 KEYS = ("step_us_p50", "step_us_p90", "observe_us_p50", "actions_us_p50", "steps")
 
 
@@ -116,7 +118,7 @@ def variant_file(name, env, tmp):
 
 
 def status_timing():
-    text = sh([CTL, "--target", "127.0.0.1:50051", "status"], capture=True)
+    text = sh([CTL, "--target", "127.0.0.1:50051", "--tls", KEYSTORE, "status"], capture=True)
     timing = {}
     for key in KEYS:
         m = re.search(rf"\b{key}\b\D*?([0-9.]+)", text)

@@ -16,6 +16,7 @@ FROM debian:bookworm-slim
 #   libgrpc++1.51, libgrpc29 (gRPC + reflection)    libprotobuf32, libabsl20220623
 #   libyaml-cpp0.7                                   libsqlite3-0 (metrics store)
 #   coinor-libcbc3, coinor-libclp1, coinor-libcoinutils3v5 (the exact MILP planner)
+#   libssl3 (libcrypto: the keystore of `couav security init`)
 # libopenblas0-pthread: libtorch links libblas.so.3, which is the reference BLAS (ten times
 # slower) unless OpenBLAS provides the alternative. iproute2: `tc netem` for
 # deploy/netem.sh (run by its short-lived helper container, the one that gets NET_ADMIN, in
@@ -25,7 +26,7 @@ FROM debian:bookworm-slim
 # argument when it differs (a library added to the build), with a warning to update it here.
 ARG COUAV_RUNTIME_PACKAGES="libtorch1.13 libopenblas0-pthread libfastrtps2.9 libfastcdr1 \
     libgrpc++1.51 libgrpc29 libprotobuf32 libabsl20220623 libyaml-cpp0.7 libsqlite3-0 \
-    coinor-libcbc3 coinor-libclp1 coinor-libcoinutils3v5 iproute2 fastdds-tools"
+    coinor-libcbc3 coinor-libclp1 coinor-libcoinutils3v5 libssl3 iproute2 fastdds-tools"
 RUN apt-get update -q \
  && DEBIAN_FRONTEND=noninteractive apt-get install -y -q --no-install-recommends \
       ${COUAV_RUNTIME_PACKAGES} \

@@ -17,8 +17,11 @@
 # image's unprivileged user, no capability, no-new-privileges, a read-only root filesystem
 # with a tmpfs /tmp, memory and pids limits (a YAML anchor does not reach across files, so the
 # keys are repeated here); the services below keep compose.yaml's.
+# DDS Security off: Fast DDS 2.9 cannot combine its Discovery Server with DDS Security (2.10
+# can); the control APIs keep mutual TLS (docs/SECURITY.md).
 x-discovery-client: &client
   environment:
+    COUAV_SECURITY_DIR: ""
     COUAV_DDS_PROFILE: couav_participant_client
     COUAV_DDS_DISCOVERY_SERVER: ${COUAV_DDS_DISCOVERY_SERVER:-discovery:11811}
   depends_on:

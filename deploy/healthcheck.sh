@@ -6,6 +6,11 @@
 #
 #   couav-healthcheck [PORT]          (default 50051, on 127.0.0.1)
 #
+# With $COUAV_TLS_DIR set (compose's default: the control API speaks mutual TLS), the two calls
+# are couavctl's (`health`, `state`) with the container's own identity, the one enclave under
+# $COUAV_TLS_DIR/enclaves: 0.11 CPU seconds a probe, against 0.08 for the plaintext one below
+# (docs/DEPLOYMENT.md). Without it, plaintext:
+#
 # `couav ctl --target 127.0.0.1:PORT health` and `... state` make the same two calls, but each
 # start of the couav binary costs 0.3-0.9 CPU seconds (it maps and relocates libtorch and the
 # other libraries): seven containers probing every 2 s saturated a 2-core machine and no probe
@@ -70,6 +75,27 @@ if [ -f "$mark" ] && [ $(( $(date +%s) - $(stat -c %Y "$mark") )) -lt "${COUAV_H
   exit 0
 fi
 rm -f "$mark"
+
+if [ -n "${COUAV_TLS_DIR:-}" ]; then
+  enclaves=("${COUAV_TLS_DIR}"/enclaves/*/)
+  if [ "${#enclaves[@]}" -ne 1 ] || [ ! -d "${enclaves[0]}" ]; then
+    echo "not checked: ${COUAV_TLS_DIR}/enclaves holds ${#enclaves[@]} enclaves, not this container's one"
+    exit 1
+  fi
+  identity="$(basename "${enclaves[0]}")"
+  ctl=(couavctl --target "127.0.0.1:${port}" --tls "$COUAV_TLS_DIR" --identity "$identity")
+  if ! "${ctl[@]}" health >/dev/null 2>&1; then
+    echo "not serving (couavctl health over TLS as ${identity})"
+    exit 1
+  fi
+  if ! "${ctl[@]}" state 2>/dev/null | grep -q STATE_ACTIVE; then
+    echo "serving, not active (couavctl state over TLS as ${identity})"
+    exit 1
+  fi
+  touch "$mark"
+  echo "SERVING, STATE_ACTIVE (TLS as ${identity})"
+  exit 0
+fi
 
 if ! { exec 3<>"/dev/tcp/127.0.0.1/${port}"; } 2>/dev/null; then
   echo "not serving: no gRPC server on port ${port}"

@@ -12,7 +12,11 @@
 # service container and of the runner shows a non-root user, CapDrop ALL and no CapAdd,
 # no-new-privileges, a read-only root filesystem, a memory and a pids limit, and each running
 # service's process has no effective capability; deploy/netem.sh still delays packets
-# (its helper container holds NET_ADMIN, no service does).
+# (its helper container holds NET_ADMIN, no service does). And its security (docs/SECURITY.md):
+# every service runs with DDS Security as its own identity and mutual TLS; a container on the
+# stack's network without the keystore can neither call a control API (plaintext, or with a
+# certificate of another CA) nor join the DDS domain (a fleet_sim of its own never sees the
+# stack's station agents).
 #
 #   tests/e2e/compose_test.sh [COUAV_BINARY]     (root, or sudo for apt-get and docker)
 #
@@ -70,6 +74,10 @@ reserve_dds_domain
 export COUAV_DDS_PROFILE=couav_participant_udp
 export COUAV_CONFIG="${root}/config/default.yaml"
 export COUAV_PUBLISH=127.0.0.1 COUAV_FLEET_PORT="" COUAV_METRICS_GRPC_PORT="" COUAV_METRICS_HTTP_PORT=""
+# A keystore of this run's own, made by deploy/compose.sh at the first `up`; the host's client
+# calls below use its ctl identity.
+export COUAV_KEYSTORE="${work}/keystore"
+ctl_tls() { "$ctl" --tls "$COUAV_KEYSTORE" "$@"; }
 
 # shellcheck disable=SC2086  # $left below: one id per word
 cleanup() {
@@ -178,6 +186,39 @@ fi
 log "hardening: ${checked} service containers non-root, CapDrop ALL, no CapAdd," \
     "no-new-privileges, read-only root, memory and pids limits ($(elapsed "$t") s)"
 
+# --- the stack's security -----------------------------------------------------------------------
+t=$(date +%s.%N)
+for s in "${services[@]}"; do
+  identity="$s"
+  case "$s" in station_*) identity="station_agent_${s#station_}" ;; esac
+  compose logs --no-color "$s" 2>&1 | grep -q "(mutual TLS), DDS domain [0-9]* with DDS Security as ${identity}" ||
+    { echo "e2e: FAIL: ${s} does not say it runs with mutual TLS and DDS Security as ${identity}:"
+      compose logs --no-color --tail 20 "$s"; exit 1; }
+done
+# A container on the stack's network, from the same image, without the keystore.
+network="$(docker inspect -f '{{range $k, $v := .NetworkSettings.Networks}}{{$k}}{{end}}'            "$(compose ps -q fleet_sim)")"
+outsider() {
+  docker run --rm --network "$network" --user 10001:10001 --read-only --tmpfs /tmp     -e COUAV_DDS_DOMAIN -e COUAV_DDS_PROFILE=couav_participant_udp --entrypoint /bin/sh "$COUAV_IMAGE" -c "$1"
+}
+refused="$(outsider '
+  couavctl --target fleet_sim:50051 state 2>&1 && echo "PLAINTEXT ANSWERED"
+  couav security init /tmp/other >/dev/null
+  couavctl --target fleet_sim:50051 --tls /tmp/other state 2>&1 && echo "OTHER CA ANSWERED"
+  couav fleet_sim --grpc 127.0.0.1:50051 --startup-timeout-ms 8000 >/tmp/fleet.log 2>&1 &
+  couavctl --target 127.0.0.1:50051 health >/dev/null 2>&1
+  couavctl --target 127.0.0.1:50051 start --method masac --episodes 0 --eval-episodes 1     --run-id outsider >/dev/null 2>&1
+  couavctl --target 127.0.0.1:50051 wait --quiet 2>&1 | tail -1
+  true')"
+echo "$refused"
+if grep -qE "PLAINTEXT ANSWERED|OTHER CA ANSWERED" <<<"$refused"; then
+  echo "e2e: FAIL: a container without the keystore called a control API"; exit 1
+fi
+if ! grep -q "no station agent" <<<"$refused"; then
+  echo "e2e: FAIL: a fleet_sim without the keystore's identity was not refused the stations"; exit 1
+fi
+log "security: every service with DDS Security and mutual TLS; a container without the keystore" \
+    "refused by the control APIs (plaintext, another CA) and by the DDS domain ($(elapsed "$t") s)"
+
 # Real packet delay with no capability in any service: deploy/netem.sh's helper container
 # (NET_ADMIN, in satellite_link's network namespace) applies tc netem, or where the kernel has
 # no sch_netem its NFQUEUE stand-in takes over after tc's "unknown qdisc" (which the kernel
@@ -213,7 +254,7 @@ log "experiment through the runner in $(elapsed "$t") s (runner hardened as the 
 # The collector, checked from the host through its published gRPC port.
 metrics_target="$(compose port metrics_collector 50051)"
 fleet_target="$(compose port fleet_sim 50051)"
-count="$("$ctl" --target "$metrics_target" count --run-id "$run_id")"
+count="$(ctl_tls --target "$metrics_target" count --run-id "$run_id")"
 echo "$count"
 samples="$(sed -n 's/^episode_samples: //p' <<<"$count")"
 duplicates="$(sed -n 's/^duplicates: //p' <<<"$count")"
@@ -223,7 +264,7 @@ if [ "${samples:-0}" != "$expected" ] || [ "${duplicates:-0}" != 0 ]; then
        "and ${duplicates:-0} duplicates (expected 0)"
   exit 1
 fi
-status="$("$ctl" --target "$fleet_target" status)"
+status="$(ctl_tls --target "$fleet_target" status)"
 grep -q "state: RUN_STATE_DONE" <<<"$status" || { echo "e2e: FAIL: run not done: $status"; exit 1; }
 missed="$(sed -n 's/^missed_decisions: //p' <<<"$status")"
 [ "${missed:-0}" = 0 ] || { echo "e2e: FAIL: ${missed} missed decisions"; exit 1; }

@@ -68,7 +68,9 @@ int serve(Node& node, const ServiceOptions& o, const std::string& name, std::ost
   ControlClient self(target, transport::client_tls(o.tls, transport::identity_of(name)));
   self.change_state(control::TRANSITION_CONFIGURE, config::dump_yaml(load(o)));
   self.change_state(control::TRANSITION_ACTIVATE);
-  out << name << ": gRPC on port " << node.grpc_port() << ", DDS domain " << domain_of(o)
+  out << name << ": gRPC on port " << node.grpc_port()
+      << (o.tls.empty() ? " (plaintext)" : " (mutual TLS)") << ", DDS domain " << domain_of(o)
+      << (o.security.empty() ? "" : " with DDS Security as " + transport::identity_of(name))
       << std::endl;
   service::on_termination_signal([&node] { node.stop(); });
   node.wait();

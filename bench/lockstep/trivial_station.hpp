@@ -42,7 +42,8 @@ class TrivialStation {
                      "trivial_station/" + std::to_string(station)),
         observations_(participant_, tp::topics::station_topic(tp::topics::kObservation, station),
                       lockstep_profile),
-        actions_(participant_, tp::topics::kActions, lockstep_profile),
+        actions_(participant_, tp::topics::station_topic(tp::topics::kActions, station),
+                 lockstep_profile),
         thread_([this] { serve(); }) {}
   ~TrivialStation() {
     stop_ = true;

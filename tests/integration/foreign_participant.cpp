@@ -70,11 +70,11 @@ ForeignParticipant::ForeignParticipant(std::uint32_t domain, bool centralised,
       // Beside an EmbeddedSystem, so on its transport: a peer on the same host.
       participant_(domain, cli::embedded_participant_profile(), transport::default_profiles_file(),
                    "foreign_participant"),
-      actions_writer_(participant_, tp::kActions, pr::kInProcessKeepAll),
+      actions_writer_(participant_, actions_topic(), pr::kInProcessKeepAll),
       request_writer_(participant_, tp::kLinkRequest, pr::kInProcessKeepAll),
       response_writer_(participant_, tp::kLinkResponse, pr::kInProcessKeepAll),
       episode_writer_(participant_, tp::kEpisodeMetrics, pr::kMetrics),
-      training_writer_(participant_, tp::kTrainingMetrics, pr::kMetrics),
+      training_writer_(participant_, training_topic(), pr::kMetrics),
       link_metrics_writer_(participant_, tp::kLinkMetrics, pr::kMetrics) {
   if (centralised_) {
     global_reader_.emplace(participant_, tp::kGlobalObservation, pr::kInProcessKeepAll);
@@ -91,6 +91,14 @@ ForeignParticipant::ForeignParticipant(std::uint32_t domain, bool centralised,
 }
 
 ForeignParticipant::~ForeignParticipant() { stop(); }
+
+std::string ForeignParticipant::actions_topic() const {
+  return tp::station_topic(tp::kActions, centralised_ ? -1 : 1);  // as attack_actions' station
+}
+
+std::string ForeignParticipant::training_topic() const {
+  return tp::station_topic(tp::kTrainingMetrics, centralised_ ? -1 : 1);
+}
 
 std::string ForeignParticipant::observation_topic(std::size_t index) const {
   return centralised_ ? std::string(tp::kGlobalObservation)
@@ -131,11 +139,12 @@ bool ForeignParticipant::publish_metrics(std::chrono::milliseconds timeout) {
   msg::TrainingMetrics training;
   training.run_id("foreign-metrics");
   training.method("masac");
+  training.station(centralised_ ? -1 : 1);  // its topic's: the other spoils are what is refused
   training.metrics().push_back(metric("alpha", 0.2));
   write_spoiled<msg::TrainingMetrics>(
       training_writer_, training,
-      {[](auto& m) { m.station(-7); }, [](auto& m) { m.metrics()[0].value(kNaN); },
-       [](auto& m) { m.run_id("two\nlines"); }});
+      {[](auto& m) { m.station(-7); }, [](auto& m) { m.station(2); },  // not its topic's
+       [](auto& m) { m.metrics()[0].value(kNaN); }, [](auto& m) { m.run_id("two\nlines"); }});
   msg::LinkMetrics link;
   link.run_id("foreign-metrics");
   link.metrics().push_back(metric("uplink_bytes", 640.0));

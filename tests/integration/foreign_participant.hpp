@@ -43,6 +43,10 @@ class ForeignParticipant {
   /// The observation topic it attacks for the run's participant `index` (station `index`, or
   /// the central agent).
   [[nodiscard]] std::string observation_topic(std::size_t index) const;
+  /// The Actions topic it attacks: station 1's, or the central agent's.
+  [[nodiscard]] std::string actions_topic() const;
+  /// The training metrics topic it attacks, of the same station.
+  [[nodiscard]] std::string training_topic() const;
 
   /// The (run, phase, episode, step) of a lockstep sample.
   struct Stamp {

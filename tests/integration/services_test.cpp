@@ -342,12 +342,13 @@ TEST(Services, AStationsFailureFailsTheRunWithItsReason) {
         participant, tp::topics::station_topic(tp::topics::kObservation, g),
         tp::profiles::kInProcessKeepAll));
   }
-  // One Actions writer per station, as four station agents would have: the fleet waits for
-  // that many before it starts the run.
+  // One Actions writer per station, on its own topic, as four station agents would have: the
+  // fleet waits for each before it starts the run.
   std::vector<std::unique_ptr<tp::Writer<couav::msg::Actions>>> writers;
   for (int g = 0; g < 4; ++g) {
     writers.push_back(std::make_unique<tp::Writer<couav::msg::Actions>>(
-        participant, tp::topics::kActions, tp::profiles::kInProcessKeepAll));
+        participant, tp::topics::station_topic(tp::topics::kActions, g),
+        tp::profiles::kInProcessKeepAll));
   }
   for (const auto& r : observations) ASSERT_TRUE(r->wait_for_matched(1, std::chrono::seconds(30)));
   for (const auto& w : writers) ASSERT_TRUE(w->wait_for_matched(1, std::chrono::seconds(30)));
@@ -364,6 +365,9 @@ TEST(Services, AStationsFailureFailsTheRunWithItsReason) {
   out.step(in[0].step());
   out.station(9);  // not a participant: ignored
   out.failure("an impostor's failure");
+  actions.write(out);
+  out.station(0);  // a participant, but on station 1's topic: not station 0's, ignored
+  out.failure("an impostor's failure as station 0");
   actions.write(out);
   out.station(1);
   out.failure("station_agent/1 (masac) failed: the SAC critic loss is nan");
@@ -498,9 +502,9 @@ TEST(Services, MalformedSamplesOfAForeignParticipantAreCountedAndChangeNoRun) {
     wait_for_samples(system.metrics(), "attacked", rounds);
     EXPECT_EQ(rounds_of(system.metrics(), "attacked"), expected) << method;
     std::vector<std::pair<const ControlClient*, std::string>> attacked = {
-        {&system.fleet(), "couav/actions"},          {&system.fleet(), "couav/link/response"},
+        {&system.fleet(), foreign.actions_topic()},  {&system.fleet(), "couav/link/response"},
         {&system.satellite(), "couav/link/request"}, {&system.metrics(), "couav/metrics/episode"},
-        {&system.metrics(), "couav/metrics/link"},   {&system.metrics(), "couav/metrics/training"}};
+        {&system.metrics(), "couav/metrics/link"},   {&system.metrics(), foreign.training_topic()}};
     for (std::size_t g = 0; g < system.stations().size(); ++g) {
       attacked.emplace_back(&system.stations()[g], foreign.observation_topic(g));
     }
@@ -513,7 +517,7 @@ TEST(Services, MalformedSamplesOfAForeignParticipantAreCountedAndChangeNoRun) {
           << method << " " << topic;
       EXPECT_TRUE(serving(*client, couav::control::STATE_ACTIVE)) << method << " " << topic;
     }
-    EXPECT_GT(count_on(system.fleet().status().rejected_samples(), "couav/actions"), 0U);
+    EXPECT_GT(count_on(system.fleet().status().rejected_samples(), foreign.actions_topic()), 0U);
   }
 }
 

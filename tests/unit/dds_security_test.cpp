@@ -99,6 +99,17 @@ TEST(DdsSecurity, TheDocumentsProtectAsAskedAndGrantEachIdentityItsTopicsOnly) {
       EXPECT_EQ(publishes, fleet) << topic;
       EXPECT_EQ(reads, grant.identity == "station_agent_" + std::to_string(g)) << topic;
     }
+    // Each station's actions on a topic of its own: written by that station, read by fleet_sim.
+    for (int g = -1; g < 4; ++g) {
+      const std::string topic = topics::station_topic(topics::kActions, g);
+      const bool writes = std::count(grant.publish.begin(), grant.publish.end(), topic) > 0;
+      const bool reads = std::count(grant.subscribe.begin(), grant.subscribe.end(), topic) > 0;
+      EXPECT_EQ(writes,
+                grant.identity == tp::identity_of(g < 0 ? "station_agent/central"
+                                                        : "station_agent/" + std::to_string(g)))
+          << topic;
+      EXPECT_EQ(reads, fleet) << topic;
+    }
   }
 }
 
@@ -176,12 +187,15 @@ TEST(DdsSecurity, AnIdentityCanNeitherWriteNorReadATopicItsPermissionsDoNotGrant
   expect_refused<tp::Reader<msg::Observation>>(station1,
                                                topics::station_topic(topics::kObservation, 0));
   expect_refused<tp::Writer<msg::EpisodeMetrics>>(station1, std::string(topics::kEpisodeMetrics));
+  // Nor write another station's actions, or the central agent's.
+  expect_refused<tp::Writer<msg::Actions>>(station1, topics::station_topic(topics::kActions, 0));
+  expect_refused<tp::Writer<msg::Actions>>(station1, topics::station_topic(topics::kActions, -1));
   // The metrics reader may read round metrics, and only that.
   tp::Participant fleet = secured("fleet_sim");
   tp::Participant dashboard = secured("metrics_reader");
   expect_refused<tp::Reader<msg::Observation>>(dashboard,
                                                topics::station_topic(topics::kObservation, 0));
-  expect_refused<tp::Reader<msg::Actions>>(dashboard, std::string(topics::kActions));
+  expect_refused<tp::Reader<msg::Actions>>(dashboard, topics::station_topic(topics::kActions, 0));
   expect_refused<tp::Writer<msg::EpisodeMetrics>>(dashboard, std::string(topics::kEpisodeMetrics));
   tp::Writer<msg::EpisodeMetrics> metrics(fleet, topics::kEpisodeMetrics, profiles::kMetrics);
   tp::Reader<msg::EpisodeMetrics> reader(dashboard, topics::kEpisodeMetrics, profiles::kMetrics);

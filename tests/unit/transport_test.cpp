@@ -231,6 +231,40 @@ TEST(Transport, KeepAllDeliversThousandSamplesInOrder) {
   EXPECT_EQ(reader.rejected(), 0U);
 }
 
+// fleet_sim waits on one DataSignal for the actions of every station, each on its own topic.
+TEST(Transport, ASignalSharedByReadersWakesOnASampleOfAnyOfThem) {
+  Participant a(test_domain());
+  Participant b(test_domain());
+  couav::transport::DataSignal signal;
+  std::vector<std::unique_ptr<Writer<msg::Actions>>> writers;
+  std::vector<std::unique_ptr<Reader<msg::Actions>>> readers;
+  for (int g = 0; g < 2; ++g) {
+    const std::string topic = topics::station_topic(topics::kActions, g);
+    writers.push_back(std::make_unique<Writer<msg::Actions>>(a, topic, profiles::kReliableKeepAll));
+    readers.push_back(std::make_unique<Reader<msg::Actions>>(b, topic, profiles::kReliableKeepAll));
+    readers.back()->signal_to(&signal);
+  }
+  for (int g = 0; g < 2; ++g) {
+    ASSERT_TRUE(writers[g]->wait_for_matched(1, kGuard));
+    ASSERT_TRUE(readers[g]->wait_for_matched(1, kGuard));
+  }
+  auto mark = signal.mark();
+  EXPECT_FALSE(signal.wait_since(mark, std::chrono::milliseconds(50))) << "raised without data";
+  for (int g : {1, 0}) {
+    mark = signal.mark();
+    writers[g]->write(make_actions());
+    EXPECT_TRUE(signal.wait_since(mark, kGuard)) << "a sample on reader " << g;
+    std::vector<msg::Actions> got;
+    EXPECT_TRUE(readers[g]->wait_take(got, 1, kGuard));
+  }
+  // A sample that arrived after the mark ends the wait at once, even if already taken.
+  mark = signal.mark();
+  writers[0]->write(make_actions());
+  std::vector<msg::Actions> got;
+  ASSERT_TRUE(readers[0]->wait_take(got, 1, kGuard));
+  EXPECT_TRUE(signal.wait_since(mark, std::chrono::milliseconds(0)));
+}
+
 TEST(Transport, TransientLocalMetricsReachALateReader) {
   Participant sim(test_domain());
   Participant collector(test_domain());

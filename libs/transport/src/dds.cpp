@@ -9,6 +9,7 @@
 #include <unistd.h>
 
 #include <algorithm>
+#include <atomic>
 #include <condition_variable>
 #include <cstdlib>
 #include <fastdds/dds/core/status/StatusMask.hpp>
@@ -515,6 +516,7 @@ struct ReaderCore::State final : dds::DataReaderListener {
       ++data_events;
     }
     cv.notify_all();
+    if (DataSignal* shared = signal.load()) shared->raise();
   }
   void on_subscription_matched(dds::DataReader* /*reader*/,
                                const dds::SubscriptionMatchedStatus& status) override {
@@ -552,6 +554,7 @@ struct ReaderCore::State final : dds::DataReaderListener {
   std::uint64_t lost = 0;
   std::uint64_t rejected = 0;
   RefusedSamples on_refused;  // set before the first take, called only from takes
+  std::atomic<DataSignal*> signal{nullptr};
 };
 
 ReaderCore::ReaderCore(Participant& participant, std::string_view topic, std::string_view profile,
@@ -607,6 +610,8 @@ bool ReaderCore::take_next(void* sample, WriterGuid* writer) {
     return true;
   }
 }
+
+void ReaderCore::signal_to(DataSignal* signal) { state_->signal.store(signal); }
 
 std::uint64_t ReaderCore::unread() const { return state_->reader->get_unread_count(); }
 

@@ -38,26 +38,33 @@ std::vector<Grant> couav_grants() {
   Grant fleet{
       .identity = "fleet_sim",
       .publish = names({tp::kClock, tp::kGlobalObservation, tp::kLinkRequest, tp::kEpisodeMetrics}),
-      .subscribe = names({tp::kActions, tp::kLinkResponse})};
+      .subscribe = names({tp::kLinkResponse})};
   for (int station = 0; station < kStations; ++station) {
     fleet.publish.push_back(tp::station_topic(tp::kObservation, station));
   }
+  for (int role : tp::kStationRoles)
+    fleet.subscribe.push_back(tp::station_topic(tp::kActions, role));
   grants.push_back(std::move(fleet));
   for (int station = 0; station < kStations; ++station) {
     grants.push_back({.identity = "station_agent_" + std::to_string(station),
-                      .publish = names({tp::kActions, tp::kTrainingMetrics}),
+                      .publish = {tp::station_topic(tp::kActions, station),
+                                  tp::station_topic(tp::kTrainingMetrics, station)},
                       .subscribe = {tp::station_topic(tp::kObservation, station)}});
   }
   grants.push_back({.identity = "station_agent_central",
-                    .publish = names({tp::kActions, tp::kTrainingMetrics}),
+                    .publish = {tp::station_topic(tp::kActions, -1),
+                                tp::station_topic(tp::kTrainingMetrics, -1)},
                     .subscribe = names({tp::kGlobalObservation})});
   grants.push_back({.identity = "satellite_link",
                     .publish = names({tp::kLinkResponse, tp::kLinkMetrics}),
                     .subscribe = names({tp::kLinkRequest})});
-  grants.push_back(
-      {.identity = "metrics_collector",
-       .publish = {},
-       .subscribe = names({tp::kEpisodeMetrics, tp::kTrainingMetrics, tp::kLinkMetrics})});
+  Grant collector{.identity = "metrics_collector",
+                  .publish = {},
+                  .subscribe = names({tp::kEpisodeMetrics, tp::kLinkMetrics})};
+  for (int role : tp::kStationRoles) {
+    collector.subscribe.push_back(tp::station_topic(tp::kTrainingMetrics, role));
+  }
+  grants.push_back(std::move(collector));
   grants.push_back({.identity = "ctl", .publish = {}, .subscribe = {}});
   return grants;
 }

@@ -25,6 +25,7 @@ struct EmbeddedSystem::Impl {
   std::unique_ptr<fleet_sim::FleetSimNode> fleet;
   std::optional<ControlClient> fleet_client, link_client, metrics_client;
   std::vector<ControlClient> station_clients;
+  std::vector<int> station_roles;  // of the agents (0-3, -1 central)
 
   ~Impl() {
     // Stop in the reverse order of the data flow; each node's destructor also stops it.
@@ -75,6 +76,7 @@ std::unique_ptr<EmbeddedSystem::Impl> start_nodes(const config::Config& cfg,
   } else {
     stations.push_back(-1);
   }
+  impl->station_roles = stations;
   for (int g : stations) {
     impl->agents.push_back(std::make_unique<station_agent::StationAgentNode>(
         station_agent::NodeOptions{.domain_id = options.domain_id,
@@ -121,10 +123,15 @@ std::unique_ptr<EmbeddedSystem::Impl> start_nodes(const config::Config& cfg,
 }
 
 // fleet_sim waits for its own endpoints at Start; the peers' side of each match is waited for
-// here (the lockstep topics are best effort in one process: in_process_keep_all). The names
-// of the nodes whose endpoints did not match within `timeout` ("" when all did).
+// here (the lockstep topics are best effort in one process: in_process_keep_all), and so are
+// the collector's metrics readers (with DDS Security, a handshake stalled between fleet_sim and
+// the collector once lost a whole run's metrics). The names of the nodes whose endpoints did
+// not match within `timeout` ("" when all did).
 std::string unmatched_nodes(const EmbeddedSystem::Impl& impl, std::chrono::milliseconds timeout) {
   std::string unmatched = impl.link->wait_for_peers(timeout) ? "" : " satellite_link";
+  if (!impl.collector->wait_for_peers(impl.station_roles, timeout)) {
+    unmatched += " metrics_collector";
+  }
   for (const auto& a : impl.agents) {
     if (!a->wait_for_peers(timeout)) unmatched.append(" ").append(a->participant_name());
   }

@@ -1,7 +1,6 @@
 #include "couav/fleet_sim/fleet_sim_node.hpp"
 
 #include <algorithm>
-#include <array>
 #include <atomic>
 #include <cmath>
 #include <condition_variable>
@@ -45,7 +44,14 @@ struct FleetSimNode::Impl final : service::ManagedNode {
   transport::Writer<msg::Clock> clock_writer;
   std::vector<std::unique_ptr<transport::Writer<msg::Observation>>> observation_writers;
   transport::Writer<msg::GlobalObservation> global_writer;
-  transport::Reader<msg::Actions> actions_reader;
+  // One Actions topic per station and one for the central agent (topics::station_topic):
+  // DDS Security lets station g write only its own. Declared before the readers it wakes.
+  transport::DataSignal actions_arrived;
+  std::vector<std::unique_ptr<transport::Reader<msg::Actions>>> actions_readers;  // kStationRoles
+  transport::Reader<msg::Actions>& actions_reader_of(int role) {
+    return *actions_readers[role == kCentral ? actions_readers.size() - 1
+                                             : static_cast<std::size_t>(role)];
+  }
   transport::Writer<msg::LinkRequest> link_writer;
   transport::Reader<msg::LinkResponse> link_reader;
   bool link_idle = false;    // the last LinkResponse's idle (run thread only)
@@ -210,8 +216,11 @@ struct FleetSimNode::Impl final : service::ManagedNode {
              "station agent " + std::to_string(g));
       }
     }
-    need(actions_reader.wait_for_matched(static_cast<int>(sim.participants().size()), timeout),
-         "actions from every station agent");
+    for (int p : sim.participants()) {
+      need(actions_reader_of(p).wait_for_matched(1, timeout),
+           "actions from " + std::string(p == kCentral ? "the central station agent"
+                                                       : "station agent " + std::to_string(p)));
+    }
     need(link_writer.wait_for_matched(1, timeout) && link_reader.wait_for_matched(1, timeout),
          "satellite_link");
   }
@@ -322,16 +331,20 @@ struct FleetSimNode::Impl final : service::ManagedNode {
       return false;
     };
     for (;;) {
-      received.clear();
-      actions_reader.take_all_with_writers(received);
-      const auto taken = Clock::now();
-      for (const auto& a : received) take_actions(sim, a, taken, replies);
+      const transport::DataSignal::Mark mark = actions_arrived.mark();
+      // Every topic, the run's participants' or not: a sample on another is drained and counted.
+      for (int role : tp::kStationRoles) {
+        received.clear();
+        actions_reader_of(role).take_all_with_writers(received);
+        const auto taken = Clock::now();
+        for (const auto& a : received) take_actions(sim, role, a, taken, replies);
+      }
       if (!waiting()) break;
       if (stop_run) throw std::runtime_error("stopped");
       const auto left =
           std::chrono::duration_cast<std::chrono::milliseconds>(deadline - Clock::now());
       if (left.count() <= 0) break;
-      actions_reader.wait_for_data(std::min(left, std::chrono::milliseconds(200)));
+      actions_arrived.wait_since(mark, std::min(left, std::chrono::milliseconds(200)));
     }
     for (int p : sim.participants()) {
       if (sim.has_submitted(p)) continue;
@@ -350,12 +363,22 @@ struct FleetSimNode::Impl final : service::ManagedNode {
     return replies;
   }
 
-  // One Actions sample taken at `taken`: submitted if it is this step's and valid, else
-  // dropped (counted unless it is a late answer); a participant's failure fails the run.
-  void take_actions(FleetSim& sim, const transport::FromWriter<msg::Actions>& in,
+  // One Actions sample taken at `taken` from the topic of `role`: submitted if it is this
+  // step's, names the topic's station and is valid, else dropped (counted unless it is a late
+  // answer); a participant's failure fails the run.
+  void take_actions(FleetSim& sim, int role, const transport::FromWriter<msg::Actions>& in,
                     Clock::time_point taken, Replies& replies) {
     const msg::Actions& a = in.sample;
-    if (!is_for_this_step(in, "actions", actions_reader.topic(), sim)) return;
+    const std::string& topic = actions_reader_of(role).topic();
+    if (a.station() != role) {
+      // A station may write only its own topic (DDS Security's permissions), so a sample that
+      // names another station is not that station's, whoever wrote it.
+      rejected_samples().reject(topic, in.writer,
+                                "actions.station " + std::to_string(a.station()) +
+                                    " on the topic of station " + std::to_string(role));
+      return;
+    }
+    if (!is_for_this_step(in, "actions", topic, sim)) return;
     const auto& roles = sim.participants();
     const bool participant = std::find(roles.begin(), roles.end(), a.station()) != roles.end();
     std::string problem = compute_problem(a.compute_us());
@@ -375,7 +398,7 @@ struct FleetSimNode::Impl final : service::ManagedNode {
       }
     }
     if (!problem.empty()) {
-      rejected_samples().reject(actions_reader.topic(), in.writer, problem);
+      rejected_samples().reject(topic, in.writer, problem);
       return;
     }
     const double compute = a.compute_us();
@@ -532,7 +555,6 @@ FleetSimNode::Impl::Impl(NodeOptions o)
       options(std::move(o)),
       clock_writer(participant(), tp::kClock, options.lockstep_profile),
       global_writer(participant(), tp::kGlobalObservation, options.lockstep_profile),
-      actions_reader(participant(), tp::kActions, options.lockstep_profile),
       link_writer(participant(), tp::kLinkRequest, options.lockstep_profile),
       link_reader(participant(), tp::kLinkResponse, options.lockstep_profile),
       metrics_writer(participant(), tp::kEpisodeMetrics, pr::kMetrics) {
@@ -540,7 +562,12 @@ FleetSimNode::Impl::Impl(NodeOptions o)
     observation_writers.push_back(std::make_unique<transport::Writer<msg::Observation>>(
         participant(), tp::station_topic(tp::kObservation, g), options.lockstep_profile));
   }
-  rejected_samples().track(actions_reader);
+  for (int role : tp::kStationRoles) {
+    actions_readers.push_back(std::make_unique<transport::Reader<msg::Actions>>(
+        participant(), tp::station_topic(tp::kActions, role), options.lockstep_profile));
+    actions_readers.back()->signal_to(&actions_arrived);
+    rejected_samples().track(*actions_readers.back());
+  }
   rejected_samples().track(link_reader);
   run_control = std::make_unique<RunControlService>(*this);
   start_serving({run_control.get()});

@@ -245,8 +245,11 @@ struct MetricsCollectorNode::Impl final : service::ManagedNode {
   NodeOptions options;
   MetricsStore store;
   HttpServer http;
+  transport::DataSignal arrived;  // raised by every reader below, declared before them
   transport::Reader<msg::EpisodeMetrics> episode_reader;
-  transport::Reader<msg::TrainingMetrics> training_reader;
+  // One training topic per station and one for the central agent (topics::kStationRoles):
+  // DDS Security lets station g write only its own.
+  std::vector<std::unique_ptr<transport::Reader<msg::TrainingMetrics>>> training_readers;
   transport::Reader<msg::LinkMetrics> link_reader;
   service::WorkerThread worker;
 
@@ -302,7 +305,8 @@ struct MetricsCollectorNode::Impl final : service::ManagedNode {
   // nothing published (even before activation) is lost.
   void serve() {
     while (worker.running()) {
-      if (!drain()) episode_reader.wait_for_data(std::chrono::milliseconds(50));
+      const transport::DataSignal::Mark mark = arrived.mark();
+      if (!drain()) arrived.wait_since(mark, std::chrono::milliseconds(50));
     }
     drain();
   }
@@ -312,9 +316,17 @@ struct MetricsCollectorNode::Impl final : service::ManagedNode {
     const std::size_t episodes = store_from(episode_reader, [](const msg::EpisodeMetrics& m) {
       return std::vector<RoundRecord>{to_record(m)};
     });
-    const std::size_t trainings = store_from(training_reader, [](const msg::TrainingMetrics& m) {
-      return std::vector<TrainingRecord>{to_record(m)};
-    });
+    std::size_t trainings = 0;
+    for (std::size_t i = 0; i < training_readers.size(); ++i) {
+      const int role = tp::kStationRoles[i];
+      trainings += store_from(*training_readers[i], [role](const msg::TrainingMetrics& m) {
+        if (m.station() != role) {
+          throw std::invalid_argument("station: " + std::to_string(m.station()) +
+                                      " on the training topic of station " + std::to_string(role));
+        }
+        return std::vector<TrainingRecord>{to_record(m)};
+      });
+    }
     const std::size_t links =
         store_from(link_reader, [](const msg::LinkMetrics& m) { return to_records(m); });
     return episodes + trainings + links > 0;
@@ -524,11 +536,19 @@ MetricsCollectorNode::Impl::Impl(NodeOptions o)
       http(http_options(options.http_address),
            [this] { return render_prometheus(store, rejected_samples().counts()); }),
       episode_reader(participant(), tp::kEpisodeMetrics, pr::kMetrics),
-      training_reader(participant(), tp::kTrainingMetrics, pr::kMetrics),
       link_reader(participant(), tp::kLinkMetrics, pr::kMetrics) {
+  for (int role : tp::kStationRoles) {
+    training_readers.push_back(std::make_unique<transport::Reader<msg::TrainingMetrics>>(
+        participant(), tp::station_topic(tp::kTrainingMetrics, role), pr::kMetrics));
+  }
+  episode_reader.signal_to(&arrived);
+  link_reader.signal_to(&arrived);
   rejected_samples().track(episode_reader);
-  rejected_samples().track(training_reader);
   rejected_samples().track(link_reader);
+  for (auto& reader : training_readers) {
+    reader->signal_to(&arrived);
+    rejected_samples().track(*reader);
+  }
   query_service = std::make_unique<QueryService>(*this);
   http.start();
   worker.start([this] { serve(); }, worker_failure_handler());
@@ -545,6 +565,20 @@ MetricsCollectorNode::MetricsCollectorNode(NodeOptions options)
 MetricsCollectorNode::~MetricsCollectorNode() = default;
 int MetricsCollectorNode::grpc_port() const { return impl_->grpc_port(); }
 int MetricsCollectorNode::http_port() const { return impl_->http.port(); }
+bool MetricsCollectorNode::wait_for_peers(const std::vector<int>& stations,
+                                          std::chrono::milliseconds timeout) const {
+  if (!impl_->episode_reader.wait_for_matched(1, timeout) ||
+      !impl_->link_reader.wait_for_matched(1, timeout)) {
+    return false;
+  }
+  for (int role : stations) {
+    const auto at = std::find(tp::kStationRoles.begin(), tp::kStationRoles.end(), role);
+    if (at == tp::kStationRoles.end()) return false;
+    const auto index = static_cast<std::size_t>(at - tp::kStationRoles.begin());
+    if (!impl_->training_readers[index]->wait_for_matched(1, timeout)) return false;
+  }
+  return true;
+}
 void MetricsCollectorNode::stop() { impl_->stop(); }
 void MetricsCollectorNode::wait() { impl_->wait(); }
 

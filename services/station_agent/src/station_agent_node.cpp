@@ -305,8 +305,10 @@ StationAgentNode::Impl::Impl(NodeOptions o)
           participant_name_of(o), "station_agent",
           {o.domain_id, o.grpc_address, o.participant_profile, o.keystore, o.tls, o.insecure}),
       options(std::move(o)),
-      actions_writer(participant(), tp::kActions, options.lockstep_profile),
-      training_writer(participant(), tp::kTrainingMetrics, pr::kMetrics) {
+      actions_writer(participant(), tp::station_topic(tp::kActions, options.station),
+                     options.lockstep_profile),
+      training_writer(participant(), tp::station_topic(tp::kTrainingMetrics, options.station),
+                      pr::kMetrics) {
   if (options.station >= 0) {
     observation_reader.emplace(participant(), tp::station_topic(tp::kObservation, options.station),
                                options.lockstep_profile);

@@ -22,6 +22,7 @@
 #include <vector>
 
 #include "couav/transport/checked_type.hpp"
+#include "couav/transport/data_signal.hpp"
 #include "couav/transport/error.hpp"
 #include "couav/transport/msgs.hpp"
 #include "couav/transport/topics.hpp"
@@ -199,6 +200,7 @@ class ReaderCore {
   /// notifications), and its writer's GUID into `writer` if given; false when none is left.
   bool take_next(void* sample, WriterGuid* writer = nullptr);
   void on_refused(RefusedSamples handler);
+  void signal_to(DataSignal* signal);
   [[nodiscard]] std::uint64_t unread() const;
   bool wait_for_data(std::chrono::milliseconds timeout);
   [[nodiscard]] int matched() const;
@@ -283,6 +285,9 @@ class Reader {
   /// Who hears of samples this reader drops undecoded: a payload larger than T's bound or
   /// malformed CDR (detail::CheckedType). Set before the first take; called from the takes.
   void on_refused(RefusedSamples handler) { core_.on_refused(std::move(handler)); }
+  /// Also raise `signal` whenever a sample arrives (nullptr: stop). Set it before the writers
+  /// match; the signal must outlive the reader or be unset first.
+  void signal_to(DataSignal* signal) { core_.signal_to(signal); }
   /// The next sample, if any.
   std::optional<T> take() {
     T sample;

@@ -3,6 +3,7 @@
 // renamed in one place.
 #pragma once
 
+#include <array>
 #include <string>
 #include <string_view>
 
@@ -17,7 +18,9 @@ inline constexpr std::string_view kClock = "couav/clock";
 inline constexpr std::string_view kObservation = "couav/observation";
 /// couav::msg::GlobalObservation, fleet_sim -> central station_agent; reliable_keep_all.
 inline constexpr std::string_view kGlobalObservation = "couav/global_observation";
-/// couav::msg::Actions (key station), station_agent -> fleet_sim; reliable_keep_all.
+/// couav::msg::Actions (key station), station_agent -> fleet_sim; reliable_keep_all. One topic
+/// per station and one for the central agent (station_topic): DDS Security permissions then
+/// let station g write only its own.
 inline constexpr std::string_view kActions = "couav/actions";
 /// couav::msg::LinkRequest, fleet_sim -> satellite_link; reliable_keep_all.
 inline constexpr std::string_view kLinkRequest = "couav/link/request";
@@ -25,12 +28,16 @@ inline constexpr std::string_view kLinkRequest = "couav/link/request";
 inline constexpr std::string_view kLinkResponse = "couav/link/response";
 /// couav::msg::EpisodeMetrics, fleet_sim -> metrics_collector; metrics.
 inline constexpr std::string_view kEpisodeMetrics = "couav/metrics/episode";
-/// couav::msg::TrainingMetrics, station_agent -> metrics_collector; metrics.
+/// couav::msg::TrainingMetrics, station_agent -> metrics_collector; metrics. One topic per
+/// station and one for the central agent (station_topic), as kActions.
 inline constexpr std::string_view kTrainingMetrics = "couav/metrics/training";
 /// couav::msg::LinkMetrics, satellite_link -> metrics_collector; metrics.
 inline constexpr std::string_view kLinkMetrics = "couav/metrics/link";
 /// couav::msg::Heartbeat (key participant), every service -> fleet_sim; latest_state.
 inline constexpr std::string_view kHeartbeat = "couav/heartbeat";
+
+/// The roles that have a per-station topic: stations 0-3, and the central agent (-1).
+inline constexpr std::array<int, 5> kStationRoles = {0, 1, 2, 3, -1};
 
 /// The topic of station `station` on a per-station topic: "<topic>/<station>" (0..3), or
 /// "<topic>/central" for the central agent (station -1).

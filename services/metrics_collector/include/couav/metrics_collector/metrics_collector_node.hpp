@@ -5,9 +5,11 @@
 // SQLite transaction per batch keeps a durable insert cheap.
 #pragma once
 
+#include <chrono>
 #include <cstdint>
 #include <memory>
 #include <string>
+#include <vector>
 
 namespace couav::metrics_collector {
 
@@ -37,6 +39,11 @@ class MetricsCollectorNode {
 
   [[nodiscard]] int grpc_port() const;
   [[nodiscard]] int http_port() const;
+  /// Waits until its metrics readers are matched with fleet_sim's and satellite_link's writers
+  /// and with the training writers of the station agents `stations` (0-3, -1 central): how a
+  /// caller knows the DDS Security handshakes are done. False on timeout.
+  [[nodiscard]] bool wait_for_peers(const std::vector<int>& stations,
+                                    std::chrono::milliseconds timeout) const;
   void wait();
   void stop();
 

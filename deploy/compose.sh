@@ -5,11 +5,13 @@
 #   deploy/compose.sh up -d && deploy/compose.sh run --rm runner
 #
 # Before a command that starts containers (up, run, create, start, restart), the stack's
-# keystore ($COUAV_KEYSTORE, default ./keystore) is made when it is missing: `couav security
-# init` (the host's build/release/bin/couav, else `couav` on PATH, else the image's), then each
-# enclave is given to the image's user 10001 (its key stays 0600) so that the container it is
-# mounted into can read it; the CA keys under private/ stay the host's alone (docs/SECURITY.md,
-# "Keys"). Docker 20.10 and compose 1.29 cannot mount a sub-folder of a volume, hence the host.
+# keystore ($COUAV_KEYSTORE, default ./keystore) is brought up to date: `couav security init`
+# (the host's build/release/bin/couav, else `couav` on PATH, else the image's) makes it the
+# first time, and later keeps every key and signs the permissions again, so that the grants of
+# this couav reach an existing keystore. Each enclave is then given to the image's user 10001
+# (its key stays 0600) so that the container it is mounted into can read it; the CA keys under
+# private/ stay the host's alone (docs/SECURITY.md, "Keys on one host and on several").
+# Docker 20.10 and compose 1.29 cannot mount a sub-folder of a volume, hence the host.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 
@@ -24,11 +26,14 @@ starts_containers() {
   return 1
 }
 
+# The keystore made, or brought up to date.
 make_keystore() {
   local couav=""
   if [ -x build/release/bin/couav ]; then couav=build/release/bin/couav
   elif command -v couav >/dev/null 2>&1; then couav="$(command -v couav)"
   fi
+  local made=""
+  [ -d "${keystore}/enclaves" ] || made=1
   mkdir -p "$keystore"
   local abs
   abs="$(cd "$keystore" && pwd)"
@@ -46,12 +51,10 @@ make_keystore() {
       --entrypoint chown "$image" -R 10001:10001 /enclaves
   fi
   chmod 0700 "${abs}/private"
-  echo "compose.sh: made the stack's keystore in ${keystore} (couav security init)" >&2
+  [ -z "$made" ] || echo "compose.sh: made the stack's keystore in ${keystore} (couav security init)" >&2
 }
 
-if starts_containers "$@" && [ ! -d "${keystore}/enclaves" ]; then
-  make_keystore
-fi
+if starts_containers "$@"; then make_keystore; fi
 
 if docker compose version >/dev/null 2>&1; then
   exec docker compose "$@"

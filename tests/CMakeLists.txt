@@ -45,7 +45,7 @@ couav_add_test(malformed_calls_test LABEL integration SOURCES integration/malfor
 couav_add_test(services_test LABEL integration SOURCES integration/services_test.cpp
   integration/foreign_participant.cpp DEPS couav::cli couav::agents couav::methods couav::transport)
 couav_add_test(secured_run_test LABEL integration SOURCES integration/secured_run_test.cpp
-  integration/foreign_participant.cpp DEPS couav::cli couav::transport couav::security)
+  integration/foreign_participant.cpp DEPS couav::cli couav::transport couav::security couav::service)
 target_compile_definitions(services_test PRIVATE COUAV_BINARY="$<TARGET_FILE:couav>")
 add_dependencies(services_test couav)
 couav_add_test(collector_node_test LABEL integration SOURCES integration/collector_node_test.cpp

@@ -3,21 +3,27 @@
 // keystore's identity, hammering every topic during a secured run, reaches no service and
 // changes nothing; the default embedded system cannot be reached over the network at all;
 // with mutual TLS on the control APIs, every verb of `couav ctl` works with the ctl identity,
-// and none without it.
+// and none without it; a service that asks to be made anew (a stalled handshake) is made again
+// on its port.
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <atomic>
 #include <chrono>
+#include <memory>
 #include <set>
 #include <sstream>
 #include <string>
+#include <thread>
 #include <utility>
 #include <vector>
 
 #include "couav/cli/ctl.hpp"
 #include "couav/cli/embedded.hpp"
 #include "couav/cli/experiment.hpp"
+#include "couav/cli/serve.hpp"
 #include "couav/security/keystore.hpp"
+#include "couav/service/managed_node.hpp"
 #include "couav/test/configs.hpp"
 #include "couav/test/run_rounds.hpp"
 #include "couav/test/temp_dir.hpp"
@@ -206,6 +212,63 @@ TEST(ControlTls, EveryVerbOfCtlWorksWithTheClientIdentityAndNoneWithoutIt) {
     verbs.insert(call.args[0]);
   }
   EXPECT_EQ(verbs.size(), 23U) << "every verb of couav ctl";
+}
+
+// A node that serve() makes: the first asks to be made anew, as after a stalled handshake
+// (ManagedNode's watchdog, with its stalled_peers faked); the next ones never do.
+class RestartingNode final : public couav::service::ManagedNode {
+ public:
+  RestartingNode(std::uint32_t domain, const std::string& grpc, bool stall)
+      : ManagedNode("satellite_link", "test",
+                    {domain, grpc, "", "", "", false,
+                     stall ? std::chrono::milliseconds(100) : std::chrono::milliseconds(0)}) {
+    start_serving({});
+  }
+  ~RestartingNode() override { stop(); }
+
+ protected:
+  [[nodiscard]] bool peers_missing() const override { return true; }
+  std::vector<std::string> stalled_peers(std::chrono::milliseconds /*age*/) override {
+    return {"01.0f.00.00.00.00.00.00.00.00.00.00"};
+  }
+};
+
+// How a service in its own process gets past the Fast DDS 2.9.1 handshake stall
+// (docs/SECURITY.md): the node is stopped and made again, on the same gRPC port, configured
+// and activated as the first was, and it then runs until shut down.
+TEST(ServeLoop, AServiceThatAsksToBeMadeAnewIsMadeAgainOnItsPortAndConfigured) {
+  const std::uint32_t domain = fresh_domain();
+  std::atomic<int> made{0};
+  std::atomic<int> first_port{0};
+  const auto make = [&](const std::string& grpc) {
+    auto node = std::make_unique<RestartingNode>(domain, grpc, made == 0);
+    if (made++ == 0) first_port = node->grpc_port();
+    return node;
+  };
+  couav::cli::ServiceOptions o;
+  std::ostringstream out;
+  std::thread service([&] { couav::cli::serve(make, o, "satellite_link", out); });
+  for (int i = 0; i < 300 && made < 2; ++i) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(50));  // the watchdog's second
+  }
+  ASSERT_EQ(made, 2);
+  const couav::cli::ControlClient again("127.0.0.1:" + std::to_string(first_port));
+  again.wait_until_serving(std::chrono::seconds(10));
+  for (int i = 0; i < 100 && again.get_state().state() != couav::control::STATE_ACTIVE; ++i) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(50));  // polling an RPC
+  }
+  EXPECT_EQ(again.get_state().state(), couav::control::STATE_ACTIVE);
+  again.change_state(couav::control::TRANSITION_SHUTDOWN);
+  service.join();
+  EXPECT_EQ(made, 2);
+  const std::string printed = out.str();
+  EXPECT_NE(printed.find("satellite_link: gRPC on port " + std::to_string(first_port)),
+            std::string::npos)
+      << printed;
+  EXPECT_NE(printed.find("satellite_link: started again with a new participant (1)"),
+            std::string::npos)
+      << printed;
+  EXPECT_NE(printed.find("satellite_link: stopped"), std::string::npos) << printed;
 }
 
 }  // namespace

@@ -9,8 +9,10 @@
 
 #include <atomic>
 #include <chrono>
+#include <condition_variable>
 #include <cstdint>
 #include <map>
+#include <mutex>
 #include <stdexcept>
 #include <string>
 #include <thread>
@@ -62,6 +64,42 @@ class CountingNode final : public ManagedNode {
 
  private:
   couav::service::WorkerThread worker_;
+};
+
+// A node whose handshakes look stalled (stalled_peers overridden) and that misses a peer or not.
+class StallingNode final : public ManagedNode {
+ public:
+  StallingNode(std::uint32_t domain, bool missing)
+      : ManagedNode("stalling_node", "test",
+                    {domain, "127.0.0.1:0", "", "", "", false, std::chrono::milliseconds(100)}),
+        missing_(missing) {
+    start_serving({});
+  }
+  ~StallingNode() override { stop(); }
+
+  // Blocks until the watchdog has asked `calls` times.
+  void wait_for_checks(int calls) {
+    std::unique_lock lock(mutex_);
+    checked_.wait_for(lock, std::chrono::seconds(30), [&] { return checks_ >= calls; });
+  }
+
+ protected:
+  [[nodiscard]] bool peers_missing() const override { return missing_; }
+  std::vector<std::string> stalled_peers(std::chrono::milliseconds age) override {
+    EXPECT_EQ(age, std::chrono::milliseconds(100));
+    {
+      const std::lock_guard lock(mutex_);
+      ++checks_;
+    }
+    checked_.notify_all();
+    return {"01.0f.00.00.00.00.00.00.00.00.00.00"};
+  }
+
+ private:
+  bool missing_;
+  std::mutex mutex_;
+  std::condition_variable checked_;
+  int checks_ = 0;
 };
 
 grpc::Status change(int port, couav::control::Transition transition,
@@ -166,4 +204,21 @@ TEST(ManagedNode, GetStateReportsTheRejectedSamplesByTopic) {
                                                     reply.rejected_samples().end());
   EXPECT_EQ(counts, (std::map<std::string, std::uint64_t>{{"couav/actions", 2},
                                                           {"couav/link/request", 0}}));
+}
+
+// The way past the Fast DDS 2.9.1 handshake stall (docs/SECURITY.md): a node that misses a peer
+// while a handshake stays pending asks to be made anew, and its wait() returns for that.
+TEST(ManagedNode, AStalledHandshakeWhileAPeerIsMissingAsksForANewNode) {
+  StallingNode node(couav::transport::reserve_free_domain(150), /*missing=*/true);
+  node.wait();  // returns: the watchdog asked for a restart
+  EXPECT_TRUE(node.restart_requested());
+  EXPECT_FALSE(node.stopped());
+}
+
+// A stalled handshake with a peer it does not need (fleet_sim's default, or every peer
+// matched) changes nothing.
+TEST(ManagedNode, AStalledHandshakeWithEveryPeerMatchedChangesNothing) {
+  StallingNode node(couav::transport::reserve_free_domain(150), /*missing=*/false);
+  node.wait_for_checks(3);
+  EXPECT_FALSE(node.restart_requested());
 }

@@ -27,7 +27,8 @@ ManagedNode::ManagedNode(std::string name, std::string role, const NodeEndpoints
           .keystore = endpoints.tls,
           .identity = transport::identity_of(name_),
           .allowed_clients = {transport::kControlClientIdentity, transport::identity_of(name_)},
-          .insecure = endpoints.insecure} {}
+          .insecure = endpoints.insecure},
+      handshake_stall_(endpoints.handshake_stall) {}
 
 ManagedNode::~ManagedNode() {
   if (!stopped_ && port_ != 0) {
@@ -47,6 +48,30 @@ void ManagedNode::start_serving(std::initializer_list<grpc::Service*> services) 
   const std::lock_guard lock(server_mutex_);
   server_.emplace(transport::start_server(grpc_address_, all, grpc_security_));
   port_ = server_->port();
+  if (handshake_stall_.count() > 0) {
+    watchdog_.start([this] { watch_handshakes(); }, worker_failure_handler());
+  }
+}
+
+std::vector<std::string> ManagedNode::stalled_peers(std::chrono::milliseconds age) {
+  return participant_.stalled_peers(age);
+}
+
+void ManagedNode::watch_handshakes() {
+  while (watchdog_.running()) {
+    const auto stalled = stalled_peers(handshake_stall_);
+    if (!stalled.empty() && peers_missing()) {
+      std::cerr << name_ << ": the DDS Security handshake with participant " << stalled.front()
+                << " has been pending for over " << handshake_stall_.count()
+                << " ms while a peer this node needs is missing (the Fast DDS 2.9.1 stall, "
+                   "docs/SECURITY.md): starting the node again with a new participant\n";
+      restart_requested_ = true;
+      return;
+    }
+    for (int i = 0; i < 10 && watchdog_.running(); ++i) {
+      std::this_thread::sleep_for(std::chrono::milliseconds(100));  // polls Fast DDS's state
+    }
+  }
 }
 
 void ManagedNode::worker_failed(const std::string& what) {
@@ -64,6 +89,7 @@ std::string ManagedNode::worker_failure() const {
 
 void ManagedNode::stop() {
   std::call_once(stop_once_, [this] {
+    watchdog_.stop();
     on_stop();
     // Shut down, wait for the handlers and join the server's threads before the derived
     // node's services are destroyed (ThreadSanitizer saw a handler's last virtual call race
@@ -76,7 +102,7 @@ void ManagedNode::stop() {
 
 void ManagedNode::wait() const {
   // Polled: a Lifecycle shutdown arrives on a gRPC thread.
-  while (!stopped_ && lifecycle_.state() != State::kFinalized) {
+  while (!stopped_ && !restart_requested_ && lifecycle_.state() != State::kFinalized) {
     std::this_thread::sleep_for(std::chrono::milliseconds(100));
   }
 }

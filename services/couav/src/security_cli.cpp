@@ -22,7 +22,8 @@ int init(const Options& o, std::ostream& out) {
   for (const auto& file : report.created) out << "created " << file << '\n';
   for (const auto& file : report.kept) out << "kept    " << file << '\n';
   out << "couav security: keystore " << o.dir << " ready (" << transport::couav_grants().size()
-      << " enclaves; give --security " << o.dir << " to every service)\n";
+      << " enclaves; give --security " << o.dir << " (DDS) and --tls " << o.dir
+      << " (gRPC) to every service, --tls to couav ctl)\n";
   return 0;
 }
 

@@ -21,6 +21,7 @@
 #include "couav/cli/ctl.hpp"
 #include "couav/cli/embedded.hpp"
 #include "couav/cli/progress.hpp"
+#include "couav/cli/serve.hpp"
 #include "couav/cli/service_options.hpp"
 #include "couav/config/loader.hpp"
 #include "couav/fleet_sim/fleet_sim_node.hpp"
@@ -28,6 +29,7 @@
 #include "couav/metrics_collector/metrics_collector_node.hpp"
 #include "couav/satellite_link/satellite_link_node.hpp"
 #include "couav/service/lifecycle.hpp"
+#include "couav/service/managed_node.hpp"
 #include "couav/station_agent/station_agent_node.hpp"
 #include "couav/transport/dds.hpp"
 #include "couav/transport/dds_security.hpp"
@@ -56,39 +58,21 @@ A service configures itself with --config and --set and activates; ctl configure
 
 // --- A service in the foreground -------------------------------------------------------------
 
-// Configures the node with the command line's configuration through its own Lifecycle API and
-// activates it, then waits until it is shut down (SIGINT/SIGTERM or Lifecycle shutdown).
-template <class Node>
-int serve(Node& node, const ServiceOptions& o, const std::string& name, std::ostream& out) {
-  // The node's own address: the host it binds, or loopback for a wildcard.
-  std::string host = o.grpc.substr(0, o.grpc.rfind(':'));
-  if (host.empty() || host == "0.0.0.0" || host == "[::]" || host == o.grpc) host = "127.0.0.1";
-  const std::string target = host + ":" + std::to_string(node.grpc_port());
-  // The service configures itself as its own client: with TLS, with its own identity.
-  ControlClient self(target, transport::client_tls(o.tls, transport::identity_of(name)));
-  self.change_state(control::TRANSITION_CONFIGURE, config::dump_yaml(load(o)));
-  self.change_state(control::TRANSITION_ACTIVATE);
-  out << name << ": gRPC on port " << node.grpc_port()
-      << (o.tls.empty() ? " (plaintext)" : " (mutual TLS)") << ", DDS domain " << domain_of(o)
-      << (o.security.empty() ? "" : " with DDS Security as " + transport::identity_of(name))
-      << std::endl;
-  service::on_termination_signal([&node] { node.stop(); });
-  node.wait();
-  node.stop();
-  out << name << ": stopped" << std::endl;
-  return 0;
-}
-
 int fleet_sim_command(const ServiceOptions& o, std::ostream& out, std::ostream& /*err*/) {
-  fleet_sim::FleetSimNode node({.domain_id = domain_of(o),
-                                .grpc_address = o.grpc,
-                                .step_deadline = std::chrono::milliseconds(o.step_deadline_ms),
-                                .startup_timeout = std::chrono::milliseconds(o.startup_timeout_ms),
-                                .participant_profile = o.dds_profile,
-                                .keystore = o.security,
-                                .tls = o.tls,
-                                .insecure = o.insecure});
-  return serve(node, o, "fleet_sim", out);
+  // No handshake watch: fleet_sim holds the run; a peer whose handshake with it stalls starts
+  // itself again.
+  const auto make = [&o](const std::string& grpc) {
+    return std::make_unique<fleet_sim::FleetSimNode>(
+        fleet_sim::NodeOptions{.domain_id = domain_of(o),
+                               .grpc_address = grpc,
+                               .step_deadline = std::chrono::milliseconds(o.step_deadline_ms),
+                               .startup_timeout = std::chrono::milliseconds(o.startup_timeout_ms),
+                               .participant_profile = o.dds_profile,
+                               .keystore = o.security,
+                               .tls = o.tls,
+                               .insecure = o.insecure});
+  };
+  return serve(make, o, "fleet_sim", out);
 }
 
 int station_agent_command(const ServiceOptions& o, std::ostream& out, std::ostream& /*err*/) {
@@ -96,43 +80,61 @@ int station_agent_command(const ServiceOptions& o, std::ostream& out, std::ostre
     throw UsageError(o.central ? "give --station N or --central, not both"
                                : "give --station N or --central");
   }
-  station_agent::StationAgentNode node(
-      {.domain_id = domain_of(o),
-       .grpc_address = o.grpc,
-       .method = methods::method_info(o.method.empty() ? "couav-pro" : o.method).name,
-       .station = o.central ? -1 : o.station,
-       .participant_profile = o.dds_profile,
-       .keystore = o.security,
-       .tls = o.tls,
-       .insecure = o.insecure,
-       .checkpoint_path = o.checkpoint,
-       .data_dir = o.data_dir});
-  return serve(node, o, node.participant_name(), out);
+  const auto make = [&o](const std::string& grpc) {
+    return std::make_unique<station_agent::StationAgentNode>(station_agent::NodeOptions{
+        .domain_id = domain_of(o),
+        .grpc_address = grpc,
+        .method = methods::method_info(o.method.empty() ? "couav-pro" : o.method).name,
+        .station = o.central ? -1 : o.station,
+        .participant_profile = o.dds_profile,
+        .keystore = o.security,
+        .tls = o.tls,
+        .insecure = o.insecure,
+        .handshake_stall = service::kHandshakeStallAge,
+        .checkpoint_path = o.checkpoint,
+        .data_dir = o.data_dir});
+  };
+  return serve(make, o,
+               o.central ? "station_agent/central" : "station_agent/" + std::to_string(o.station),
+               out);
 }
 
 int satellite_link_command(const ServiceOptions& o, std::ostream& out, std::ostream& /*err*/) {
-  satellite_link::SatelliteLinkNode node({.domain_id = domain_of(o),
-                                          .grpc_address = o.grpc,
-                                          .participant_profile = o.dds_profile,
-                                          .keystore = o.security,
-                                          .tls = o.tls,
-                                          .insecure = o.insecure});
-  return serve(node, o, "satellite_link", out);
+  const auto make = [&o](const std::string& grpc) {
+    return std::make_unique<satellite_link::SatelliteLinkNode>(
+        satellite_link::NodeOptions{.domain_id = domain_of(o),
+                                    .grpc_address = grpc,
+                                    .participant_profile = o.dds_profile,
+                                    .keystore = o.security,
+                                    .tls = o.tls,
+                                    .insecure = o.insecure,
+                                    .handshake_stall = service::kHandshakeStallAge});
+  };
+  return serve(make, o, "satellite_link", out);
 }
 
 int metrics_collector_command(const ServiceOptions& o, std::ostream& out, std::ostream& /*err*/) {
-  metrics_collector::MetricsCollectorNode node(
-      {.domain_id = domain_of(o),
-       .grpc_address = o.grpc,
-       .participant_profile = o.dds_profile,
-       .keystore = o.security,
-       .tls = o.tls,
-       .insecure = o.insecure,
-       .database_path = o.db.empty() ? "couav-metrics.sqlite" : o.db,
-       .http_address = o.http,
-       .data_dir = o.data_dir});
-  out << "metrics_collector: /metrics on port " << node.http_port() << std::endl;
-  return serve(node, o, "metrics_collector", out);
+  std::string http = o.http;  // after the first node: the port it bound, kept by a restart
+  bool first = true;
+  const auto make = [&o, &out, &first, &http](const std::string& grpc) {
+    auto node =
+        std::make_unique<metrics_collector::MetricsCollectorNode>(metrics_collector::NodeOptions{
+            .domain_id = domain_of(o),
+            .grpc_address = grpc,
+            .participant_profile = o.dds_profile,
+            .keystore = o.security,
+            .tls = o.tls,
+            .insecure = o.insecure,
+            .handshake_stall = service::kHandshakeStallAge,
+            .database_path = o.db.empty() ? "couav-metrics.sqlite" : o.db,
+            .http_address = http,
+            .data_dir = o.data_dir});
+    if (first) out << "metrics_collector: /metrics on port " << node->http_port() << std::endl;
+    first = false;
+    http = http.substr(0, http.rfind(':') + 1) + std::to_string(node->http_port());
+    return node;
+  };
+  return serve(make, o, "metrics_collector", out);
 }
 
 // --- couav run ------------------------------------------------------------------------------

@@ -549,9 +549,9 @@ class FleetSimNode::Impl::RunControlService final : public control::RunControl::
 };
 
 FleetSimNode::Impl::Impl(NodeOptions o)
-    : ManagedNode(
-          "fleet_sim", "fleet_sim",
-          {o.domain_id, o.grpc_address, o.participant_profile, o.keystore, o.tls, o.insecure}),
+    : ManagedNode("fleet_sim", "fleet_sim",
+                  {o.domain_id, o.grpc_address, o.participant_profile, o.keystore, o.tls,
+                   o.insecure, o.handshake_stall}),
       options(std::move(o)),
       clock_writer(participant(), tp::kClock, options.lockstep_profile),
       global_writer(participant(), tp::kGlobalObservation, options.lockstep_profile),
@@ -579,5 +579,6 @@ FleetSimNode::~FleetSimNode() = default;
 int FleetSimNode::grpc_port() const { return impl_->grpc_port(); }
 void FleetSimNode::stop() { impl_->stop(); }
 void FleetSimNode::wait() { impl_->wait(); }
+bool FleetSimNode::restart_requested() const { return impl_->restart_requested(); }
 
 }  // namespace couav::fleet_sim

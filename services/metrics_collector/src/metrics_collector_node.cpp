@@ -259,6 +259,12 @@ struct MetricsCollectorNode::Impl final : service::ManagedNode {
   explicit Impl(NodeOptions o);
   ~Impl() override { stop(); }
 
+  // fleet_sim's round metrics and satellite_link's link metrics (the stations' training
+  // metrics: their own check, as the collector does not know which stations run).
+  [[nodiscard]] bool peers_missing() const override {
+    return episode_reader.matched() == 0 || link_reader.matched() == 0;
+  }
+
   // The file an ExportCsv path names inside the data directory (util::file_inside), never
   // the database or its journal; FAILED_PRECONDITION without an export directory.
   [[nodiscard]] std::filesystem::path export_file(const std::string& requested) const {
@@ -527,9 +533,9 @@ class MetricsCollectorNode::Impl::QueryService final : public control::MetricsQu
 };
 
 MetricsCollectorNode::Impl::Impl(NodeOptions o)
-    : ManagedNode(
-          "metrics_collector", "metrics_collector",
-          {o.domain_id, o.grpc_address, o.participant_profile, o.keystore, o.tls, o.insecure}),
+    : ManagedNode("metrics_collector", "metrics_collector",
+                  {o.domain_id, o.grpc_address, o.participant_profile, o.keystore, o.tls,
+                   o.insecure, o.handshake_stall}),
       options(with_data_dir(std::move(o))),
       store(StoreOptions{.path = options.database_path,
                          .busy_timeout_ms = options.database_busy_timeout_ms}),
@@ -581,5 +587,6 @@ bool MetricsCollectorNode::wait_for_peers(const std::vector<int>& stations,
 }
 void MetricsCollectorNode::stop() { impl_->stop(); }
 void MetricsCollectorNode::wait() { impl_->wait(); }
+bool MetricsCollectorNode::restart_requested() const { return impl_->restart_requested(); }
 
 }  // namespace couav::metrics_collector

@@ -123,6 +123,12 @@ struct SatelliteLinkNode::Impl final : service::ManagedNode {
   explicit Impl(NodeOptions o);
   ~Impl() override { stop(); }
 
+  // fleet_sim's requests and response reader, and the collector's link metrics reader.
+  [[nodiscard]] bool peers_missing() const override {
+    return request_reader.matched() == 0 || response_writer.matched() == 0 ||
+           metrics_writer.matched() == 0;
+  }
+
   void on_configure(const config::Config& c) override {
     auto fresh = std::make_unique<SatelliteLink>(c);
     ManagedNode::on_configure(c);
@@ -325,9 +331,9 @@ class SatelliteLinkNode::Impl::ControlService final : public control::SatelliteC
 };
 
 SatelliteLinkNode::Impl::Impl(NodeOptions o)
-    : ManagedNode(
-          "satellite_link", "satellite_link",
-          {o.domain_id, o.grpc_address, o.participant_profile, o.keystore, o.tls, o.insecure}),
+    : ManagedNode("satellite_link", "satellite_link",
+                  {o.domain_id, o.grpc_address, o.participant_profile, o.keystore, o.tls,
+                   o.insecure, o.handshake_stall}),
       options(std::move(o)),
       request_reader(participant(), tp::kLinkRequest, options.lockstep_profile),
       response_writer(participant(), tp::kLinkResponse, options.lockstep_profile),
@@ -347,5 +353,6 @@ bool SatelliteLinkNode::wait_for_peers(std::chrono::milliseconds timeout) const 
 }
 void SatelliteLinkNode::stop() { impl_->stop(); }
 void SatelliteLinkNode::wait() { impl_->wait(); }
+bool SatelliteLinkNode::restart_requested() const { return impl_->restart_requested(); }
 
 }  // namespace couav::satellite_link

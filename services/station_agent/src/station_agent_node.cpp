@@ -57,6 +57,12 @@ struct StationAgentNode::Impl final : service::ManagedNode {
   explicit Impl(NodeOptions o);
   ~Impl() override { stop(); }
 
+  // fleet_sim's observations and action reader, and the collector's training reader.
+  [[nodiscard]] bool peers_missing() const override {
+    const int fleet = observation_reader ? observation_reader->matched() : global_reader->matched();
+    return fleet == 0 || actions_writer.matched() == 0 || training_writer.matched() == 0;
+  }
+
   // The file an RPC's path names inside the data directory (util::file_inside), or
   // FAILED_PRECONDITION when the station was started without one.
   [[nodiscard]] std::filesystem::path file_in_data_dir(const std::string& requested,
@@ -301,9 +307,9 @@ class StationAgentNode::Impl::ControlService final : public control::StationCont
 };
 
 StationAgentNode::Impl::Impl(NodeOptions o)
-    : ManagedNode(
-          participant_name_of(o), "station_agent",
-          {o.domain_id, o.grpc_address, o.participant_profile, o.keystore, o.tls, o.insecure}),
+    : ManagedNode(participant_name_of(o), "station_agent",
+                  {o.domain_id, o.grpc_address, o.participant_profile, o.keystore, o.tls,
+                   o.insecure, o.handshake_stall}),
       options(std::move(o)),
       actions_writer(participant(), tp::station_topic(tp::kActions, options.station),
                      options.lockstep_profile),
@@ -334,5 +340,6 @@ bool StationAgentNode::wait_for_peers(std::chrono::milliseconds timeout) const {
 }
 void StationAgentNode::stop() { impl_->stop(); }
 void StationAgentNode::wait() { impl_->wait(); }
+bool StationAgentNode::restart_requested() const { return impl_->restart_requested(); }
 
 }  // namespace couav::station_agent

@@ -11,6 +11,7 @@
 #pragma once
 
 #include <atomic>
+#include <chrono>
 #include <cstdint>
 #include <exception>
 #include <initializer_list>
@@ -40,7 +41,15 @@ struct NodeEndpoints {
   /// non-loopback grpc_address refuses unless `insecure` (docs/SECURITY.md, "Control APIs").
   std::string tls;
   bool insecure = false;
+  /// A node whose DDS Security handshake with a peer has stayed pending this long while
+  /// it misses a peer it needs (peers_missing) asks to be made anew (restart_requested), the
+  /// way past the Fast DDS 2.9.1 handshake stall (docs/SECURITY.md). 0: never (EmbeddedSystem
+  /// restarts its nodes itself). A service in its own process: kHandshakeStallAge.
+  std::chrono::milliseconds handshake_stall{0};
 };
+
+/// A handshake here takes well under 2 s; one pending after this long has stalled.
+inline constexpr std::chrono::milliseconds kHandshakeStallAge{10000};
 
 class ManagedNode {
  public:
@@ -59,6 +68,9 @@ class ManagedNode {
   /// Blocks until the node is stopped or its lifecycle shut down (over gRPC).
   void wait() const;
   [[nodiscard]] bool stopped() const { return stopped_; }
+  /// Whether the node asked to be stopped and made anew (NodeEndpoints::handshake_stall): its
+  /// wait() has returned; the caller stops it and makes a new node (a new DDS participant).
+  [[nodiscard]] bool restart_requested() const { return restart_requested_; }
   /// Where the node reports every DDS sample it drops (malformed, or not of the run in
   /// progress) instead of printing it: counted per topic (its Lifecycle GetState reply has the
   /// counts), logged once per writer.
@@ -77,6 +89,13 @@ class ManagedNode {
   virtual void on_shutdown() {}
   /// What stop() does before the server shuts down (end a run, join threads). Called once.
   virtual void on_stop() {}
+  /// Whether a DDS peer this node needs for its part of a run is not matched yet (a station
+  /// without fleet_sim's observations, say). The default, false, never restarts the node:
+  /// fleet_sim's, whose peers restart instead. Called on the watchdog's thread.
+  [[nodiscard]] virtual bool peers_missing() const { return false; }
+  /// The remote participants whose handshake has been pending at least `age` (the
+  /// participant's; a test overrides it).
+  [[nodiscard]] virtual std::vector<std::string> stalled_peers(std::chrono::milliseconds age);
 
   /// Starts the gRPC server with `services` and the Lifecycle service. Call once, last in the
   /// derived constructor.
@@ -110,6 +129,10 @@ class ManagedNode {
   int port_ = 0;
   std::once_flag stop_once_;
   std::atomic<bool> stopped_{false};
+  std::atomic<bool> restart_requested_{false};
+  std::chrono::milliseconds handshake_stall_;
+  WorkerThread watchdog_;  // checks the handshakes once a second (handshake_stall > 0)
+  void watch_handshakes();
 };
 
 /// An RPC's body with what it throws mapped to a gRPC status (status_of), the one place where

@@ -20,6 +20,9 @@ struct NodeOptions {
   std::string keystore;             // empty: no DDS Security; else `couav security init`'s folder
   std::string tls;        // empty: plaintext gRPC; else mutual TLS with that keystore's enclave
   bool insecure = false;  // plaintext gRPC allowed on a non-loopback address
+  /// With DDS Security: restart when a handshake with a needed peer stalls this long (0: never;
+  /// service::NodeEndpoints::handshake_stall).
+  std::chrono::milliseconds handshake_stall{0};
   std::string database_path = ":memory:";
   /// How long one insert waits for another connection's lock before the batch is retried
   /// with back-off (StoreOptions::busy_timeout_ms).
@@ -45,6 +48,9 @@ class MetricsCollectorNode {
   [[nodiscard]] bool wait_for_peers(const std::vector<int>& stations,
                                     std::chrono::milliseconds timeout) const;
   void wait();
+  /// Whether wait() returned because the node asked to be made anew (a stalled DDS Security
+  /// handshake, NodeOptions::handshake_stall): stop it and make a new one.
+  [[nodiscard]] bool restart_requested() const;
   void stop();
 
  private:

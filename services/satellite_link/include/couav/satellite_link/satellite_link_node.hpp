@@ -21,6 +21,9 @@ struct NodeOptions {
   std::string keystore;             // empty: no DDS Security; else `couav security init`'s folder
   std::string tls;        // empty: plaintext gRPC; else mutual TLS with that keystore's enclave
   bool insecure = false;  // plaintext gRPC allowed on a non-loopback address
+  /// With DDS Security: restart when a handshake with a needed peer stalls this long (0: never;
+  /// service::NodeEndpoints::handshake_stall).
+  std::chrono::milliseconds handshake_stall{0};
   /// The writer/reader profile of the lockstep topics: reliable_keep_all between processes,
   /// in_process_keep_all when every service is in this process (EmbeddedSystem).
   std::string lockstep_profile{transport::profiles::kReliableKeepAll};
@@ -40,6 +43,9 @@ class SatelliteLinkNode {
   /// node before a run starts.
   [[nodiscard]] bool wait_for_peers(std::chrono::milliseconds timeout) const;
   void wait();
+  /// Whether wait() returned because the node asked to be made anew (a stalled DDS Security
+  /// handshake, NodeOptions::handshake_stall): stop it and make a new one.
+  [[nodiscard]] bool restart_requested() const;
   void stop();
 
  private:

@@ -22,6 +22,9 @@ struct NodeOptions {
   std::string keystore;             // empty: no DDS Security; else `couav security init`'s folder
   std::string tls;        // empty: plaintext gRPC; else mutual TLS with that keystore's enclave
   bool insecure = false;  // plaintext gRPC allowed on a non-loopback address
+  /// With DDS Security: restart when a handshake with a needed peer stalls this long (0: never;
+  /// service::NodeEndpoints::handshake_stall).
+  std::chrono::milliseconds handshake_stall{0};
   std::string checkpoint_path;  // if set: saved atomically after every training episode
   /// Where the Checkpoint and Restore RPCs' paths are resolved (util::file_inside: relative
   /// names inside it only); empty: those RPCs are refused (FAILED_PRECONDITION).
@@ -46,6 +49,9 @@ class StationAgentNode {
   /// node before a run starts.
   [[nodiscard]] bool wait_for_peers(std::chrono::milliseconds timeout) const;
   void wait();
+  /// Whether wait() returned because the node asked to be made anew (a stalled DDS Security
+  /// handshake, NodeOptions::handshake_stall): stop it and make a new one.
+  [[nodiscard]] bool restart_requested() const;
   void stop();
 
  private:

@@ -42,8 +42,9 @@ std::vector<Grant> couav_grants() {
   for (int station = 0; station < kStations; ++station) {
     fleet.publish.push_back(tp::station_topic(tp::kObservation, station));
   }
-  for (int role : tp::kStationRoles)
+  for (int role : tp::kStationRoles) {
     fleet.subscribe.push_back(tp::station_topic(tp::kActions, role));
+  }
   grants.push_back(std::move(fleet));
   for (int station = 0; station < kStations; ++station) {
     grants.push_back({.identity = "station_agent_" + std::to_string(station),

@@ -220,7 +220,7 @@ class RestartingNode final : public couav::service::ManagedNode {
  public:
   RestartingNode(std::uint32_t domain, const std::string& grpc, bool stall)
       : ManagedNode("satellite_link", "test",
-                    {domain, grpc, "", "", "", false,
+                    {domain, grpc, "", "", "", /*insecure=*/true,
                      stall ? std::chrono::milliseconds(100) : std::chrono::milliseconds(0)}) {
     start_serving({});
   }
@@ -240,12 +240,15 @@ TEST(ServeLoop, AServiceThatAsksToBeMadeAnewIsMadeAgainOnItsPortAndConfigured) {
   const std::uint32_t domain = fresh_domain();
   std::atomic<int> made{0};
   std::atomic<int> first_port{0};
+  std::vector<std::string> binds;  // what each node was asked to bind
   const auto make = [&](const std::string& grpc) {
+    binds.push_back(grpc);
     auto node = std::make_unique<RestartingNode>(domain, grpc, made == 0);
     if (made++ == 0) first_port = node->grpc_port();
     return node;
   };
   couav::cli::ServiceOptions o;
+  o.grpc = "0.0.0.0:0";  // as in a container: the restarted node must bind every interface too
   std::ostringstream out;
   std::thread service([&] { couav::cli::serve(make, o, "satellite_link", out); });
   for (int i = 0; i < 300 && made < 2; ++i) {
@@ -261,6 +264,8 @@ TEST(ServeLoop, AServiceThatAsksToBeMadeAnewIsMadeAgainOnItsPortAndConfigured) {
   again.change_state(couav::control::TRANSITION_SHUTDOWN);
   service.join();
   EXPECT_EQ(made, 2);
+  EXPECT_EQ(binds,
+            (std::vector<std::string>{"0.0.0.0:0", "0.0.0.0:" + std::to_string(first_port)}));
   const std::string printed = out.str();
   EXPECT_NE(printed.find("satellite_link: gRPC on port " + std::to_string(first_port)),
             std::string::npos)

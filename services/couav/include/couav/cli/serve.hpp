@@ -36,13 +36,16 @@ int serve(const Make& make, const ServiceOptions& o, const std::string& name, st
     terminating = true;
     if (current != nullptr) current->stop();
   });
-  std::string address = o.grpc;
+  std::string bind = o.grpc;  // after the first node: its host and the port it bound
   for (int restarts = 0;; ++restarts) {
-    std::unique_ptr<Node> node = make(address);
+    std::unique_ptr<Node> node = make(bind);
+    const auto colon = bind.rfind(':');
+    const std::string host = colon == std::string::npos ? "" : bind.substr(0, colon);
+    const std::string port = std::to_string(node->grpc_port());
+    bind = host + ":" + port;  // a restart keeps the host and the port
     // The node's own address: the host it binds, or loopback for a wildcard.
-    std::string host = address.substr(0, address.rfind(':'));
-    if (host.empty() || host == "0.0.0.0" || host == "[::]" || host == address) host = "127.0.0.1";
-    address = host + ":" + std::to_string(node->grpc_port());  // a restart keeps the port
+    const bool wildcard = host.empty() || host == "0.0.0.0" || host == "[::]";
+    const std::string address = (wildcard ? std::string("127.0.0.1") : host) + ":" + port;
     {
       const std::lock_guard lock(mutex);
       if (terminating) break;

@@ -42,10 +42,12 @@ int serve(const Make& make, const ServiceOptions& o, const std::string& name, st
     const auto colon = bind.rfind(':');
     const std::string host = colon == std::string::npos ? "" : bind.substr(0, colon);
     const std::string port = std::to_string(node->grpc_port());
-    bind = host + ":" + port;  // a restart keeps the host and the port
+    bind = host;  // a restart keeps the host and the port
+    bind.append(":").append(port);
     // The node's own address: the host it binds, or loopback for a wildcard.
     const bool wildcard = host.empty() || host == "0.0.0.0" || host == "[::]";
-    const std::string address = (wildcard ? std::string("127.0.0.1") : host) + ":" + port;
+    std::string address = wildcard ? std::string("127.0.0.1") : host;
+    address.append(":").append(port);
     {
       const std::lock_guard lock(mutex);
       if (terminating) break;

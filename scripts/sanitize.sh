@@ -27,11 +27,12 @@ excluded=()
 secured='^(DdsSecurity|SecuredRun)\.'
 if [ "${preset}" = tsan ]; then
   jobs=1  # one at a time: TSan's shadow memory is 5-10x
-  # Not under TSan: the DDS Security tests. Fast DDS 2.9.1's security code races on its
-  # receive threads (a std::string of the participant written by two of them) in a frame
-  # with no symbol, so no suppression can name it without hiding every race under a Fast DDS
-  # callback, ours included (docs/CONTRIBUTING.md, "Sanitizers"). They run under ASan.
-  excluded=(-E "${secured}")
+  # Not under TSan: the DDS Security tests and the gRPC TLS tests. Fast DDS 2.9.1's security
+  # code races on its receive threads (a std::string of the participant written by two of
+  # them), and gRPC 1.51's TLS channel copies a string between its threads, both in frames with
+  # no symbol, so no suppression can name them without hiding every race under a Fast DDS or
+  # gRPC callback, ours included (docs/CONTRIBUTING.md, "Sanitizers"). They run under ASan.
+  excluded=(-E '^(DdsSecurity|SecuredRun|GrpcTls|ControlTls)\.')
 else
   excluded=(-E "${secured}")  # run below, with the slow unwinder
 fi

@@ -5,6 +5,7 @@
 
 #include <algorithm>
 #include <iostream>
+#include <mutex>
 #include <string>
 #include <utility>
 
@@ -25,13 +26,25 @@ std::string joined(const std::vector<std::string>& names) {
 // the CA: the certificate's CN is the client's identity (security/keystore.hpp).
 class ClientIdentityCheck final : public grpc::AuthMetadataProcessor {
  public:
+  // The object is made on the server's owner's thread, called on gRPC's threads and destroyed
+  // on the owner's again, handed over each time by gRPC through synchronisation that
+  // ThreadSanitizer cannot see: one lock, taken at the end of construction, around every call
+  // and at destruction, makes that order visible (uncontended: one lock a call).
   ClientIdentityCheck(std::string server, std::vector<std::string> allowed)
-      : server_(std::move(server)), allowed_(std::move(allowed)) {}
+      : server_(std::move(server)), allowed_(std::move(allowed)) {
+    const std::lock_guard lock(handoff());
+  }
+  ~ClientIdentityCheck() override { const std::lock_guard lock(handoff()); }
+  ClientIdentityCheck(const ClientIdentityCheck&) = delete;
+  ClientIdentityCheck& operator=(const ClientIdentityCheck&) = delete;
+  ClientIdentityCheck(ClientIdentityCheck&&) = delete;
+  ClientIdentityCheck& operator=(ClientIdentityCheck&&) = delete;
 
   [[nodiscard]] bool IsBlocking() const override { return false; }
 
   grpc::Status Process(const InputMetadata& /*auth_metadata*/, grpc::AuthContext* context,
                        OutputMetadata* /*consumed*/, OutputMetadata* /*response*/) override {
+    const std::lock_guard lock(handoff());
     const auto names = context->FindPropertyValues("x509_common_name");
     if (names.size() != 1) {
       return {grpc::StatusCode::UNAUTHENTICATED, "the client certificate has no common name"};
@@ -44,6 +57,10 @@ class ClientIdentityCheck final : public grpc::AuthMetadataProcessor {
   }
 
  private:
+  static std::mutex& handoff() {
+    static std::mutex mutex;
+    return mutex;
+  }
   std::string server_;
   std::vector<std::string> allowed_;
 };

@@ -9,7 +9,9 @@ drift of the machine falls on all of them alike; the table gives each variant's 
 rounds and its ratio to the default's.
 
 Variants (docs/DEPLOYMENT.md, "The step in containers"):
-  default       compose.yaml as shipped: bridge network, UDPv4, multicast discovery, healthchecks
+  default       compose.yaml as shipped: bridge network, UDPv4, multicast discovery, healthchecks,
+                DDS Security and mutual TLS
+  nodds-security  the same with DDS Security off (COUAV_DDS_SECURITY_DIR=; gRPC keeps TLS)
   nohealth      the same with every healthcheck removed (the runner waits for the gRPC ports)
   discovery     + deploy/compose.discovery.yaml: the Fast DDS Discovery Server, unicast
   shared-netns  every service in fleet_sim's network namespace (`network_mode: service:`):
@@ -103,6 +105,8 @@ def variant_file(name, env, tmp):
     base = [os.path.join(ROOT, "compose.yaml")]
     if name == "default":
         doc = resolved(base, env)
+    elif name == "nodds-security":
+        doc = resolved(base, dict(env, COUAV_DDS_SECURITY_DIR=""))
     elif name == "nohealth":
         doc = without_healthchecks(resolved(base, env))
     elif name == "discovery":

@@ -127,7 +127,8 @@ TEST(GrpcTls, LoopbackHosts) {
   for (const char* host : {"127.0.0.1", "127.3.2.1", "localhost", "::1", "[::1]"}) {
     EXPECT_TRUE(tp::is_loopback_host(host)) << host;
   }
-  for (const char* host : {"0.0.0.0", "[::]", "::", "10.0.0.2", "fleet_sim", "", "128.0.0.1"}) {
+  for (const char* host :
+       {"0.0.0.0", "[::]", "::", "10.0.0.2", "fleet_sim", "", "128.0.0.1", "127.0.0.1.example"}) {
     EXPECT_FALSE(tp::is_loopback_host(host)) << host;
   }
 }

@@ -94,9 +94,7 @@ int station_agent_command(const ServiceOptions& o, std::ostream& out, std::ostre
         .checkpoint_path = o.checkpoint,
         .data_dir = o.data_dir});
   };
-  return serve(make, o,
-               o.central ? "station_agent/central" : "station_agent/" + std::to_string(o.station),
-               out);
+  return serve(make, o, station_agent::participant_name_of(o.central ? -1 : o.station), out);
 }
 
 int satellite_link_command(const ServiceOptions& o, std::ostream& out, std::ostream& /*err*/) {

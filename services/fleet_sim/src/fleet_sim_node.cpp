@@ -49,8 +49,7 @@ struct FleetSimNode::Impl final : service::ManagedNode {
   transport::DataSignal actions_arrived;
   std::vector<std::unique_ptr<transport::Reader<msg::Actions>>> actions_readers;  // kStationRoles
   transport::Reader<msg::Actions>& actions_reader_of(int role) {
-    return *actions_readers[role == kCentral ? actions_readers.size() - 1
-                                             : static_cast<std::size_t>(role)];
+    return *actions_readers[tp::station_role_index(role)];
   }
   transport::Writer<msg::LinkRequest> link_writer;
   transport::Reader<msg::LinkResponse> link_reader;

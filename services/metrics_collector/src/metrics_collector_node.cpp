@@ -578,10 +578,8 @@ bool MetricsCollectorNode::wait_for_peers(const std::vector<int>& stations,
     return false;
   }
   for (int role : stations) {
-    const auto at = std::find(tp::kStationRoles.begin(), tp::kStationRoles.end(), role);
-    if (at == tp::kStationRoles.end()) return false;
-    const auto index = static_cast<std::size_t>(at - tp::kStationRoles.begin());
-    if (!impl_->training_readers[index]->wait_for_matched(1, timeout)) return false;
+    auto& reader = *impl_->training_readers[tp::station_role_index(role)];
+    if (!reader.wait_for_matched(1, timeout)) return false;
   }
   return true;
 }

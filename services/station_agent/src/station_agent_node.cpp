@@ -75,10 +75,6 @@ struct StationAgentNode::Impl final : service::ManagedNode {
     return util::file_inside(options.data_dir, requested, "path", must_exist);
   }
 
-  static std::string participant_name_of(const NodeOptions& o) {
-    return o.station < 0 ? "station_agent/central" : "station_agent/" + std::to_string(o.station);
-  }
-
   void on_configure(const config::Config& cfg) override {
     auto fresh = std::make_unique<StationAgent>(cfg, options.method, options.station, cfg.seed);
     ManagedNode::on_configure(cfg);
@@ -307,7 +303,7 @@ class StationAgentNode::Impl::ControlService final : public control::StationCont
 };
 
 StationAgentNode::Impl::Impl(NodeOptions o)
-    : ManagedNode(participant_name_of(o), "station_agent",
+    : ManagedNode(participant_name_of(o.station), "station_agent",
                   {o.domain_id, o.grpc_address, o.participant_profile, o.keystore, o.tls,
                    o.insecure, o.handshake_stall}),
       options(std::move(o)),
@@ -332,6 +328,10 @@ StationAgentNode::StationAgentNode(NodeOptions options)
 StationAgentNode::~StationAgentNode() = default;
 int StationAgentNode::grpc_port() const { return impl_->grpc_port(); }
 std::string StationAgentNode::participant_name() const { return impl_->name(); }
+std::string participant_name_of(int station) {
+  return station < 0 ? "station_agent/central" : "station_agent/" + std::to_string(station);
+}
+
 bool StationAgentNode::wait_for_peers(std::chrono::milliseconds timeout) const {
   const bool observations = impl_->observation_reader
                                 ? impl_->observation_reader->wait_for_matched(1, timeout)

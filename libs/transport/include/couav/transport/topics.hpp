@@ -4,6 +4,8 @@
 #pragma once
 
 #include <array>
+#include <cstddef>
+#include <stdexcept>
 #include <string>
 #include <string_view>
 
@@ -38,6 +40,15 @@ inline constexpr std::string_view kHeartbeat = "couav/heartbeat";
 
 /// The roles that have a per-station topic: stations 0-3, and the central agent (-1).
 inline constexpr std::array<int, 5> kStationRoles = {0, 1, 2, 3, -1};
+
+/// The position of `role` in kStationRoles (a reader per role is kept in that order); throws
+/// std::out_of_range for a role that has no per-station topic.
+inline std::size_t station_role_index(int role) {
+  for (std::size_t i = 0; i < kStationRoles.size(); ++i) {
+    if (kStationRoles[i] == role) return i;
+  }
+  throw std::out_of_range("no per-station topic for station " + std::to_string(role));
+}
 
 /// The topic of station `station` on a per-station topic: "<topic>/<station>" (0..3), or
 /// "<topic>/central" for the central agent (station -1).

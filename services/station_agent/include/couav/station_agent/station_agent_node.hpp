@@ -34,6 +34,10 @@ struct NodeOptions {
   std::string lockstep_profile{transport::profiles::kReliableKeepAll};
 };
 
+/// The participant name of the agent of `station` (-1: the central one): "station_agent/2",
+/// "station_agent/central".
+[[nodiscard]] std::string participant_name_of(int station);
+
 class StationAgentNode {
  public:
   explicit StationAgentNode(NodeOptions options);

@@ -58,7 +58,8 @@ std::string kernel_name(couav::config::Network network, const std::string& name)
 
 Kernel sac_update(couav::config::Network network) {
   const couav::config::Config cfg = with_network(network);
-  const couav::agents::DecisionEncoder encoder(cfg, cfg.rl.candidates);
+  const couav::agents::DecisionEncoder encoder(cfg, cfg.rl.candidates,
+                                               couav::agents::FleetView::kWholeFleet);
   auto sac = std::make_shared<couav::rl::DiscreteSac>(encoder.obs_dim(), 0, encoder.num_actions(),
                                                       cfg.rl, 1, couav::agents::kSlotFeatures);
   auto batch = std::make_shared<couav::rl::Batch>(
@@ -75,7 +76,8 @@ Kernel sac_update(couav::config::Network network) {
 }
 
 Kernel dqn_update() {
-  const couav::agents::DecisionEncoder encoder(kConfig, kConfig.rl.candidates);
+  const couav::agents::DecisionEncoder encoder(kConfig, kConfig.rl.candidates,
+                                               couav::agents::FleetView::kWholeFleet);
   auto dqn =
       std::make_shared<couav::rl::Dqn>(encoder.obs_dim(), encoder.num_actions(), kConfig.rl, 1);
   auto batch = std::make_shared<couav::rl::Batch>(
@@ -96,7 +98,8 @@ Kernel decision(int steps, couav::config::Network network) {
     couav::config::Config cfg;
     couav::planners::GreedyPolicy greedy;
     couav::world::World world{cfg, {.information = greedy.information()}};
-    couav::agents::DecisionEncoder encoder{cfg, cfg.rl.candidates};
+    couav::agents::DecisionEncoder encoder{cfg, cfg.rl.candidates,
+                                           couav::agents::FleetView::kWholeFleet};
     couav::rl::DiscreteSac sac{encoder.obs_dim(),           0, encoder.num_actions(), cfg.rl, 1,
                                couav::agents::kSlotFeatures};
     couav::util::Rng rng{2};

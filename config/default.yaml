@@ -75,6 +75,7 @@ sharing:                                    # information sharing between statio
   decay_lambda: 0.01                        # 1/step, range [0, 100], design decision (Algorithm 1 leaves lambda unspecified). lambda of the decay model I_n(T) = I_n(T-1) exp(-lambda (T - T_recent))
   model_sync_every: 0                       # syncs, range [0, 1e6], design decision (optional, docs/LEARNING.md). satellite syncs between parameter averagings of the stations' networks; 0 = never
   claim_avoid_belief: 0.0                   # belief, range [0, 1], design decision (docs/LEARNING.md; 0 = the paper). learners skip a candidate another station's claim on which they believe at least this, unless nothing else is feasible; 0 = never
+  critic_extras: 1                          # flag, range [0, 1], paper §V (the critic's Q(s, a_1..a_n); docs/LEARNING.md). 1: CoUAV-Pro's critics also take what the station heard of the other stations' UAVs; 0: off (ablation)
 rl:                                         # learning agents: discrete SAC and DQN (paper §V-C, Table I)
   hidden_units: 256                         # count, range [1, 4096], design decision (256-256 MLP, docs/LEARNING.md). width of the two hidden layers
   actor_lr: 0.001                           # -, range [0, 1], Table I. actor learning rate

@@ -1,3 +1,4 @@
+add_subdirectory(common)
 add_subdirectory(couav)
 add_subdirectory(fleet_sim)
 add_subdirectory(station_agent)

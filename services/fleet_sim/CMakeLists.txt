@@ -6,7 +6,7 @@ couav_add_library(fleet_sim_core
 couav_add_library(fleet_sim_node
   SOURCES src/fleet_sim_node.cpp src/messages.cpp src/run_request.cpp src/sample_checks.cpp
   PUBLIC_DEPS couav::fleet_sim_core couav::msgs
-  PRIVATE_DEPS couav::service couav::transport couav::methods couav::util)
+  PRIVATE_DEPS couav::service couav::transport couav::methods couav::util couav::uav_report)
 # The cores in lockstep without middleware (observations as the topics carry them, the link
 # core exchanged as its node does): the reference of the lockstep benchmark and the tests.
 couav_add_library(fleet_sim_lockstep

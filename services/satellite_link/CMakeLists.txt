@@ -7,4 +7,4 @@ couav_add_library(satellite_link_core
 couav_add_library(satellite_link_node
   SOURCES src/satellite_link_node.cpp src/request_checks.cpp
   PUBLIC_DEPS couav::satellite_link_core couav::msgs
-  PRIVATE_DEPS couav::service couav::transport couav::util)
+  PRIVATE_DEPS couav::service couav::transport couav::util couav::uav_report)

@@ -285,7 +285,19 @@ void ForeignParticipant::attack_link(const Stamp& next) {
        [](auto& m) { m.uplinks()[0].sent_step(m.step() + 50); },
        [](auto& m) { m.run_id("another-run"), m.step(3), m.uplinks().clear(); },
        [](auto& m) { m.phase(4); }, [](auto& m) { m.step(-1); },
-       [](auto& m) { m.run_id("bad run"); }});
+       [](auto& m) { m.run_id("bad run"); },
+       // UAV reports: of another station than the sender, with a phase that is not one.
+       [](auto& m) {
+         msg::UavReport report;
+         report.id(5);
+         report.station(1);
+         m.uplinks()[0].uavs({report});
+       },
+       [](auto& m) {
+         msg::UavReport report;
+         report.phase(9);
+         m.uplinks()[0].uavs({report});
+       }});
   msg::Delivery delivery;
   delivery.to_station(1);
   delivery.delivery_step(next.step);
@@ -307,6 +319,19 @@ void ForeignParticipant::attack_link(const Stamp& next) {
        [delivery, tasks](auto& m) {
          m.deliveries({delivery});
          m.deliveries()[0].news().collected({tasks + 1000});
+       },
+       [delivery](auto& m) {
+         m.deliveries({delivery});
+         msg::UavReport report;
+         report.phase(9);
+         m.deliveries()[0].news().uavs({report});
+       },
+       [delivery](auto& m) {
+         m.deliveries({delivery});
+         msg::UavReport report;
+         report.id(5);
+         report.station(1);
+         m.deliveries()[0].news().uavs({report});
        },
        [](auto& m) { m.run_id("another-run"); }, [](auto& m) { m.step(m.step() + 100); }});
 }

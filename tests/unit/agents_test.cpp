@@ -67,7 +67,7 @@ TEST(Encoder, OffersTheCheapestFeasibleTasksAndReturnOnlyWhenNoneIsLeft) {
   cfg.rl.candidates = 5;
   couav::world::World world(cfg, {.information = couav::world::InformationMode::kGlobal});
   world.reset(3);
-  const couav::agents::DecisionEncoder encoder(cfg, 5);
+  const couav::agents::DecisionEncoder encoder(cfg, 5, couav::agents::FleetView::kWholeFleet);
   EXPECT_EQ(encoder.obs_dim(), couav::agents::kUavFeatures + 5 * couav::agents::kSlotFeatures);
   EXPECT_EQ(encoder.num_actions(), 6);
   const auto& obs = world.observations()[1];
@@ -124,7 +124,7 @@ TEST(Encoder, TasksAnotherStationProbablyHoldsWaitBehindTheOthers) {
   const couav::world::StepClaims claims(world.scenario().num_tasks(), 4,
                                         world.options().information);
   auto offered = [&](const couav::config::Config& c) {
-    const couav::agents::DecisionEncoder encoder(c, 5);
+    const couav::agents::DecisionEncoder encoder(c, 5, couav::agents::FleetView::kOwnStation);
     std::vector<float> features(static_cast<std::size_t>(encoder.obs_dim()));
     std::vector<std::uint8_t> mask(6);
     std::vector<int> slots(5);
@@ -144,6 +144,70 @@ TEST(Encoder, TasksAnotherStationProbablyHoldsWaitBehindTheOthers) {
   known.claimed_since[static_cast<std::size_t>(cheapest)] = obs.step - 5;  // belief e^-0.15
   avoiding.sharing.claim_avoid_belief = 0.9;
   EXPECT_EQ(offered(avoiding)[0], cheapest) << "a belief below the threshold changes nothing";
+}
+
+// The fleet features (slot features 16, 17) see another station's UAV at a candidate's site
+// only in the whole fleet's view (the centralised methods); the own-station view and the actor's
+// other features do not change. CoUAV-Pro's critic-only input sees it, trusted less the longer
+// ago it was heard (Algorithm 1's belief).
+TEST(Encoder, AnotherStationsUavAtACandidateReachesTheCentralActorAndTheCriticOnly) {
+  using couav::agents::FleetView;
+  using couav::agents::kSlotFeatures;
+  using couav::agents::kUavFeatures;
+  couav::config::Config cfg;
+  cfg.rl.candidates = 5;
+  couav::world::World world(cfg, {.information = couav::world::InformationMode::kGlobal});
+  world.reset(3);
+  couav::world::StationObservation obs = world.observations()[1];
+  couav::world::StationKnowledge known = *obs.knowledge;
+  obs.knowledge = &known;
+  const couav::world::StepClaims claims(world.scenario().num_tasks(), 4,
+                                        world.options().information);
+  auto encode = [&](FleetView view, std::vector<int>& slots) {
+    const couav::agents::DecisionEncoder encoder(cfg, 5, view);
+    std::vector<float> features(static_cast<std::size_t>(encoder.obs_dim()));
+    std::vector<std::uint8_t> mask(6);
+    encoder.encode(world.scenario(), world.costs(), obs, 0, claims, features, mask, slots);
+    return features;
+  };
+  auto extra = [&](const std::vector<int>& slots) {
+    const couav::agents::DecisionEncoder encoder(cfg, 5, FleetView::kOwnStation);
+    std::vector<float> out(static_cast<std::size_t>(encoder.critic_extra_dim()));
+    encoder.encode_critic_extra(world.scenario(), obs, 0, slots, out);
+    return out;
+  };
+  std::vector<int> slots(5);
+  const auto own_before = encode(FleetView::kOwnStation, slots);
+  const auto fleet_before = encode(FleetView::kWholeFleet, slots);
+  const auto extra_before = extra(slots);
+  const int task = slots[0];
+  ASSERT_GE(task, 0);
+  // Station 0's UAV 0, heard now, idle at the cheapest candidate's site.
+  auto& heard = known.uavs[0];
+  ASSERT_EQ(heard.heard_step, 0) << "global mode hears every UAV at every step";
+  heard.state.phase = couav::world::UavPhase::kIdle;
+  heard.state.last_task = task;
+  heard.state.position = world.scenario().tasks[static_cast<std::size_t>(task)].position;
+  const auto own_after = encode(FleetView::kOwnStation, slots);
+  const auto fleet_after = encode(FleetView::kWholeFleet, slots);
+  EXPECT_EQ(own_after, own_before) << "a station's own view holds only its own UAVs";
+  const std::size_t margin = kUavFeatures + 16;  // slot 0's margin
+  EXPECT_LT(fleet_after[margin], fleet_before[margin]);
+  EXPECT_LT(fleet_after[margin], 0.0F) << "the other UAV is nearer than the decider";
+  EXPECT_GT(fleet_after[margin + 1], fleet_before[margin + 1]) << "one more UAV nearer";
+  for (std::size_t f = 0; f < fleet_after.size(); ++f) {
+    if (f < kUavFeatures || (f - kUavFeatures) % kSlotFeatures < 16) {
+      EXPECT_EQ(fleet_after[f], fleet_before[f]) << "feature " << f;
+    }
+  }
+  // The critic's slot block: 3 per other station, then 2 per slot.
+  const std::size_t critic_margin = 3 * 3;
+  const auto fresh = extra(slots);
+  EXPECT_LT(fresh[critic_margin], extra_before[critic_margin]);
+  obs.step = 20;  // the same report, heard 20 steps ago: belief exp(-0.01 * 20 * 21 / 2) = 0.12
+  const auto stale = extra(slots);
+  EXPECT_GT(stale[critic_margin], fresh[critic_margin]);
+  EXPECT_NEAR(stale[0], std::exp(-0.01 * 20 * 21 / 2.0), 1e-6) << "belief in station 0's news";
 }
 
 class Checkpoints : public ::testing::TestWithParam<Method> {};
@@ -255,12 +319,13 @@ TEST(ModelSync, AveragesTheStationsNetworksAndCountsThePayload) {
   couav::agents::train(learner, cfg, 0, 1);
   const auto& stats = learner.stats();
   ASSERT_GT(stats.model_syncs, 0U);
-  // Parameters of one station: actor 202-32-32-13 and four critics (218)-32-32-13, with the
-  // critic input of 202 features + 16 extra (sync flag, 3 beliefs, 12 candidate claims):
-  //   actor  202*32+32 + 32*32+32 + 32*13+13 = 6496 + 1056 + 429 = 7981
-  //   critic 218*32+32 + 1056 + 429          = 7008 + 1056 + 429 = 8493, x4 = 33972
-  // total 41953 floats = 167812 bytes, sent up and down by 4 stations: 8 * 167812 = 1342496.
-  EXPECT_DOUBLE_EQ(stats.model_sync_bytes, static_cast<double>(stats.model_syncs) * 1342496.0);
+  // Parameters of one station: actor 228-32-32-13 and four critics (261)-32-32-13, with the
+  // observation of 12 + 12 x 18 = 228 features and the critic's 33 extra (3 per other station,
+  // 2 per candidate slot):
+  //   actor  228*32+32 + 32*32+32 + 32*13+13 = 7328 + 1056 + 429 = 8813
+  //   critic 261*32+32 + 1056 + 429          = 8384 + 1056 + 429 = 9869, x4 = 39476
+  // total 48289 floats = 193156 bytes, sent up and down by 4 stations: 8 * 193156 = 1545248.
+  EXPECT_DOUBLE_EQ(stats.model_sync_bytes, static_cast<double>(stats.model_syncs) * 1545248.0);
 }
 
 TEST(Files, SealDetectsTruncationAndCorruption) {

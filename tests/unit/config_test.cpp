@@ -122,6 +122,7 @@ void expect_same(const Config& a, const Config& b) {
   EXPECT_EQ(a.sharing.decay_lambda, b.sharing.decay_lambda);
   EXPECT_EQ(a.sharing.model_sync_every, b.sharing.model_sync_every);
   EXPECT_EQ(a.sharing.claim_avoid_belief, b.sharing.claim_avoid_belief);
+  EXPECT_EQ(a.sharing.critic_extras, b.sharing.critic_extras);
   EXPECT_EQ(a.rl.hidden_units, b.rl.hidden_units);
   EXPECT_EQ(a.rl.actor_lr, b.rl.actor_lr);
   EXPECT_EQ(a.rl.critic_lr, b.rl.critic_lr);
@@ -258,6 +259,7 @@ Config non_default_config() {
   c.sharing.decay_lambda = 0.035;
   c.sharing.model_sync_every = 3;
   c.sharing.claim_avoid_belief = 0.25;
+  c.sharing.critic_extras = 0;
 
   c.rl.hidden_units = 96;
   c.rl.actor_lr = 3e-4;

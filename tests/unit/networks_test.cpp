@@ -1,6 +1,8 @@
 // The learners' networks (libs/rl/src/networks.hpp): the shared per-candidate scorer of
 // rl.network = slots is equivariant to the order of the slots, ignores what an empty slot holds,
 // keeps its size whatever the number of slots, learns, and checkpoints like the MLP.
+#include "networks.hpp"
+
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -149,5 +151,48 @@ TEST(SlotNetwork, WithoutASlotLayoutItIsRefusedByName) {
     FAIL() << "built without a slot layout";
   } catch (const std::invalid_argument& e) {
     EXPECT_NE(std::string(e.what()).find("rl.network = slots"), std::string::npos) << e.what();
+  }
+}
+
+// A critic's per-slot extra features (CoUAV-Pro's, for the slots network) belong to their slot:
+// permuting the slots together with their extra blocks permutes the slots' values and leaves the
+// return's; the shared extras still reach every slot.
+TEST(SlotScorer, EachSlotIsScoredWithItsOwnExtraBlock) {
+  constexpr int kSlots = 4;
+  constexpr int kShared = 2;
+  constexpr int kPerSlot = 2;
+  const rl::InputLayout layout{kContext, kSlots, kSlotFeatures, kShared + kSlots * kPerSlot,
+                               kPerSlot};
+  auto net = rl::make_network(couav::config::Network::kSlots, layout, 32);
+  couav::util::Rng rng(11);
+  const std::vector<int> order = {3, 1, 0, 2};
+  for (int trial = 0; trial < 5; ++trial) {
+    std::vector<float> extra(static_cast<std::size_t>(layout.extra));
+    for (auto& v : extra) v = static_cast<float>(rng.uniform(-1, 1));
+    std::vector<float> row = random_row(kSlots, rng);
+    std::vector<float> moved = permuted(row, order);
+    std::vector<float> moved_extra = extra;
+    for (std::size_t s = 0; s < order.size(); ++s) {
+      std::copy_n(extra.begin() + kShared + order[s] * kPerSlot, kPerSlot,
+                  moved_extra.begin() + kShared + static_cast<std::ptrdiff_t>(s) * kPerSlot);
+    }
+    row.insert(row.end(), extra.begin(), extra.end());
+    moved.insert(moved.end(), moved_extra.begin(), moved_extra.end());
+    const auto q = net->forward(torch::tensor(row).reshape({1, -1}));
+    const auto q_moved = net->forward(torch::tensor(moved).reshape({1, -1}));
+    for (int s = 0; s < kSlots; ++s) {
+      EXPECT_NEAR(q_moved[0][s].item<float>(),
+                  q[0][order[static_cast<std::size_t>(s)]].item<float>(), 1e-5);
+    }
+    EXPECT_NEAR(q_moved[0][kSlots].item<float>(), q[0][kSlots].item<float>(), 1e-5);
+  }
+  // A change of the shared extras reaches every slot.
+  std::vector<float> row = random_row(kSlots, rng);
+  row.resize(static_cast<std::size_t>(layout.inputs()), 0.5F);
+  const auto before = net->forward(torch::tensor(row).reshape({1, -1}));
+  row[static_cast<std::size_t>(layout.observation())] = -3.0F;
+  const auto after = net->forward(torch::tensor(row).reshape({1, -1}));
+  for (int s = 0; s < kSlots; ++s) {
+    EXPECT_NE(after[0][s].item<float>(), before[0][s].item<float>()) << "slot " << s;
   }
 }

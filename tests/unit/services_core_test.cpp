@@ -369,6 +369,24 @@ TEST(LockstepCores, MalformedObservationsAreRejectedByFieldAndChangeNothing) {
        [](auto& o) { o.previous_rewards[1] = std::numeric_limits<double>::infinity(); }},
       {"observation.deciding_uavs[0]", [](auto& o) { o.deciding_uavs[0] = 0; }},
       {"observation.station", [](auto& o) { o.station = 1; }},
+      // Reports of other stations' UAVs: of another station, distinct, heard by now, a state.
+      {"observation.heard_uavs[0] (UAV 8 of station 2) is not a UAV of another station",
+       [](auto& o) {
+         o.heard = {{0, o.uavs[0]}};
+       }},
+      {"observation.heard_uavs[1] reports UAV 1 twice",
+       [&](auto& o) {
+         o.heard = {{0, sim.world().uavs()[1]}, {0, sim.world().uavs()[1]}};
+       }},
+      {"observation.heard_uavs[0] heard at step 5",
+       [&](auto& o) {
+         o.heard = {{5, sim.world().uavs()[1]}};
+       }},
+      {"observation.heard_uavs[0] is a UAV with a task index out of",
+       [&](auto& o) {
+         o.heard = {{0, sim.world().uavs()[1]}};
+         o.heard[0].state.target_task = 100000;
+       }},
   };
   for (const auto& c : cases) {
     auto bad = good;

@@ -334,9 +334,20 @@ TEST(World, SatelliteSyncEveryT0StepsSharesAllKnowledge) {
   while (world.step_index() < 9) world.step({});
   EXPECT_EQ(world.observations()[0].knowledge->collected_since[1], -1);
   EXPECT_EQ(world.metrics().satellite_messages, 0);
+  const auto& heard_by_3 = world.observations()[3].knowledge->uavs;
+  EXPECT_EQ(heard_by_3[0].heard_step, -1) << "no news of UAV 0 before the sync";
   world.step({});  // step 10: the sync
   EXPECT_EQ(world.observations()[0].knowledge->collected_since[1], 10);
   EXPECT_EQ(world.observations()[3].knowledge->collected_since[0], 10);
+  // The news carries the senders' UAVs as they are at the sync, only the fields a report bills.
+  const auto& reported = world.observations()[3].knowledge->uavs[0];
+  EXPECT_EQ(reported.heard_step, 10);
+  EXPECT_EQ(reported.state.phase, world.uavs()[0].phase);
+  EXPECT_EQ(reported.state.target_task, 2);
+  EXPECT_EQ(reported.state.position, world.uavs()[0].position);
+  EXPECT_EQ(reported.state.battery_flight_j, world.uavs()[0].battery_flight_j);
+  EXPECT_EQ(reported.state.flight_energy_j, 0.0) << "a round statistic is not reported";
+  EXPECT_EQ(world.observations()[3].knowledge->uavs[3].heard_step, -1) << "its own UAV";
   // 4 uploads + 12 downloads (each station receives the other three's news).
   EXPECT_EQ(world.metrics().satellite_messages, 16);
 }
@@ -440,6 +451,51 @@ TEST(World, ExternalNewsOfAnotherRoundIsRejectedByField) {
   EXPECT_THROW(world.receive_news(to_itself), std::invalid_argument);
   // Nothing was merged by the rejected deliveries.
   EXPECT_EQ(world.observations()[0].knowledge->collected_since[0], -1);
+}
+
+// A news carries its station's UAV reports; a delivery reporting another station's UAV, or a
+// report that is not a state, is refused naming the report and changes nothing; an older
+// report does not replace a newer one.
+TEST(World, NewsReportsItsStationsUavsAndAForeignReportIsRefused) {
+  Config cfg;
+  cfg.sharing.sync_interval_steps = 1;
+  World world(cfg, {.information = InformationMode::kShared, .external_satellite = true});
+  world.reset(1);
+  world.step(all_return(world));
+  ASSERT_TRUE(world.satellite_sync_due());
+  const auto news = world.satellite_news();
+  ASSERT_EQ(news[1].uavs.size(), 4U);
+  EXPECT_EQ(news[1].uavs[0].id, 4);
+  EXPECT_EQ(news[1].uavs[0].position, world.uavs()[4].position);
+  couav::world::StationNews foreign = news[1];
+  foreign.uavs[0] = news[2].uavs[0];
+  const std::vector<couav::world::NewsDelivery> bad = {{0, foreign}};
+  EXPECT_THROW(
+      {
+        try {
+          world.receive_news(bad);
+        } catch (const std::invalid_argument& e) {
+          EXPECT_NE(std::string(e.what()).find("news.uavs[0]"), std::string::npos) << e.what();
+          throw;
+        }
+      },
+      std::invalid_argument);
+  couav::world::StationNews nan_battery = news[1];
+  nan_battery.uavs[1].battery_flight_j = std::numeric_limits<double>::quiet_NaN();
+  const std::vector<couav::world::NewsDelivery> not_a_state = {{0, nan_battery}};
+  EXPECT_THROW(world.receive_news(not_a_state), std::invalid_argument);
+  EXPECT_EQ(world.observations()[0].knowledge->uavs[4].heard_step, -1) << "nothing merged";
+  const std::vector<couav::world::NewsDelivery> good = {{0, news[1]}};
+  world.receive_news(good);
+  EXPECT_EQ(world.observations()[0].knowledge->uavs[4].heard_step, 1);
+  couav::world::StationNews older = news[1];
+  older.sent_step = 0;
+  older.uavs[0].battery_flight_j = 1.0;
+  const std::vector<couav::world::NewsDelivery> late = {{0, older}};
+  world.receive_news(late);
+  EXPECT_EQ(world.observations()[0].knowledge->uavs[4].heard_step, 1);
+  EXPECT_EQ(world.observations()[0].knowledge->uavs[4].state.battery_flight_j,
+            news[1].uavs[0].battery_flight_j);
 }
 
 // A replica restored from save_state() continues exactly as the original: this is how a

@@ -4,6 +4,7 @@
 #include <cmath>
 #include <cstddef>
 #include <cstdint>
+#include <span>
 #include <utility>
 #include <vector>
 
@@ -11,12 +12,99 @@
 
 namespace couav::agents {
 
-DecisionEncoder::DecisionEncoder(const config::Config& cfg, int candidates)
-    : cfg_(cfg), candidates_(candidates), horizon_s_(cfg.world.max_steps * cfg.world.dt_s) {}
+DecisionEncoder::DecisionEncoder(const config::Config& cfg, int candidates, FleetView view)
+    : cfg_(cfg),
+      candidates_(candidates),
+      view_(view),
+      horizon_s_(cfg.world.max_steps * cfg.world.dt_s) {}
 
 namespace {
 
 using Ranked = std::vector<std::pair<double, int>>;
+using Peer = DecisionEncoder::Peer;
+
+// Where `u` decides next (its depot, the task site it is at, or the task it flies to or
+// collects) and its battery; a returning or landed UAV takes no more tasks.
+Peer peer_of(const world::Scenario& scenario, const config::Config& cfg, const world::UavState& u,
+             double weight) {
+  Peer p;
+  p.station = u.station;
+  p.weight = weight;
+  p.battery = u.battery_flight_j / cfg.uav.battery_flight_j;
+  world::Vec3 at = u.position;
+  switch (u.phase) {
+    case world::UavPhase::kAtDepot:
+      at = scenario.stations[static_cast<std::size_t>(u.station)].position;
+      p.active = true;
+      break;
+    case world::UavPhase::kIdle: p.active = true; break;
+    case world::UavPhase::kFlyingToTask:
+    case world::UavPhase::kCollecting:
+      at = scenario.tasks[static_cast<std::size_t>(u.target_task)].position;
+      p.active = true;
+      break;
+    case world::UavPhase::kReturning:
+    case world::UavPhase::kLanded: break;
+  }
+  p.x = at.x();
+  p.y = at.y();
+  return p;
+}
+
+// The other stations' UAVs that `known` has heard of, each trusted with 1 or, with `decay`, with
+// Algorithm 1's belief in a report heard that many steps ago.
+void add_heard(const world::Scenario& scenario, const config::Config& cfg,
+               const world::StationKnowledge& known, int station, int step, bool decay,
+               std::vector<Peer>& peers) {
+  for (const world::HeardUav& h : known.uavs) {
+    if (h.heard_step < 0 || h.state.station == station) continue;
+    const double w = decay ? knowledge::belief(h.heard_step, step, cfg.sharing.decay_lambda) : 1.0;
+    peers.push_back(peer_of(scenario, cfg, h.state, w));
+  }
+}
+
+// Of `peers` (of station `station` only, unless it is -1): the trusted share still taking
+// tasks and their mean battery.
+std::pair<double, double> fleet_summary(std::span<const Peer> peers, int station) {
+  double all = 0.0;
+  double active = 0.0;
+  double battery = 0.0;
+  for (const Peer& p : peers) {
+    if (station >= 0 && p.station != station) continue;
+    all += p.weight;
+    if (!p.active) continue;
+    active += p.weight;
+    battery += p.weight * p.battery;
+  }
+  return {all > 0.0 ? active / all : 0.0, active > 0.0 ? battery / active : 0.0};
+}
+
+// Whether another UAV is better placed for the task at (tx, ty) than the deciding UAV at
+// (sx, sy): the nearest one's margin (its distance minus ours, / the area, in [-1, 1]; 1 when
+// there is none, blended towards 1 as it is trusted less), and the trusted count of UAVs nearer
+// than ours / 4 (at most 1).
+void write_fleet_slot(float* f, std::span<const Peer> peers, double sx, double sy, double tx,
+                      double ty, double area) {
+  const double own = std::hypot(tx - sx, ty - sy);
+  double nearest = -1.0;
+  double nearest_weight = 0.0;
+  double nearer = 0.0;
+  for (const Peer& p : peers) {
+    if (!p.active) continue;
+    const double d = std::hypot(tx - p.x, ty - p.y);
+    if (nearest < 0.0 || d < nearest) {
+      nearest = d;
+      nearest_weight = p.weight;
+    }
+    if (d < own) nearer += p.weight;
+  }
+  const double margin =
+      nearest < 0.0
+          ? 1.0
+          : nearest_weight * std::clamp((nearest - own) / area, -1.0, 1.0) + (1.0 - nearest_weight);
+  f[0] = static_cast<float>(margin);
+  f[1] = static_cast<float>(std::min(1.0, nearer / 4.0));
+}
 
 // The decision being encoded: the deciding UAV, what its station knows, where it decides from.
 struct Decision {
@@ -83,8 +171,17 @@ void write_uav_features(float* f, const config::Config& cfg, double horizon_s, c
   f[9] = static_cast<float>(counts.known_collected) / static_cast<float>(d.tasks);
 }
 
+// The deciding UAV's fleet features: of the other UAVs it sees, the share still taking tasks
+// and their mean battery.
+void write_fleet_features(float* f, std::span<const Peer> peers) {
+  const auto [active, battery] = fleet_summary(peers, -1);
+  f[10] = static_cast<float>(active);
+  f[11] = static_cast<float>(battery);
+}
+
 // One candidate slot: task m, which costs `energy` to go and collect.
-void write_slot(float* slot, const config::Config& cfg, const Decision& d, int m, double energy) {
+void write_slot(float* slot, const config::Config& cfg, const Decision& d, int m, double energy,
+                std::span<const Peer> peers) {
   const auto& costs = d.costs;
   const auto& uav = d.uav;
   const auto& known = d.known;
@@ -120,6 +217,9 @@ void write_slot(float* slot, const config::Config& cfg, const Decision& d, int m
                                                   d.obs.step, cfg.sharing.decay_lambda));
   slot[14] = static_cast<float>(around) / 10.0F;
   slot[15] = static_cast<float>(value / (energy / battery) / 100.0);
+  // 16, 17: is another UAV the decider sees better placed for this task?
+  write_fleet_slot(slot + 16, peers, uav.position.x(), uav.position.y(), task.position.x(),
+                   task.position.y(), area);
 }
 
 }  // namespace
@@ -145,16 +245,59 @@ void DecisionEncoder::encode(const world::Scenario& scenario, const world::CostM
   std::fill(features.begin(), features.end(), 0.0F);
   std::fill(mask.begin(), mask.end(), 0);
   std::fill(slot_task.begin(), slot_task.end(), -1);
+  // The other UAVs the actor sees: its station's, and with the whole fleet's view every other
+  // UAV as last heard of.
+  peers_.clear();
+  for (const world::UavState& other : obs.own_uavs) {
+    if (other.id != uav.id) peers_.push_back(peer_of(scenario, cfg_, other, 1.0));
+  }
+  if (view_ == FleetView::kWholeFleet) {
+    add_heard(scenario, cfg_, d.known, obs.station, obs.step, false, peers_);
+  }
   float* f = features.data();
   write_uav_features(f, cfg_, horizon_s_, d, counts);
+  write_fleet_features(f, peers_);
   for (std::size_t s = 0; s < k; ++s) {
     const int m = ranked_[s].second;
     write_slot(f + kUavFeatures + static_cast<std::ptrdiff_t>(s) * kSlotFeatures, cfg_, d, m,
-               ranked_[s].first);
+               ranked_[s].first, peers_);
     mask[s] = 1;
     slot_task[s] = m;
   }
   if (k == 0) mask[static_cast<std::size_t>(candidates_)] = 1;  // return only when nothing else
+}
+
+void DecisionEncoder::encode_critic_extra(const world::Scenario& scenario,
+                                          const world::StationObservation& obs, std::size_t index,
+                                          std::span<const int> slot_task,
+                                          std::span<float> extra) const {
+  const int uav_id = obs.deciding_uavs[index];
+  const auto& uav = obs.own_uavs[static_cast<std::size_t>(uav_id) -
+                                 static_cast<std::size_t>(obs.own_uavs.front().id)];
+  std::fill(extra.begin(), extra.end(), 0.0F);
+  peers_.clear();
+  add_heard(scenario, cfg_, *obs.knowledge, obs.station, obs.step, true, peers_);
+  // Per other station: the belief in its latest news, and as heard (trusted that much) the
+  // share of its UAVs still taking tasks and their mean battery.
+  float* f = extra.data();
+  for (int h = 0; h < cfg_.world.num_stations; ++h) {
+    if (h == obs.station) continue;
+    const double w = knowledge::belief(obs.knowledge->last_heard_step[static_cast<std::size_t>(h)],
+                                       obs.step, cfg_.sharing.decay_lambda);
+    const auto [active, battery] = fleet_summary(peers_, h);
+    f[0] = static_cast<float>(w);
+    f[1] = static_cast<float>(w * active);
+    f[2] = static_cast<float>(w * battery);
+    f += kStationExtras;
+  }
+  // Per slot: is one of the other stations' UAVs, as heard, better placed for its task?
+  for (std::size_t s = 0; s < slot_task.size(); ++s, f += kSlotExtras) {
+    const int m = slot_task[s];
+    if (m < 0) continue;
+    const auto& task = scenario.tasks[static_cast<std::size_t>(m)];
+    write_fleet_slot(f, peers_, uav.position.x(), uav.position.y(), task.position.x(),
+                     task.position.y(), cfg_.world.area_m);
+  }
 }
 
 }  // namespace couav::agents

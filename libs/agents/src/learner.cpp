@@ -8,7 +8,6 @@
 #include <variant>
 
 #include "couav/agents/encoder.hpp"
-#include "couav/knowledge/decay.hpp"
 #include "couav/rl/agents.hpp"
 #include "couav/util/files.hpp"
 #include "couav/util/wire.hpp"
@@ -112,7 +111,11 @@ struct Learner::Impl {
   std::vector<int> slots;
 
   Impl(Method m, const config::Config& c, std::uint64_t seed, int station)
-      : method(m), cfg(c), encoder(c, c.rl.candidates), only_station(station) {
+      : method(m),
+        cfg(c),
+        encoder(c, c.rl.candidates,
+                distributed(m) ? FleetView::kOwnStation : FleetView::kWholeFleet),
+        only_station(station) {
     rl::configure_torch(cfg.rl.threads);
     if (station >= 0) {
       if (!distributed(method)) {
@@ -129,9 +132,10 @@ struct Learner::Impl {
             "one learner; a single-station learner (the station_agent service) supports only 0");
       }
     }
-    // CoUAV-Pro's critic-only input: sync flag, belief in each other station's last news,
-    // and which candidates the other stations claimed as received at this sync.
-    extra_dim = method == Method::kCoUavPro ? 1 + (c.world.num_stations - 1) + c.rl.candidates : 0;
+    // CoUAV-Pro's critic-only input: what the station heard of the other stations' UAVs.
+    extra_dim = method == Method::kCoUavPro && c.sharing.critic_extras != 0
+                    ? encoder.critic_extra_dim()
+                    : 0;
     const int agents = station >= 0 ? 1 : distributed(method) ? c.world.num_stations : 1;
     for (int a = 0; a < agents; ++a) {
       const auto agent_station = static_cast<unsigned>(station >= 0 ? station : a);
@@ -141,7 +145,7 @@ struct Learner::Impl {
         dqn.emplace_back(encoder.obs_dim(), encoder.num_actions(), c.rl, agent_seed, kSlotFeatures);
       } else {
         sac.emplace_back(encoder.obs_dim(), extra_dim, encoder.num_actions(), c.rl, agent_seed,
-                         kSlotFeatures);
+                         kSlotFeatures, extra_dim > 0 ? kSlotExtras : 0);
       }
       buffers.emplace_back(static_cast<std::size_t>(c.rl.replay_capacity), encoder.obs_dim(),
                            extra_dim, encoder.num_actions());
@@ -163,24 +167,9 @@ struct Learner::Impl {
     return method == Method::kCoUavPro && step > 0 && step % cfg.sharing.sync_interval_steps == 0;
   }
 
-  void fill_extra(const world::StationObservation& obs) {
-    if (extra_dim == 0) return;
-    std::fill(extra.begin(), extra.end(), 0.0F);
-    if (!is_sync_step(obs.step)) return;
-    extra[0] = 1.0F;
-    std::size_t k = 1;
-    for (int h = 0; h < cfg.world.num_stations; ++h) {
-      if (h == obs.station) continue;
-      extra[k++] = static_cast<float>(
-          knowledge::belief(obs.knowledge->last_heard_step[static_cast<std::size_t>(h)], obs.step,
-                            cfg.sharing.decay_lambda));
-    }
-    for (std::size_t s = 0; s < slots.size(); ++s, ++k) {
-      const int m = slots[s];
-      extra[k] = m >= 0 && obs.knowledge->claimed_since[static_cast<std::size_t>(m)] == obs.step
-                     ? 1.0F
-                     : 0.0F;
-    }
+  void fill_extra(const world::Scenario& scenario, const world::StationObservation& obs,
+                  std::size_t index) {
+    if (extra_dim > 0) encoder.encode_critic_extra(scenario, obs, index, slots, extra);
   }
 
   int choose(int agent) {
@@ -253,7 +242,7 @@ struct Learner::Impl {
       for (std::size_t i = 0; i < obs.deciding_uavs.size(); ++i) {
         const int uav = obs.deciding_uavs[i];
         encoder.encode(scenario, costs, obs, i, claims, features, mask, slots);
-        fill_extra(obs);
+        fill_extra(scenario, obs, i);
         Pending& p = pending[static_cast<std::size_t>(uav)];
         if (p.active && training) store(p, features, extra, mask, false);
         const int action = choose(agent);

@@ -40,6 +40,9 @@ inline constexpr Field kMethodFields[] = {
   {"sharing.claim_avoid_belief", &in<&Config::sharing, &Sh::claim_avoid_belief>, 0, 1,
    "belief", "design decision (docs/LEARNING.md; 0 = the paper)",
    "learners skip a candidate another station's claim on which they believe at least this, unless nothing else is feasible; 0 = never"},
+  {"sharing.critic_extras", &in<&Config::sharing, &Sh::critic_extras>, 0, 1, "flag",
+   "paper §V (the critic's Q(s, a_1..a_n); docs/LEARNING.md)",
+   "1: CoUAV-Pro's critics also take what the station heard of the other stations' UAVs; 0: off (ablation)"},
 
   {"rl.hidden_units", &in<&Config::rl, &Rl::hidden_units>, 1, 4096, "count",
    "design decision (256-256 MLP, docs/LEARNING.md)", "width of the two hidden layers"},

@@ -23,10 +23,10 @@ namespace couav::rl {
 namespace {
 
 // The rows an agent sees: with slot_features > 0, obs = context + (actions - 1) slots.
-InputLayout layout_of(int obs, int extra, int actions, int slot_features) {
+InputLayout layout_of(int obs, int extra, int actions, int slot_features, int extra_per_slot) {
   const int slots = actions - 1;
-  if (slot_features <= 0) return {obs, slots, 0, extra};
-  return {obs - slots * slot_features, slots, slot_features, extra};
+  if (slot_features <= 0) return {obs, slots, 0, extra, 0};
+  return {obs - slots * slot_features, slots, slot_features, extra, extra_per_slot};
 }
 
 torch::Tensor rows(const std::vector<float>& data, int batch, int width) {
@@ -138,10 +138,10 @@ struct DiscreteSac::Impl {
   std::vector<torch::Tensor> critic_params, critic_target_params;
 
   Impl(int obs, int extra, int actions, const config::RlParams& p, std::uint64_t seed,
-       int slot_features)
+       int slot_features, int extra_per_slot)
       : obs_dim(obs), extra_dim(extra), num_actions(actions), params(p) {
-    const InputLayout actor_in = layout_of(obs, 0, actions, slot_features);
-    const InputLayout critic_in = layout_of(obs, extra, actions, slot_features);
+    const InputLayout actor_in = layout_of(obs, 0, actions, slot_features, 0);
+    const InputLayout critic_in = layout_of(obs, extra, actions, slot_features, extra_per_slot);
     const std::lock_guard seeded(torch_shared_state_mutex());
     torch::manual_seed(seed);
     actor = make_network(p.network, actor_in, p.hidden_units);
@@ -174,8 +174,10 @@ struct DiscreteSac::Impl {
 };
 
 DiscreteSac::DiscreteSac(int obs_dim, int extra_dim, int num_actions,
-                         const config::RlParams& params, std::uint64_t seed, int slot_features)
-    : impl_(std::make_unique<Impl>(obs_dim, extra_dim, num_actions, params, seed, slot_features)) {}
+                         const config::RlParams& params, std::uint64_t seed, int slot_features,
+                         int extra_per_slot)
+    : impl_(std::make_unique<Impl>(obs_dim, extra_dim, num_actions, params, seed, slot_features,
+                                   extra_per_slot)) {}
 DiscreteSac::~DiscreteSac() = default;
 DiscreteSac::DiscreteSac(DiscreteSac&&) noexcept = default;
 DiscreteSac& DiscreteSac::operator=(DiscreteSac&&) noexcept = default;
@@ -355,7 +357,7 @@ struct Dqn::Impl {
 
   Impl(int obs, int actions, const config::RlParams& p, std::uint64_t seed, int slot_features)
       : obs_dim(obs), num_actions(actions), params(p) {
-    const InputLayout in = layout_of(obs, 0, actions, slot_features);
+    const InputLayout in = layout_of(obs, 0, actions, slot_features, 0);
     const std::lock_guard seeded(torch_shared_state_mutex());
     torch::manual_seed(seed);
     q = make_network(p.network, in, p.hidden_units);

@@ -14,7 +14,8 @@ torch::nn::Sequential make_network(config::Network kind, const InputLayout& layo
                                  torch::nn::Linear(hidden, hidden), torch::nn::ReLU(relu),
                                  torch::nn::Linear(hidden, outputs));
   }
-  if (layout.slots < 1 || layout.slot_features < 1 || layout.context < 0 || layout.extra < 0) {
+  if (layout.slots < 1 || layout.slot_features < 1 || layout.context < 0 || layout.extra < 0 ||
+      layout.extra_per_slot < 0 || layout.extra_shared() < 0) {
     throw std::invalid_argument("rl.network = slots needs the observation's slot layout (slots " +
                                 std::to_string(layout.slots) + ", features per slot " +
                                 std::to_string(layout.slot_features) + ")");
@@ -23,8 +24,9 @@ torch::nn::Sequential make_network(config::Network kind, const InputLayout& layo
 }
 
 SlotScorerImpl::SlotScorerImpl(const InputLayout& layout, int hidden) : layout_(layout) {
-  const int given = layout.context + layout.extra;  // what every slot is scored with
-  embed_ = register_module("embed", torch::nn::Linear(layout.slot_features + given, hidden));
+  const int given = layout.context + layout.extra_shared();  // what every slot is scored with
+  embed_ = register_module(
+      "embed", torch::nn::Linear(layout.slot_features + layout.extra_per_slot + given, hidden));
   summary_ = register_module("summary", torch::nn::Linear(given + hidden, hidden));
   joint_ = register_module("joint", torch::nn::Linear(2 * hidden, hidden));
   score_ = register_module("score", torch::nn::Linear(hidden, 1));
@@ -37,11 +39,18 @@ torch::Tensor SlotScorerImpl::forward(const torch::Tensor& x) {
   const auto slots = x.narrow(1, layout_.context, k * layout_.slot_features)
                          .reshape({b, k, layout_.slot_features});
   auto given = x.narrow(1, 0, layout_.context);
-  if (layout_.extra > 0) {
-    given = torch::cat({given, x.narrow(1, layout_.observation(), layout_.extra)}, 1);
+  if (layout_.extra_shared() > 0) {
+    given = torch::cat({given, x.narrow(1, layout_.observation(), layout_.extra_shared())}, 1);
   }
   const auto given_per_slot = given.unsqueeze(1).expand({b, k, given.size(1)});
-  const auto h = torch::relu(embed_->forward(torch::cat({slots, given_per_slot}, 2)));
+  auto own = slots;
+  if (layout_.extra_per_slot > 0) {
+    const auto per_slot =
+        x.narrow(1, layout_.observation() + layout_.extra_shared(), k * layout_.extra_per_slot)
+            .reshape({b, k, layout_.extra_per_slot});
+    own = torch::cat({slots, per_slot}, 2);
+  }
+  const auto h = torch::relu(embed_->forward(torch::cat({own, given_per_slot}, 2)));
   // The mean over the filled slots only (slot feature 0 is 1 for a filled slot): what an empty
   // slot's zeros would embed to must not move the summary.
   const auto filled = slots.select(2, 0).unsqueeze(2);

@@ -56,10 +56,15 @@ inline void World::Impl::reset(Scenario s) {
   collecting_by.assign(tasks, -1);
   fraction.assign(tasks, 0.0);
   claim_bits.assign(tasks, 0);
+  // Unheard reports still name their UAV, so that a report from the wire is checked against it.
+  std::vector<HeardUav> unheard(static_cast<std::size_t>(n));
+  for (int u = 0; u < n; ++u) {
+    unheard[static_cast<std::size_t>(u)].state = reported(uavs[static_cast<std::size_t>(u)]);
+  }
   knowledge.assign(
       static_cast<std::size_t>(num_stations()),
       StationKnowledge{std::vector<int>(tasks, -1), std::vector<int>(tasks, -1),
-                       std::vector<int>(static_cast<std::size_t>(num_stations()), -1)});
+                       std::vector<int>(static_cast<std::size_t>(num_stations()), -1), unheard});
   in_range.assign(static_cast<std::size_t>(n) * static_cast<std::size_t>(n), 0);
   step = 0;
   time = 0.0;
@@ -97,8 +102,8 @@ inline bool World::Impl::claimed_by_domain(int task, int station) const {
   return ((bits >> static_cast<unsigned>(station)) & 1U) != 0;
 }
 
-// Station `to` receives what station `from` knows: its collections (own and learned) and
-// the current claims of its own UAVs.
+// Station `to` receives what station `from` knows: its collections (own and learned), the
+// current claims of its own UAVs and their reported states.
 inline void World::Impl::merge(int from, int to) {
   if (from == to) return;
   StationKnowledge& dst = knowledge[static_cast<std::size_t>(to)];
@@ -111,6 +116,7 @@ inline void World::Impl::merge(int from, int to) {
     if (u.phase == UavPhase::kFlyingToTask || u.phase == UavPhase::kCollecting) {
       dst.claimed_since[static_cast<std::size_t>(u.target_task)] = step;
     }
+    dst.uavs[static_cast<std::size_t>(u.id)] = {step, reported(u)};
   }
   dst.last_heard_step[static_cast<std::size_t>(from)] = step;
 }

@@ -116,6 +116,7 @@ struct World::Impl {
   // Every station learns everything: called by the dynamics at reset and at sync steps.
   void share_globally();
   [[nodiscard]] inline std::vector<StationNews> news() const;
+  inline void check_reports(const StationNews& news, const std::string& where) const;
   inline void receive(std::span<const NewsDelivery> deliveries);
 
   // --- world_state.cpp and world_metrics.cpp -------------------------------------------------

@@ -35,10 +35,11 @@ void World::Impl::share_globally() {
         }
       }
       for (const UavState& u : uavs) {
-        if (u.station == from &&
-            (u.phase == UavPhase::kFlyingToTask || u.phase == UavPhase::kCollecting)) {
+        if (u.station != from) continue;
+        if (u.phase == UavPhase::kFlyingToTask || u.phase == UavPhase::kCollecting) {
           dst.claimed_since[static_cast<std::size_t>(u.target_task)] = step;
         }
+        dst.uavs[static_cast<std::size_t>(u.id)] = {step, reported(u)};
       }
       dst.last_heard_step[static_cast<std::size_t>(from)] = step;
     }
@@ -61,13 +62,36 @@ inline std::vector<StationNews> World::Impl::news() const {
       if (k.collected_since[static_cast<std::size_t>(m)] >= 0) n.collected.push_back(m);
     }
     for (const UavState& u : uavs) {
-      if (u.station == g &&
-          (u.phase == UavPhase::kFlyingToTask || u.phase == UavPhase::kCollecting)) {
+      if (u.station != g) continue;
+      if (u.phase == UavPhase::kFlyingToTask || u.phase == UavPhase::kCollecting) {
         n.claimed.push_back(u.target_task);
       }
+      n.uavs.push_back(reported(u));
     }
   }
   return all;
+}
+
+// std::invalid_argument naming the report unless each of `news`'s UAV reports is of a distinct
+// UAV of its sending station and a state the world can hold.
+inline void World::Impl::check_reports(const StationNews& news, const std::string& where) const {
+  std::vector<std::uint8_t> seen(uavs.size(), 0);
+  for (std::size_t i = 0; i < news.uavs.size(); ++i) {
+    const UavState& u = news.uavs[i];
+    const std::string field = where + "news.uavs[" + std::to_string(i) + "]";
+    if (u.id < 0 || u.id >= scenario.num_uavs() || scenario.station_of(u.id) != news.from_station ||
+        u.station != news.from_station) {
+      throw std::invalid_argument(field + " (UAV " + std::to_string(u.id) + " of station " +
+                                  std::to_string(u.station) + ") is not a UAV of station " +
+                                  std::to_string(news.from_station));
+    }
+    if (seen[static_cast<std::size_t>(u.id)]++ != 0) {
+      throw std::invalid_argument(field + " reports UAV " + std::to_string(u.id) + " twice");
+    }
+    if (const std::string problem = uav_state_problem(u, cfg, num_tasks()); !problem.empty()) {
+      throw std::invalid_argument(field + " is a UAV " += problem);
+    }
+  }
 }
 
 // The merge of share_globally(), from news that crossed an external link.
@@ -97,6 +121,7 @@ inline void World::Impl::receive(std::span<const NewsDelivery> deliveries) {
         }
       }
     }
+    check_reports(d.news, where);
   }
   for (const NewsDelivery& d : deliveries) {
     StationKnowledge& dst = knowledge[static_cast<std::size_t>(d.to_station)];
@@ -108,11 +133,30 @@ inline void World::Impl::receive(std::span<const NewsDelivery> deliveries) {
     for (int m : d.news.claimed) dst.claimed_since[static_cast<std::size_t>(m)] = step;
     int& heard = dst.last_heard_step[static_cast<std::size_t>(d.news.from_station)];
     heard = std::max(heard, d.news.sent_step);
+    // A report older than the one held (news overtaken by an encounter) does not replace it.
+    for (const UavState& u : d.news.uavs) {
+      HeardUav& held = dst.uavs[static_cast<std::size_t>(u.id)];
+      if (d.news.sent_step >= held.heard_step) held = {d.news.sent_step, reported(u)};
+    }
   }
   build_observations();
 }
 
 // --- World ---------------------------------------------------------------------------------
+
+UavState reported(const UavState& u) {
+  UavState r;
+  r.id = u.id;
+  r.station = u.station;
+  r.phase = u.phase;
+  r.position = u.position;
+  r.last_task = u.last_task;
+  r.target_task = u.target_task;
+  r.battery_flight_j = u.battery_flight_j;
+  r.battery_process_j = u.battery_process_j;
+  r.storage_free_bytes = u.storage_free_bytes;
+  return r;
+}
 
 bool World::stations_in_contact(int a, int b) const {
   const Impl& m = *impl_;

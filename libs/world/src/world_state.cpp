@@ -84,7 +84,8 @@ class StateReader {
   std::size_t pos_ = 0;
 };
 
-constexpr std::uint32_t kStateMagic = 0x57535431;  // "WST1"
+// 2: every station's knowledge holds the reports of other stations' UAVs (HeardUav).
+constexpr std::uint32_t kStateMagic = 0x57535432;  // "WST2"
 
 // A state read into copies, so that a malformed one changes nothing (all or nothing).
 struct NextState {
@@ -148,6 +149,32 @@ void read_uav(StateReader& r, UavState& u) {
   r.get(u.tasks_collected);
 }
 
+// A HeardUav: the step and the fields a report carries (reported()).
+void put_heard(StateWriter& w, const HeardUav& h) {
+  w.put(h.heard_step);
+  w.put(static_cast<std::uint8_t>(h.state.phase));
+  w.put(h.state.position);
+  w.put(h.state.last_task);
+  w.put(h.state.target_task);
+  w.put(h.state.battery_flight_j);
+  w.put(h.state.battery_process_j);
+  w.put(h.state.storage_free_bytes);
+}
+
+void read_heard(StateReader& r, HeardUav& h) {
+  r.get(h.heard_step);
+  std::uint8_t phase = 0;
+  r.get(phase);
+  if (phase > static_cast<std::uint8_t>(UavPhase::kLanded)) r.fail("has a bad UAV phase");
+  h.state.phase = static_cast<UavPhase>(phase);
+  r.get(h.state.position);
+  r.get(h.state.last_task);
+  r.get(h.state.target_task);
+  r.get(h.state.battery_flight_j);
+  r.get(h.state.battery_process_j);
+  r.get(h.state.storage_free_bytes);
+}
+
 // The per-task and per-station tables and the counters against the round they claim to be of
 // (found by the world_state fuzz target: a UAV collecting task -1 was indexed with it).
 void check_tables(const StateReader& r, const NextState& next, int uavs) {
@@ -163,6 +190,11 @@ void check_tables(const StateReader& r, const NextState& next, int uavs) {
     for (const auto* steps : {&k.collected_since, &k.claimed_since, &k.last_heard_step}) {
       for (const int s : *steps) {
         if (s < -1 || s > next.step) r.fail("has a knowledge step outside [-1, step]");
+      }
+    }
+    for (const HeardUav& h : k.uavs) {
+      if (h.heard_step < -1 || h.heard_step > next.step) {
+        r.fail("has a heard UAV's step outside [-1, step]");
       }
     }
   }
@@ -255,6 +287,7 @@ inline std::string World::Impl::save_state() const {
     w.put_vector(k.collected_since);
     w.put_vector(k.claimed_since);
     w.put_vector(k.last_heard_step);
+    for (const HeardUav& h : k.uavs) put_heard(w, h);
   }
   w.put_vector(in_range);
   w.put_vector(step_rewards);
@@ -285,6 +318,12 @@ inline void World::Impl::load_state(std::string_view state, std::string_view wha
     r.get_vector(k.collected_since, ntasks, "collected_since");
     r.get_vector(k.claimed_since, ntasks, "claimed_since");
     r.get_vector(k.last_heard_step, static_cast<std::size_t>(num_stations()), "last_heard_step");
+    for (HeardUav& h : k.uavs) {
+      read_heard(r, h);
+      if (const std::string problem = uav_state_problem(h.state, cfg, tasks); !problem.empty()) {
+        r.fail("has a heard UAV " + std::to_string(h.state.id) + " " + problem);
+      }
+    }
   }
   r.get_vector(next.in_range, in_range.size(), "in_range");
   r.get_vector(next.step_rewards, step_rewards.size(), "step_rewards");

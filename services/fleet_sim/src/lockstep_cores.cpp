@@ -24,6 +24,11 @@ station_agent::ObservationData observation_of(const FleetSim& sim, int station) 
   o.num_tasks = sim.world().scenario().num_tasks();
   o.uavs.assign(view.observation->own_uavs.begin(), view.observation->own_uavs.end());
   o.knowledge = *view.observation->knowledge;
+  // As the topic carries them: only the heard UAVs, apart from the per-task tables.
+  o.knowledge.uavs.clear();
+  for (const world::HeardUav& h : view.observation->knowledge->uavs) {
+    if (h.heard_step >= 0) o.heard.push_back(h);
+  }
   o.deciding_uavs = view.observation->deciding_uavs;
   o.masks = view.observation->masks;
   o.previous_rewards = view.previous_rewards;

@@ -4,35 +4,9 @@
 #include <string>
 #include <vector>
 
-namespace couav::fleet_sim {
+#include "couav/common/uav_report.hpp"
 
-msg::UavReport to_msg(const world::UavState& u) {
-  msg::UavReport r;
-  r.id(u.id);
-  r.station(u.station);
-  r.phase(static_cast<std::uint8_t>(u.phase));
-  r.position_x(u.position.x());
-  r.position_y(u.position.y());
-  r.position_z(u.position.z());
-  r.last_task(u.last_task);
-  r.target_task(u.target_task);
-  r.leg_start_x(u.leg_start.x());
-  r.leg_start_y(u.leg_start.y());
-  r.leg_start_z(u.leg_start.z());
-  r.leg_length_m(u.leg_length_m);
-  r.remaining(u.remaining);
-  r.battery_flight_j(u.battery_flight_j);
-  r.battery_process_j(u.battery_process_j);
-  r.processing_time_left_s(u.processing_time_left_s);
-  r.storage_free_bytes(u.storage_free_bytes);
-  r.flight_energy_j(u.flight_energy_j);
-  r.processing_energy_j(u.processing_energy_j);
-  r.airborne_time_s(u.airborne_time_s);
-  r.takeoff_time_s(u.takeoff_time_s);
-  r.landing_time_s(u.landing_time_s);
-  r.tasks_collected(u.tasks_collected);
-  return r;
-}
+namespace couav::fleet_sim {
 
 msg::News to_msg(const world::StationNews& n) {
   msg::News m;
@@ -40,6 +14,7 @@ msg::News to_msg(const world::StationNews& n) {
   m.sent_step(n.sent_step);
   m.collected(std::vector<std::int32_t>(n.collected.begin(), n.collected.end()));
   m.claimed(std::vector<std::int32_t>(n.claimed.begin(), n.claimed.end()));
+  for (const auto& u : n.uavs) m.uavs().push_back(common::to_msg(u));
   m.payload_bytes(n.payload_bytes);
   return m;
 }
@@ -50,6 +25,9 @@ world::StationNews from_msg(const msg::News& m) {
   n.sent_step = m.sent_step();
   n.collected.assign(m.collected().begin(), m.collected().end());
   n.claimed.assign(m.claimed().begin(), m.claimed().end());
+  for (std::size_t i = 0; i < m.uavs().size(); ++i) {
+    n.uavs.push_back(common::from_msg(m.uavs()[i], "news.uavs[" + std::to_string(i) + "]"));
+  }
   n.payload_bytes = m.payload_bytes();
   return n;
 }
@@ -63,13 +41,18 @@ msg::Observation observation_msg(const FleetSim& sim, int station) {
   m.station(station);
   m.scenario_seed(sim.scenario_seed());
   m.num_tasks(sim.world().scenario().num_tasks());
-  for (const auto& u : o.own_uavs) m.uavs().push_back(to_msg(u));
+  for (const auto& u : o.own_uavs) m.uavs().push_back(common::to_msg(u));
   m.collected_since(std::vector<std::int32_t>(o.knowledge->collected_since.begin(),
                                               o.knowledge->collected_since.end()));
   m.claimed_since(std::vector<std::int32_t>(o.knowledge->claimed_since.begin(),
                                             o.knowledge->claimed_since.end()));
   m.last_heard_step(std::vector<std::int32_t>(o.knowledge->last_heard_step.begin(),
                                               o.knowledge->last_heard_step.end()));
+  for (const world::HeardUav& h : o.knowledge->uavs) {
+    if (h.heard_step < 0) continue;
+    m.heard_uavs().push_back(common::to_msg(h.state));
+    m.heard_steps().push_back(h.heard_step);
+  }
   m.deciding_uavs(std::vector<std::int32_t>(o.deciding_uavs.begin(), o.deciding_uavs.end()));
   for (const auto& mask : o.masks) m.masks().insert(m.masks().end(), mask.begin(), mask.end());
   m.uav_rewards(view.previous_rewards);

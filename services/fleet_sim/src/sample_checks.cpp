@@ -4,6 +4,8 @@
 
 #include <cmath>
 #include <limits>
+#include <stdexcept>
+#include <string>
 
 #include "couav/fleet_sim/messages.hpp"
 #include "couav/util/wire.hpp"
@@ -85,7 +87,12 @@ CheckedResponse check_link_response(const msg::LinkResponse& response, int step)
                     std::to_string(d.delivery_step()) + " at step " + std::to_string(step);
       return out;
     }
-    out.deliveries.push_back({d.to_station(), from_msg(d.news())});
+    try {
+      out.deliveries.push_back({d.to_station(), from_msg(d.news())});
+    } catch (const std::invalid_argument& e) {  // a UAV report's phase that is not one
+      out.problem = "link_response.deliveries[" + std::to_string(i) + "]." + e.what();
+      return out;
+    }
   }
   out.messages = static_cast<int>(response.messages());
   out.lost = static_cast<int>(response.lost());

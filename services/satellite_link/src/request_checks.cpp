@@ -1,15 +1,51 @@
 // The checks of a LinkRequest before the link relays it (request_checks.hpp).
 #include "couav/satellite_link/request_checks.hpp"
 
+#include <algorithm>
 #include <cstddef>
 #include <cstdint>
+#include <stdexcept>
 #include <string>
 #include <tuple>
+#include <vector>
 
+#include "couav/common/uav_report.hpp"
 #include "couav/util/wire.hpp"
 
 namespace couav::satellite_link {
 namespace {
+
+// What is wrong with an uplink's UAV reports ("" when nothing): each of a distinct UAV of the
+// sending station, in a state a world can hold (world::uav_state_problem).
+std::string reports_problem(const msg::News& news, const std::string& field,
+                            const config::Config& cfg) {
+  const int per_station = cfg.world.uavs_per_station;
+  if (news.uavs().size() > static_cast<std::size_t>(per_station)) {
+    return field + ".uavs: " + std::to_string(news.uavs().size()) + " entries, at most " +
+           std::to_string(per_station);
+  }
+  std::vector<int> seen;
+  for (std::size_t i = 0; i < news.uavs().size(); ++i) {
+    const std::string name = field + ".uavs[" + std::to_string(i) + "]";
+    world::UavState u;
+    try {
+      u = common::from_msg(news.uavs()[i], name);
+    } catch (const std::invalid_argument& e) {
+      return e.what();
+    }
+    if (u.station != news.from_station() || u.id < u.station * per_station ||
+        u.id >= (u.station + 1) * per_station ||
+        std::find(seen.begin(), seen.end(), u.id) != seen.end()) {
+      return name + " (UAV " + std::to_string(u.id) + " of station " + std::to_string(u.station) +
+             ") is not a distinct UAV of station " + std::to_string(news.from_station());
+    }
+    seen.push_back(u.id);
+    if (auto problem = world::uav_state_problem(u, cfg, cfg.world.num_tasks); !problem.empty()) {
+      return name + " is a UAV " += problem;
+    }
+  }
+  return {};
+}
 
 // What is wrong with one uplink of a request of step `step` ("" when nothing): a news of a
 // configured station, sent by then, about configured tasks, with a byte count. The link relays
@@ -41,6 +77,7 @@ std::string news_problem(const msg::News& news, const std::string& field, int st
       }
     }
   }
+  if (auto problem = reports_problem(news, field, cfg); !problem.empty()) return problem;
   if (!util::as_count(news.payload_bytes())) {
     return field + ".payload_bytes " + std::to_string(news.payload_bytes()) +
            " is not a byte count";

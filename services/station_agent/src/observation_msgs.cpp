@@ -8,36 +8,10 @@
 #include <stdexcept>
 #include <string>
 
+#include "couav/common/uav_report.hpp"
+
 namespace couav::station_agent {
 namespace {
-
-world::UavState from_msg(const msg::UavReport& r) {
-  world::UavState u;
-  u.id = r.id();
-  u.station = r.station();
-  if (r.phase() > static_cast<std::uint8_t>(world::UavPhase::kLanded)) {
-    throw std::invalid_argument("observation.uavs[].phase " + std::to_string(r.phase()) +
-                                " is not a UAV phase");
-  }
-  u.phase = static_cast<world::UavPhase>(r.phase());
-  u.position = {r.position_x(), r.position_y(), r.position_z()};
-  u.last_task = r.last_task();
-  u.target_task = r.target_task();
-  u.leg_start = {r.leg_start_x(), r.leg_start_y(), r.leg_start_z()};
-  u.leg_length_m = r.leg_length_m();
-  u.remaining = r.remaining();
-  u.battery_flight_j = r.battery_flight_j();
-  u.battery_process_j = r.battery_process_j();
-  u.processing_time_left_s = r.processing_time_left_s();
-  u.storage_free_bytes = r.storage_free_bytes();
-  u.flight_energy_j = r.flight_energy_j();
-  u.processing_energy_j = r.processing_energy_j();
-  u.airborne_time_s = r.airborne_time_s();
-  u.takeoff_time_s = r.takeoff_time_s();
-  u.landing_time_s = r.landing_time_s();
-  u.tasks_collected = r.tasks_collected();
-  return u;
-}
 
 // std::invalid_argument naming the field unless a sample's phase and episode are ones a run
 // has (0 train, 1 eval; an episode that fits an int).
@@ -66,10 +40,22 @@ ObservationData from_msg(const msg::Observation& m) {
   o.station = m.station();
   o.scenario_seed = m.scenario_seed();
   o.num_tasks = m.num_tasks();
-  for (const auto& u : m.uavs()) o.uavs.push_back(from_msg(u));
+  for (std::size_t i = 0; i < m.uavs().size(); ++i) {
+    o.uavs.push_back(common::from_msg(m.uavs()[i], "observation.uavs[" + std::to_string(i) + "]"));
+  }
   o.knowledge.collected_since.assign(m.collected_since().begin(), m.collected_since().end());
   o.knowledge.claimed_since.assign(m.claimed_since().begin(), m.claimed_since().end());
   o.knowledge.last_heard_step.assign(m.last_heard_step().begin(), m.last_heard_step().end());
+  if (m.heard_steps().size() != m.heard_uavs().size()) {
+    throw std::invalid_argument("observation.heard_steps has " +
+                                std::to_string(m.heard_steps().size()) + " entries, heard_uavs " +
+                                std::to_string(m.heard_uavs().size()));
+  }
+  for (std::size_t i = 0; i < m.heard_uavs().size(); ++i) {
+    o.heard.push_back(
+        {m.heard_steps()[i],
+         common::from_msg(m.heard_uavs()[i], "observation.heard_uavs[" + std::to_string(i) + "]")});
+  }
   o.deciding_uavs.assign(m.deciding_uavs().begin(), m.deciding_uavs().end());
   const std::size_t row = static_cast<std::size_t>(std::max(m.num_tasks(), 0)) + 1;
   if (m.masks().size() != row * o.deciding_uavs.size()) {

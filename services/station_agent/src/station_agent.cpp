@@ -181,6 +181,38 @@ void check_decisions(const ObservationData& obs, const world::Scenario& scenario
   }
 }
 
+// The station's knowledge of other stations' UAVs, per UAV of the fleet, from the heard ones of
+// `obs`; std::invalid_argument naming the report unless each is of a distinct UAV of another
+// station, heard by the observation's step, in a state the world can hold.
+std::vector<world::HeardUav> heard_uavs(const ObservationData& obs, const world::Scenario& scenario,
+                                        const config::Config& cfg, int station) {
+  std::vector<world::HeardUav> all(static_cast<std::size_t>(scenario.num_uavs()));
+  for (std::size_t i = 0; i < obs.heard.size(); ++i) {
+    const world::HeardUav& h = obs.heard[i];
+    const std::string field = "observation.heard_uavs[" + std::to_string(i) + "]";
+    const int id = h.state.id;
+    if (id < 0 || id >= scenario.num_uavs() || scenario.station_of(id) == station ||
+        h.state.station != scenario.station_of(id)) {
+      throw std::invalid_argument(field + " (UAV " + std::to_string(id) + " of station " +
+                                  std::to_string(h.state.station) +
+                                  ") is not a UAV of another station");
+    }
+    if (h.heard_step < 0 || h.heard_step > obs.step) {
+      throw std::invalid_argument(field + " heard at step " + std::to_string(h.heard_step) +
+                                  ", not in [0, " + std::to_string(obs.step) + "]");
+    }
+    if (all[static_cast<std::size_t>(id)].heard_step >= 0) {
+      throw std::invalid_argument(field + " reports UAV " + std::to_string(id) + " twice");
+    }
+    if (const std::string problem = world::uav_state_problem(h.state, cfg, scenario.num_tasks());
+        !problem.empty()) {
+      throw std::invalid_argument(field + " is a UAV " += problem);
+    }
+    all[static_cast<std::size_t>(id)] = {h.heard_step, world::reported(h.state)};
+  }
+  return all;
+}
+
 // The rewards of the step just played, as the learner takes them: per UAV, and summed for the
 // station (the other stations' entries stay 0).
 world::StepResult previous_step(const ObservationData& obs, const world::Scenario& scenario,
@@ -213,6 +245,8 @@ std::vector<world::Action> StationAgent::on_observation(const ObservationData& o
   const world::Scenario& checked = begins ? *next : *scenario_;
   check_uavs(obs, checked, cfg_, station_);
   check_decisions(obs, checked, station_);
+  world::StationKnowledge known = obs.knowledge;
+  known.uavs = heard_uavs(obs, checked, cfg_, station_);
   if (begins) {
     enter_round(key);
     scenario_ = std::move(next);
@@ -233,7 +267,7 @@ std::vector<world::Action> StationAgent::on_observation(const ObservationData& o
   view.step = obs.step;
   view.time_s = obs.time_s;
   view.own_uavs = obs.uavs;
-  view.knowledge = &obs.knowledge;
+  view.knowledge = &known;
   view.deciding_uavs = obs.deciding_uavs;
   view.masks = obs.masks;
   learner_->act(scenario, *costs_, std::span<const world::StationObservation>(&view, 1), actions);

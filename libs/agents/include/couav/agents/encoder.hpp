@@ -15,12 +15,21 @@
 
 namespace couav::agents {
 
-inline constexpr int kUavFeatures = 10;
-inline constexpr int kSlotFeatures = 16;
+inline constexpr int kUavFeatures = 12;
+inline constexpr int kSlotFeatures = 18;
+/// CoUAV-Pro's critic-only input: per other station kStationExtras, per slot kSlotExtras.
+inline constexpr int kStationExtras = 3;
+inline constexpr int kSlotExtras = 2;
+
+/// Which other UAVs the actor sees beside the deciding one: its own station's (the distributed
+/// methods: a station observes its own UAVs), or also the other stations' as this station last
+/// heard of them (the centralised methods, which the paper gives the global state; in global
+/// mode every station hears every UAV at every step, over the satellite).
+enum class FleetView : std::uint8_t { kOwnStation, kWholeFleet };
 
 class DecisionEncoder {
  public:
-  DecisionEncoder(const config::Config& cfg, int candidates);
+  DecisionEncoder(const config::Config& cfg, int candidates, FleetView view);
 
   [[nodiscard]] int obs_dim() const { return kUavFeatures + candidates_ * kSlotFeatures; }
   [[nodiscard]] int num_actions() const { return candidates_ + 1; }
@@ -35,10 +44,35 @@ class DecisionEncoder {
               const world::StepClaims& taken, std::span<float> features,
               std::span<std::uint8_t> mask, std::span<int> slot_task) const;
 
+  /// Size of CoUAV-Pro's critic-only input: kStationExtras per other station, then kSlotExtras
+  /// per candidate slot (the slots' blocks last, in slot order).
+  [[nodiscard]] int critic_extra_dim() const {
+    return kStationExtras * (cfg_.world.num_stations - 1) + kSlotExtras * candidates_;
+  }
+  /// CoUAV-Pro's critic-only input for the decision of obs.deciding_uavs[index] whose slots hold
+  /// `slot_task` (encode()'s): what the station last heard of the other stations' UAVs, each
+  /// trusted with Algorithm 1's belief in a report that old, which its actor does not see.
+  void encode_critic_extra(const world::Scenario& scenario, const world::StationObservation& obs,
+                           std::size_t index, std::span<const int> slot_task,
+                           std::span<float> extra) const;
+
+  /// A UAV the fleet features look at: where it decides next, its flight battery left as a
+  /// share, whether it may still take a task, and how much it is trusted (1, or the belief in a
+  /// report heard some steps ago).
+  struct Peer {
+    int station = 0;
+    double x = 0.0, y = 0.0;
+    double battery = 0.0;
+    bool active = false;
+    double weight = 1.0;
+  };
+
  private:
   config::Config cfg_;
   int candidates_;
+  FleetView view_;
   double horizon_s_;
+  mutable std::vector<Peer> peers_;                     // scratch
   mutable std::vector<std::pair<double, int>> ranked_;  // scratch: (energy, task)
   mutable std::vector<std::pair<double, int>> held_;    // scratch: probably another's
 };

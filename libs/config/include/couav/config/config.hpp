@@ -110,6 +110,9 @@ struct SharingParams {
   // Learners: a candidate task another station probably holds (Algorithm 1 belief in its claim
   // at least this) is offered only when nothing else is feasible; 0 = off (the paper).
   double claim_avoid_belief = 0.0;
+  // CoUAV-Pro's critic also takes what the station heard of the other stations' UAVs (paper
+  // §V's Q(s, a_1..a_n), docs/LEARNING.md); 0 = off, the ablation.
+  int critic_extras = 1;
 };
 
 /// Learning agents: discrete SAC (Christodoulou 2019) and DQN.

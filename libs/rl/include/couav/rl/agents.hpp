@@ -41,9 +41,11 @@ class DiscreteSac {
   /// other-agent information, zero when absent); the last action index is "return".
   /// slot_features > 0: the observation is context features, then num_actions - 1 candidate
   /// slots of slot_features each (the first 1 for a filled slot), which params.network = slots
-  /// needs (std::invalid_argument without it).
+  /// needs (std::invalid_argument without it). The last (num_actions - 1) x extra_per_slot
+  /// critic-only features are the slots' own, in slot order: the slots network scores each slot
+  /// with its own block (the MLP takes the row as it is).
   DiscreteSac(int obs_dim, int extra_dim, int num_actions, const config::RlParams& params,
-              std::uint64_t seed, int slot_features = 0);
+              std::uint64_t seed, int slot_features = 0, int extra_per_slot = 0);
   ~DiscreteSac();
   DiscreteSac(DiscreteSac&&) noexcept;
   DiscreteSac& operator=(DiscreteSac&&) noexcept;

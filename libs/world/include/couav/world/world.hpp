@@ -62,12 +62,28 @@ enum class InformationMode : std::uint8_t {
 };
 std::string to_string(InformationMode mode);
 
+/// Another station's UAV as a station last heard of it, by U2U encounter or satellite news:
+/// `state` holds only what a report carries (reported()), as of `heard_step` (-1: never).
+struct HeardUav {
+  int heard_step = -1;
+  UavState state;
+};
+
+/// What a report of a UAV carries, the fields WorldOptions::knowledge_bytes_per_uav bills: id,
+/// station, phase, position, last and target task, flight and processing battery, free storage.
+/// Every other field is zero.
+UavState reported(const UavState& u);
+
 /// What one station knows of the allocation status. Steps are the step at which the station
 /// learned the fact (-1: not known); they feed the decay model of Algorithm 1.
 struct StationKnowledge {
   std::vector<int> collected_since;  // per task
   std::vector<int> claimed_since;    // per task: claimed by a UAV of another station
   std::vector<int> last_heard_step;  // per station: last step this station got its news
+  /// Per UAV of the fleet, by id: what the station last heard of another station's UAV (the
+  /// state of its own UAVs is in the observation; their entries stay unheard). Heard steps are
+  /// the step the report describes (the sending step of satellite news).
+  std::vector<HeardUav> uavs;
 };
 
 /// One decision of one UAV: a task index in [0, |Tk|), or kReturn.
@@ -107,13 +123,15 @@ struct WorldOptions {
   bool external_satellite = false;
 };
 
-/// One station's news for a satellite sync: what it knows was collected (own and learned)
-/// and what its own UAVs claim now. payload_bytes is the size model of WorldOptions.
+/// One station's news for a satellite sync: what it knows was collected (own and learned),
+/// what its own UAVs claim now, and their reported states. payload_bytes is the size model of
+/// WorldOptions.
 struct StationNews {
   int from_station = 0;
   int sent_step = 0;
   std::vector<int> collected;
   std::vector<int> claimed;
+  std::vector<UavState> uavs;  // reported() state of each of its own UAVs, by id
   double payload_bytes = 0.0;
 };
 

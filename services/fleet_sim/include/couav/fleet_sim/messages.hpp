@@ -12,7 +12,6 @@
 
 namespace couav::fleet_sim {
 
-msg::UavReport to_msg(const world::UavState& u);
 msg::News to_msg(const world::StationNews& n);
 world::StationNews from_msg(const msg::News& m);
 

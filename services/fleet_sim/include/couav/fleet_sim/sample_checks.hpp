@@ -46,8 +46,9 @@ std::string compute_problem(double compute_us);
 std::vector<world::Action> actions_of(const msg::Actions& actions);
 
 /// A LinkResponse for the step in progress, checked: counts that fit an int, bytes and cost
-/// finite and >= 0, every delivery for this step. The deliveries' stations and tasks are
-/// checked by World::receive_news, which changes nothing when it throws.
+/// finite and >= 0, every delivery for this step, every UAV report's phase one. The deliveries'
+/// stations, tasks and reports are checked by World::receive_news, which changes nothing when it
+/// throws.
 struct CheckedResponse {
   std::string problem;  // "" when the rest is usable
   std::vector<world::NewsDelivery> deliveries;

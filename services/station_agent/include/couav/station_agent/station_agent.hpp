@@ -32,8 +32,9 @@ struct ObservationData {
   int station = 0;
   std::uint64_t scenario_seed = 0;
   int num_tasks = 0;
-  std::vector<world::UavState> uavs;  // the station's own UAVs, by id
-  world::StationKnowledge knowledge;
+  std::vector<world::UavState> uavs;   // the station's own UAVs, by id
+  world::StationKnowledge knowledge;   // its uavs stay empty: `heard` carries them
+  std::vector<world::HeardUav> heard;  // other stations' UAVs as heard, only the heard ones
   std::vector<int> deciding_uavs;
   std::vector<std::vector<std::uint8_t>> masks;  // per deciding UAV, num_tasks + 1 entries
   std::vector<double> previous_rewards;          // per own UAV, in the step just played

@@ -22,26 +22,32 @@ inline double World::Impl::knowledge_payload_bytes() const {
 // Every station learns everything (satellite sync, or the centralised methods' global view).
 void World::Impl::share_globally() {
   const int g = num_stations();
-  // Merge through a common view so the result does not depend on the order of stations.
-  std::vector<StationKnowledge> before = knowledge;
+  // Merge through a common view so the result does not depend on the order of stations (only
+  // the collections are read from the others' knowledge; the rest comes from the UAVs).
+  std::vector<std::vector<int>> before(static_cast<std::size_t>(g));
+  for (int from = 0; from < g; ++from) {
+    before[static_cast<std::size_t>(from)] =
+        knowledge[static_cast<std::size_t>(from)].collected_since;
+  }
   for (int to = 0; to < g; ++to) {
+    StationKnowledge& dst = knowledge[static_cast<std::size_t>(to)];
     for (int from = 0; from < g; ++from) {
       if (from == to) continue;
-      StationKnowledge& dst = knowledge[static_cast<std::size_t>(to)];
-      const StationKnowledge& src = before[static_cast<std::size_t>(from)];
+      const std::vector<int>& collected = before[static_cast<std::size_t>(from)];
       for (std::size_t m = 0; m < dst.collected_since.size(); ++m) {
-        if (src.collected_since[m] >= 0 && dst.collected_since[m] < 0) {
-          dst.collected_since[m] = step;
-        }
-      }
-      for (const UavState& u : uavs) {
-        if (u.station != from) continue;
-        if (u.phase == UavPhase::kFlyingToTask || u.phase == UavPhase::kCollecting) {
-          dst.claimed_since[static_cast<std::size_t>(u.target_task)] = step;
-        }
-        dst.uavs[static_cast<std::size_t>(u.id)] = {step, reported(u)};
+        if (collected[m] >= 0 && dst.collected_since[m] < 0) dst.collected_since[m] = step;
       }
       dst.last_heard_step[static_cast<std::size_t>(from)] = step;
+    }
+  }
+  for (const UavState& u : uavs) {
+    const bool claims = u.phase == UavPhase::kFlyingToTask || u.phase == UavPhase::kCollecting;
+    const HeardUav heard{step, reported(u)};
+    for (int to = 0; to < g; ++to) {
+      if (to == u.station) continue;
+      StationKnowledge& dst = knowledge[static_cast<std::size_t>(to)];
+      if (claims) dst.claimed_since[static_cast<std::size_t>(u.target_task)] = step;
+      dst.uavs[static_cast<std::size_t>(u.id)] = heard;
     }
   }
   // Each station uploads its news once; the satellite relays one copy to each other station

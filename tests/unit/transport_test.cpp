@@ -114,6 +114,8 @@ msg::Observation make_observation() {
     obs.claimed_since().push_back(m % 5 == 0 ? m + 1 : -1);
   }
   obs.last_heard_step({340, 0, 345, -1});
+  for (int i = 0; i < 3; ++i) obs.heard_uavs().push_back(make_uav(i, 0));
+  obs.heard_steps({340, 339, 0});
   obs.deciding_uavs({8, 10, 11});
   for (std::size_t i = 0; i < obs.deciding_uavs().size(); ++i) {
     for (int m = 0; m <= num_tasks; ++m) {
@@ -174,6 +176,11 @@ TEST(Transport, ObservationAndActionsRoundTripWithEveryField) {
   EXPECT_EQ(obs.collected_since(), sent.collected_since());
   EXPECT_EQ(obs.claimed_since(), sent.claimed_since());
   EXPECT_EQ(obs.last_heard_step(), sent.last_heard_step());
+  ASSERT_EQ(obs.heard_uavs().size(), 3U);
+  for (std::size_t i = 0; i < obs.heard_uavs().size(); ++i) {
+    expect_same(obs.heard_uavs()[i], sent.heard_uavs()[i]);
+  }
+  EXPECT_EQ(obs.heard_steps(), sent.heard_steps());
   EXPECT_EQ(obs.deciding_uavs(), sent.deciding_uavs());
   EXPECT_EQ(obs.masks().size(), 3U * 171U);
   EXPECT_EQ(obs.masks(), sent.masks());

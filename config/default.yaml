@@ -97,6 +97,7 @@ rl:                                         # learning agents: discrete SAC and 
   episodes: 400                             # episodes, range [1, 1e7], paper §VI-B (models saved after 400 episodes). training episodes (rounds)
   threads: 1                                # count, range [1, 256], design decision (fixed for determinism). torch intra-op threads
   network: mlp                              # -, one of mlp|slots, design decision (docs/LEARNING.md; mlp reproduces the paper). the learners' networks: mlp over the flat observation, or slots (one scorer shared by every candidate)
+  feature_scale: configured                 # -, one of configured|physical, design decision (docs/LEARNING.md; configured reproduces the paper). what the features are divided by: the run's own maxima (configured), or fixed constants, Table I's values and 110 tasks (physical)
 planners:                                   # classical planners: GA, ALNS heuristic, exact MILP (docs/PLANNERS.md)
   ga_population: 48                         # count, range [2, 1e5], design decision (docs/PLANNERS.md). GA: individuals, each a per-round allocation plan
   ga_generations: 400                       # count, range [0, 1e7], design decision (docs/PLANNERS.md). GA: generations per round

@@ -210,6 +210,48 @@ TEST(Encoder, AnotherStationsUavAtACandidateReachesTheCentralActorAndTheCriticOn
   EXPECT_NEAR(stale[0], std::exp(-0.01 * 20 * 21 / 2.0), 1e-6) << "belief in station 0's news";
 }
 
+// rl.feature_scale = physical: the same physical state gives the same features whatever the
+// run's battery, area and |Tk| (the configured scaling divides by the run's own maxima, so the
+// features change with them).
+TEST(Encoder, PhysicalScalingGivesTheSameFeaturesAcrossBatteriesAreasAndTaskCounts) {
+  using couav::agents::FleetView;
+  auto first_features = [](couav::config::Config cfg) {
+    cfg.rl.candidates = 5;
+    couav::world::World world(cfg, {.information = couav::world::InformationMode::kGlobal});
+    world.reset(3);
+    const couav::agents::DecisionEncoder encoder(cfg, 5, FleetView::kWholeFleet);
+    std::vector<float> features(static_cast<std::size_t>(encoder.obs_dim()));
+    std::vector<std::uint8_t> mask(6);
+    std::vector<int> slots(5);
+    const couav::world::StepClaims claims(world.scenario().num_tasks(), 4,
+                                          world.options().information);
+    encoder.encode(world.scenario(), world.costs(), world.observations()[0], 0, claims, features,
+                   mask, slots);
+    return features;
+  };
+  couav::config::Config base;
+  couav::config::Config other = base;
+  other.uav.battery_flight_j = 2.0 * base.uav.battery_flight_j;
+  other.world.num_tasks = 2 * base.world.num_tasks;
+  other.world.area_m = 2.0 * base.world.area_m;
+  // Configured: a full battery is 1 whatever its size; the positions are shares of the area.
+  const auto configured = first_features(base);
+  const auto configured_other = first_features(other);
+  EXPECT_FLOAT_EQ(configured[0], 1.0F);
+  EXPECT_FLOAT_EQ(configured_other[0], 1.0F);
+  // Physical: a battery twice Table I's is 2, a depot at the corner of an area twice as wide is
+  // twice as far, and the counts are over 110 tasks, not the round's.
+  base.rl.feature_scale = couav::config::FeatureScale::kPhysical;
+  other.rl.feature_scale = couav::config::FeatureScale::kPhysical;
+  const auto physical = first_features(base);
+  const auto physical_other = first_features(other);
+  EXPECT_EQ(physical, configured) << "at Table I's values the two scalings agree";
+  EXPECT_FLOAT_EQ(physical_other[0], 2.0F);
+  EXPECT_NEAR(physical_other[5], 2.0F * physical[5], 1e-6);
+  EXPECT_NEAR(physical_other[6], 2.0F * physical[6], 1e-6);
+  EXPECT_GT(physical_other[8], configured_other[8]) << "feasible tasks counted over 110";
+}
+
 class Checkpoints : public ::testing::TestWithParam<Method> {};
 
 TEST_P(Checkpoints, TrainSaveLoadTrainEqualsTrainingStraight) {

@@ -143,6 +143,7 @@ void expect_same(const Config& a, const Config& b) {
   EXPECT_EQ(a.rl.episodes, b.rl.episodes);
   EXPECT_EQ(a.rl.threads, b.rl.threads);
   EXPECT_EQ(a.rl.network, b.rl.network);
+  EXPECT_EQ(a.rl.feature_scale, b.rl.feature_scale);
   EXPECT_EQ(a.planners.ga_population, b.planners.ga_population);
   EXPECT_EQ(a.planners.ga_generations, b.planners.ga_generations);
   EXPECT_EQ(a.planners.ga_crossover_rate, b.planners.ga_crossover_rate);
@@ -281,6 +282,7 @@ Config non_default_config() {
   c.rl.episodes = 12;
   c.rl.threads = 2;
   c.rl.network = couav::config::Network::kSlots;
+  c.rl.feature_scale = couav::config::FeatureScale::kPhysical;
   c.planners.ga_population = 60;
   c.planners.ga_generations = 77;
   c.planners.ga_crossover_rate = 0.8;

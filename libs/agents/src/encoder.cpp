@@ -12,25 +12,45 @@
 
 namespace couav::agents {
 
+namespace {
+
+DecisionEncoder::Scales scales_of(const config::Config& cfg) {
+  const bool physical = cfg.rl.feature_scale == config::FeatureScale::kPhysical;
+  const config::Config table_i;
+  const config::Config& c = physical ? table_i : cfg;
+  DecisionEncoder::Scales s;
+  s.area_m = c.world.area_m;
+  s.battery_flight_j = c.uav.battery_flight_j;
+  s.battery_process_j = std::max(c.uav.battery_process_j, 1.0);
+  s.storage_bytes = c.uav.storage_bytes;
+  s.horizon_s = c.world.max_steps * c.world.dt_s;
+  s.step_s = c.world.dt_s;
+  s.priority = c.tasks.priority[0];
+  s.size_bytes = c.tasks.size_max_bytes[1];
+  s.tasks = physical ? 110 : 0;
+  return s;
+}
+
+}  // namespace
+
 DecisionEncoder::DecisionEncoder(const config::Config& cfg, int candidates, FleetView view)
-    : cfg_(cfg),
-      candidates_(candidates),
-      view_(view),
-      horizon_s_(cfg.world.max_steps * cfg.world.dt_s) {}
+    : cfg_(cfg), candidates_(candidates), view_(view), scales_(scales_of(cfg)) {}
 
 namespace {
+
+using Scales = DecisionEncoder::Scales;
 
 using Ranked = std::vector<std::pair<double, int>>;
 using Peer = DecisionEncoder::Peer;
 
 // Where `u` decides next (its depot, the task site it is at, or the task it flies to or
 // collects) and its battery; a returning or landed UAV takes no more tasks.
-Peer peer_of(const world::Scenario& scenario, const config::Config& cfg, const world::UavState& u,
+Peer peer_of(const world::Scenario& scenario, const Scales& sc, const world::UavState& u,
              double weight) {
   Peer p;
   p.station = u.station;
   p.weight = weight;
-  p.battery = u.battery_flight_j / cfg.uav.battery_flight_j;
+  p.battery = u.battery_flight_j / sc.battery_flight_j;
   world::Vec3 at = u.position;
   switch (u.phase) {
     case world::UavPhase::kAtDepot:
@@ -53,13 +73,13 @@ Peer peer_of(const world::Scenario& scenario, const config::Config& cfg, const w
 
 // The other stations' UAVs that `known` has heard of, each trusted with 1 or, with `decay`, with
 // Algorithm 1's belief in a report heard that many steps ago.
-void add_heard(const world::Scenario& scenario, const config::Config& cfg,
+void add_heard(const world::Scenario& scenario, const config::Config& cfg, const Scales& sc,
                const world::StationKnowledge& known, int station, int step, bool decay,
                std::vector<Peer>& peers) {
   for (const world::HeardUav& h : known.uavs) {
     if (h.heard_step < 0 || h.state.station == station) continue;
     const double w = decay ? knowledge::belief(h.heard_step, step, cfg.sharing.decay_lambda) : 1.0;
-    peers.push_back(peer_of(scenario, cfg, h.state, w));
+    peers.push_back(peer_of(scenario, sc, h.state, w));
   }
 }
 
@@ -154,21 +174,19 @@ Counts rank_candidates(const config::Config& cfg, const Decision& d,
 
 // The deciding UAV's features: budgets left, time, position, phase, and how many tasks are
 // feasible and known collected.
-void write_uav_features(float* f, const config::Config& cfg, double horizon_s, const Decision& d,
-                        Counts counts) {
+void write_uav_features(float* f, const Scales& sc, const Decision& d, Counts counts) {
   const auto& uav = d.uav;
-  const double area = cfg.world.area_m;
-  const double battery = cfg.uav.battery_flight_j;
-  f[0] = static_cast<float>(uav.battery_flight_j / battery);
-  f[1] = static_cast<float>(uav.battery_process_j / std::max(cfg.uav.battery_process_j, 1.0));
-  f[2] = static_cast<float>(uav.storage_free_bytes / cfg.uav.storage_bytes);
-  f[3] = static_cast<float>(uav.processing_time_left_s / horizon_s);
-  f[4] = static_cast<float>(d.obs.time_s / horizon_s);
-  f[5] = static_cast<float>(uav.position.x() / area);
-  f[6] = static_cast<float>(uav.position.y() / area);
+  const int tasks = sc.tasks > 0 ? sc.tasks : d.tasks;
+  f[0] = static_cast<float>(uav.battery_flight_j / sc.battery_flight_j);
+  f[1] = static_cast<float>(uav.battery_process_j / sc.battery_process_j);
+  f[2] = static_cast<float>(uav.storage_free_bytes / sc.storage_bytes);
+  f[3] = static_cast<float>(uav.processing_time_left_s / sc.horizon_s);
+  f[4] = static_cast<float>(d.obs.time_s / sc.horizon_s);
+  f[5] = static_cast<float>(uav.position.x() / sc.area_m);
+  f[6] = static_cast<float>(uav.position.y() / sc.area_m);
   f[7] = uav.phase == world::UavPhase::kAtDepot ? 1.0F : 0.0F;
-  f[8] = static_cast<float>(counts.feasible) / static_cast<float>(d.tasks);
-  f[9] = static_cast<float>(counts.known_collected) / static_cast<float>(d.tasks);
+  f[8] = static_cast<float>(counts.feasible) / static_cast<float>(tasks);
+  f[9] = static_cast<float>(counts.known_collected) / static_cast<float>(tasks);
 }
 
 // The deciding UAV's fleet features: of the other UAVs it sees, the share still taking tasks
@@ -180,13 +198,13 @@ void write_fleet_features(float* f, std::span<const Peer> peers) {
 }
 
 // One candidate slot: task m, which costs `energy` to go and collect.
-void write_slot(float* slot, const config::Config& cfg, const Decision& d, int m, double energy,
-                std::span<const Peer> peers) {
+void write_slot(float* slot, const config::Config& cfg, const Scales& sc, const Decision& d, int m,
+                double energy, std::span<const Peer> peers) {
   const auto& costs = d.costs;
   const auto& uav = d.uav;
   const auto& known = d.known;
-  const double area = cfg.world.area_m;
-  const double battery = cfg.uav.battery_flight_j;
+  const double area = sc.area_m;
+  const double battery = sc.battery_flight_j;
   const auto& task = d.scenario.tasks[static_cast<std::size_t>(m)];
   const double go = costs.leg_distance_m(d.from, m);
   const double back = costs.return_distance_m(m, uav.station);
@@ -206,12 +224,12 @@ void write_slot(float* slot, const config::Config& cfg, const Decision& d, int m
   slot[3] = static_cast<float>(back / area);
   slot[4] =
       static_cast<float>((uav.battery_flight_j - energy - costs.flight_energy_j(back)) / battery);
-  slot[5] = static_cast<float>(costs.collection_time_s(m) / (10.0 * cfg.world.dt_s));
-  slot[6] = static_cast<float>(task.priority / cfg.tasks.priority[0]);
+  slot[5] = static_cast<float>(costs.collection_time_s(m) / (10.0 * sc.step_s));
+  slot[6] = static_cast<float>(task.priority / sc.priority);
   slot[7 + task.type] = 1.0F;
-  slot[10] = static_cast<float>(task.size_bytes / cfg.tasks.size_max_bytes[1]);
+  slot[10] = static_cast<float>(task.size_bytes / sc.size_bytes);
   slot[11] = static_cast<float>(p);
-  slot[12] = static_cast<float>(value / (2.0 * cfg.tasks.priority[0]));
+  slot[12] = static_cast<float>(value / (2.0 * sc.priority));
   // Algorithm 1: another station's claim, trusted less the longer ago it was heard.
   slot[13] = static_cast<float>(knowledge::belief(known.claimed_since[static_cast<std::size_t>(m)],
                                                   d.obs.step, cfg.sharing.decay_lambda));
@@ -249,18 +267,18 @@ void DecisionEncoder::encode(const world::Scenario& scenario, const world::CostM
   // UAV as last heard of.
   peers_.clear();
   for (const world::UavState& other : obs.own_uavs) {
-    if (other.id != uav.id) peers_.push_back(peer_of(scenario, cfg_, other, 1.0));
+    if (other.id != uav.id) peers_.push_back(peer_of(scenario, scales_, other, 1.0));
   }
   if (view_ == FleetView::kWholeFleet) {
-    add_heard(scenario, cfg_, d.known, obs.station, obs.step, false, peers_);
+    add_heard(scenario, cfg_, scales_, d.known, obs.station, obs.step, false, peers_);
   }
   float* f = features.data();
-  write_uav_features(f, cfg_, horizon_s_, d, counts);
+  write_uav_features(f, scales_, d, counts);
   write_fleet_features(f, peers_);
   for (std::size_t s = 0; s < k; ++s) {
     const int m = ranked_[s].second;
-    write_slot(f + kUavFeatures + static_cast<std::ptrdiff_t>(s) * kSlotFeatures, cfg_, d, m,
-               ranked_[s].first, peers_);
+    write_slot(f + kUavFeatures + static_cast<std::ptrdiff_t>(s) * kSlotFeatures, cfg_, scales_, d,
+               m, ranked_[s].first, peers_);
     mask[s] = 1;
     slot_task[s] = m;
   }
@@ -276,7 +294,7 @@ void DecisionEncoder::encode_critic_extra(const world::Scenario& scenario,
                                  static_cast<std::size_t>(obs.own_uavs.front().id)];
   std::fill(extra.begin(), extra.end(), 0.0F);
   peers_.clear();
-  add_heard(scenario, cfg_, *obs.knowledge, obs.station, obs.step, true, peers_);
+  add_heard(scenario, cfg_, scales_, *obs.knowledge, obs.station, obs.step, true, peers_);
   // Per other station: the belief in its latest news, and as heard (trusted that much) the
   // share of its UAVs still taking tasks and their mean battery.
   float* f = extra.data();
@@ -296,7 +314,7 @@ void DecisionEncoder::encode_critic_extra(const world::Scenario& scenario,
     if (m < 0) continue;
     const auto& task = scenario.tasks[static_cast<std::size_t>(m)];
     write_fleet_slot(f, peers_, uav.position.x(), uav.position.y(), task.position.x(),
-                     task.position.y(), cfg_.world.area_m);
+                     task.position.y(), scales_.area_m);
   }
 }
 

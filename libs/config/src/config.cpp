@@ -37,6 +37,14 @@ std::string to_string(Network network) {
   return "unknown";
 }
 
+std::string to_string(FeatureScale scale) {
+  switch (scale) {
+    case FeatureScale::kConfigured: return "configured";
+    case FeatureScale::kPhysical: return "physical";
+  }
+  return "unknown";
+}
+
 std::string to_string(LossModel model) {
   switch (model) {
     case LossModel::kNone: return "none";

@@ -82,6 +82,9 @@ inline constexpr Field kMethodFields[] = {
   {"rl.network", EnumChoice<&in<&Config::rl, &Rl::network>, kNetworks>::kRef, 0, 0, "-",
    "design decision (docs/LEARNING.md; mlp reproduces the paper)",
    "the learners' networks: mlp over the flat observation, or slots (one scorer shared by every candidate)"},
+  {"rl.feature_scale", EnumChoice<&in<&Config::rl, &Rl::feature_scale>, kFeatureScales>::kRef, 0, 0,
+   "-", "design decision (docs/LEARNING.md; configured reproduces the paper)",
+   "what the features are divided by: the run's own maxima (configured), or fixed constants, Table I's values and 110 tasks (physical)"},
 
   {"planners.ga_population", &in<&Config::planners, &Pl::ga_population>, 2, 100000, "count",
    "design decision (docs/PLANNERS.md)", "GA: individuals, each a per-round allocation plan"},

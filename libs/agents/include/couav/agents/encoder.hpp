@@ -56,6 +56,16 @@ class DecisionEncoder {
                            std::size_t index, std::span<const int> slot_task,
                            std::span<float> extra) const;
 
+  /// What the features are divided by: the configuration's maxima, or with rl.feature_scale =
+  /// physical those of the default configuration (Table I) and 110 tasks; `tasks` 0 means the
+  /// round's |Tk|.
+  struct Scales {
+    double area_m = 0.0, battery_flight_j = 0.0, battery_process_j = 0.0, storage_bytes = 0.0;
+    double horizon_s = 0.0, step_s = 0.0, priority = 0.0, size_bytes = 0.0;
+    int tasks = 0;
+  };
+  [[nodiscard]] const Scales& scales() const { return scales_; }
+
   /// A UAV the fleet features look at: where it decides next, its flight battery left as a
   /// share, whether it may still take a task, and how much it is trusted (1, or the belief in a
   /// report heard some steps ago).
@@ -71,7 +81,7 @@ class DecisionEncoder {
   config::Config cfg_;
   int candidates_;
   FleetView view_;
-  double horizon_s_;
+  Scales scales_;
   mutable std::vector<Peer> peers_;                     // scratch
   mutable std::vector<std::pair<double, int>> ranked_;  // scratch: (energy, task)
   mutable std::vector<std::pair<double, int>> held_;    // scratch: probably another's

@@ -121,6 +121,13 @@ struct SharingParams {
 /// with a context of the UAV's features and the mean over the filled slots.
 enum class Network { kMlp, kSlots };
 inline constexpr std::array<Network, 2> kNetworks = {Network::kMlp, Network::kSlots};
+/// What the learners' features are divided by (docs/LEARNING.md). kConfigured: the run's own
+/// maxima (its area, batteries, storage, horizon, |Tk|), the reproduction. kPhysical: fixed
+/// constants (Table I's values and |Tk| = 110, whatever the run's), so that one network sees the
+/// same numbers for the same physical state across areas, batteries and task counts.
+enum class FeatureScale { kConfigured, kPhysical };
+inline constexpr std::array<FeatureScale, 2> kFeatureScales = {FeatureScale::kConfigured,
+                                                               FeatureScale::kPhysical};
 
 struct RlParams {
   int hidden_units = 256;   // two hidden layers of this width
@@ -143,6 +150,7 @@ struct RlParams {
   int episodes = 400;  // paper §VI-B: models saved after 400 episodes
   int threads = 1;     // torch intra-op threads (fixed for determinism)
   Network network = Network::kMlp;
+  FeatureScale feature_scale = FeatureScale::kConfigured;
 };
 
 /// Classical planners (libs/planners, docs/PLANNERS.md): GA of paper §VI-A, the ALNS routing
@@ -233,6 +241,7 @@ std::string to_string(SatelliteProfile profile);
 std::string to_string(LinkMode mode);
 std::string to_string(LossModel model);
 std::string to_string(Network network);
+std::string to_string(FeatureScale scale);
 /// The value named `name` ("geo", "wall_clock", "gilbert_elliott"), or nullopt.
 std::optional<SatelliteProfile> satellite_profile_from_string(std::string_view name);
 std::optional<LinkMode> link_mode_from_string(std::string_view name);

@@ -1,5 +1,5 @@
 // Benchmarks of the learning agents: one discrete-SAC update at batch 64 with the network of
-// the default configuration (202 inputs, two hidden layers of 256, 13 actions), one DQN update,
+// the default configuration (228 inputs, two hidden layers of 256, 13 actions), one DQN update,
 // and one decision (observation encoding + masked action) at step 0 of a round (every UAV at its
 // depot, the most tasks feasible) and mid-round (after 20 greedy steps). Each is timed in pairs
 // against the fixed reference kernel of bench/support/pairs.hpp and counted under callgrind;
@@ -66,7 +66,7 @@ Kernel sac_update(couav::config::Network network) {
       make_batch(encoder.obs_dim(), encoder.num_actions(), cfg.rl.batch_size));
   return {kernel_name(network, "SacUpdate"),
           network == couav::config::Network::kMlp
-              ? "one discrete-SAC update, batch 64, 202-256-256-13 networks"
+              ? "one discrete-SAC update, batch 64, 228-256-256-13 networks"
               : "one discrete-SAC update, batch 64, the shared slot scorer (128 units)",
           couav::bench::whole([sac, batch] {
             const double loss = sac->update(*batch).critic_loss;

@@ -30,6 +30,8 @@ couav_add_test(metrics_collector_test LABEL unit SOURCES unit/metrics_collector_
   SQLite::SQLite3)
 couav_add_test(services_core_test LABEL unit SOURCES unit/services_core_test.cpp DEPS couav::fleet_sim_core
   couav::station_agent_core couav::fleet_sim_lockstep couav::methods couav::agents couav::msgs)
+couav_add_test(participant_checks_test LABEL unit SOURCES unit/participant_checks_test.cpp
+  DEPS couav::fleet_sim_node couav::service couav::config)
 couav_add_test(lifecycle_test LABEL unit SOURCES unit/lifecycle_test.cpp DEPS couav::service)
 couav_add_test(managed_node_test LABEL unit SOURCES unit/managed_node_test.cpp DEPS couav::service couav::transport)
 couav_add_test(rejected_samples_test LABEL unit SOURCES unit/rejected_samples_test.cpp DEPS couav::service
@@ -43,11 +45,16 @@ couav_add_test(progress_test LABEL unit SOURCES unit/progress_test.cpp DEPS coua
 couav_add_test(malformed_calls_test LABEL integration SOURCES integration/malformed_calls_test.cpp
   DEPS couav::cli couav::transport)
 couav_add_test(services_test LABEL integration SOURCES integration/services_test.cpp
-  integration/foreign_participant.cpp DEPS couav::cli couav::agents couav::methods couav::transport)
+  integration/foreign_participant.cpp DEPS couav::cli couav::agents couav::methods couav::transport
+  couav::service)
 couav_add_test(secured_run_test LABEL integration SOURCES integration/secured_run_test.cpp
   integration/foreign_participant.cpp DEPS couav::cli couav::transport couav::security couav::service)
 target_compile_definitions(services_test PRIVATE COUAV_BINARY="$<TARGET_FILE:couav>")
 add_dependencies(services_test couav)
+couav_add_test(control_plane_test LABEL integration SOURCES integration/control_plane_test.cpp
+  DEPS couav::cli couav::transport couav::service)
+target_compile_definitions(control_plane_test PRIVATE COUAV_BINARY="$<TARGET_FILE:couav>")
+add_dependencies(control_plane_test couav)
 couav_add_test(collector_node_test LABEL integration SOURCES integration/collector_node_test.cpp
   DEPS couav::metrics_collector_node couav::transport SQLite::SQLite3)
 couav_add_test(experiment_test LABEL integration SOURCES integration/experiment_test.cpp DEPS couav::cli couav::util)

@@ -6,4 +6,4 @@ couav_add_library(station_agent_core
 couav_add_library(station_agent_node
   SOURCES src/station_agent_node.cpp src/observation_msgs.cpp
   PUBLIC_DEPS couav::station_agent_core couav::msgs
-  PRIVATE_DEPS couav::service couav::transport couav::util couav::uav_report)
+  PRIVATE_DEPS couav::service couav::transport couav::util couav::uav_report couav::methods)

@@ -22,6 +22,7 @@
 #include "couav/cli/embedded.hpp"
 #include "couav/config/loader.hpp"
 #include "couav/methods/methods.hpp"
+#include "couav/service/managed_node.hpp"
 #include "couav/test/configs.hpp"
 #include "couav/test/run_rounds.hpp"
 #include "couav/test/service_process.hpp"
@@ -352,6 +353,14 @@ TEST(Services, AStationsFailureFailsTheRunWithItsReason) {
   }
   for (const auto& r : observations) ASSERT_TRUE(r->wait_for_matched(1, std::chrono::seconds(30)));
   for (const auto& w : writers) ASSERT_TRUE(w->wait_for_matched(1, std::chrono::seconds(30)));
+  // And it announces the four, as their nodes would: the fleet checks them before the run.
+  tp::Writer<couav::msg::ParticipantInfo> announcer(participant, tp::topics::kParticipantInfo,
+                                                   tp::profiles::kLatestState);
+  for (int g = 0; g < 4; ++g) {
+    announcer.write(couav::service::announcement_of(tp::topics::station_participant(g),
+                                                    "station_agent", couav::service::State::kActive,
+                                                    "masac", cfg));
+  }
   auto& actions = *writers[1];
   system.fleet().start(start_request("failing", "masac", 1, 0, cfg.seed));
   ASSERT_TRUE(observations[1]->wait_for_data(std::chrono::seconds(30)));

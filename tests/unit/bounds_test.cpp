@@ -58,6 +58,17 @@ TEST(Bounds, TheIdlBoundsAreTheConfigurationsMaxima) {
   expect_schema_maximum("world.num_stations", msg::kMaxStations);
 }
 
+// A ParticipantInfo carries every key of the schema, each under the string limit the type's
+// maximum size counts; the bound is the schema's size with headroom, not a large number.
+TEST(Bounds, EveryConfigurationKeyFitsAParticipantInfo) {
+  const auto keys = couav::config::describe_keys(couav::config::Config{});
+  EXPECT_LE(keys.size(), msg::kMaxConfigKeys);
+  EXPECT_GT(keys.size(), msg::kMaxConfigKeys / 4);
+  for (const auto& k : keys) {
+    EXPECT_LT(k.key.size() + k.value.size(), 255U) << k.key;
+  }
+}
+
 TEST(Bounds, TheLargestWorldsStateFitsItsSequence) {
   couav::config::Config cfg;
   cfg.world.num_tasks = static_cast<int>(msg::kMaxTasks);

@@ -28,7 +28,13 @@ TEST(Lifecycle, FollowsTheManagedNodeStatesAndRefusesIllegalTransitionsNamingBot
        .on_activate = [&] { calls.emplace_back("activate"); },
        .on_deactivate = [&] { calls.emplace_back("deactivate"); },
        .on_cleanup = [&] { calls.emplace_back("cleanup"); },
-       .on_shutdown = [&] { calls.emplace_back("shutdown"); }});
+       .on_shutdown = [&] { calls.emplace_back("shutdown"); },
+       // What a node announces: after each transition, with the configuration it now has.
+       .on_changed =
+           [&](State state, const couav::config::Config& cfg) {
+             calls.emplace_back("-> " + couav::service::to_string(state) + " seed " +
+                                std::to_string(cfg.seed));
+           }});
   EXPECT_EQ(node.state(), State::kUnconfigured);
   try {
     node.activate();
@@ -38,7 +44,9 @@ TEST(Lifecycle, FollowsTheManagedNodeStatesAndRefusesIllegalTransitionsNamingBot
     EXPECT_NE(what.find("inactive"), std::string::npos) << what;
     EXPECT_NE(what.find("unconfigured"), std::string::npos) << what;
   }
-  node.configure(couav::config::Config{});
+  couav::config::Config seeded;
+  seeded.seed = 5;
+  node.configure(seeded);
   EXPECT_EQ(node.state(), State::kInactive);
   EXPECT_THROW(node.configure(couav::config::Config{}), std::logic_error);
   node.activate();
@@ -52,8 +60,14 @@ TEST(Lifecycle, FollowsTheManagedNodeStatesAndRefusesIllegalTransitionsNamingBot
   node.shutdown();  // from active: deactivates first
   EXPECT_EQ(node.state(), State::kFinalized);
   node.shutdown();  // idempotent
-  EXPECT_EQ(calls, (std::vector<std::string>{"configure", "activate", "deactivate", "cleanup",
-                                             "configure", "activate", "deactivate", "shutdown"}));
+  EXPECT_EQ(calls, (std::vector<std::string>{
+                       "configure", "-> inactive seed 5", "activate", "-> active seed 5",
+                       "deactivate", "-> inactive seed 5", "cleanup", "-> unconfigured seed 5",
+                       "configure", "-> inactive seed 1", "activate", "-> active seed 1",
+                       "deactivate", "shutdown", "-> finalized seed 1"}));
+  node.notify();  // the current state again, as a node's first announcement
+  EXPECT_EQ(calls.back(), "-> finalized seed 1");
+  EXPECT_EQ(calls.size(), 16U);
 }
 
 TEST(Lifecycle, AHookThatThrowsLeavesTheStateAndTheConfigurationAsTheyWere) {
@@ -69,7 +83,8 @@ TEST(Lifecycle, AHookThatThrowsLeavesTheStateAndTheConfigurationAsTheyWere) {
                       },
                   .on_deactivate = {},
                   .on_cleanup = {},
-                  .on_shutdown = {}});
+                  .on_shutdown = {},
+                  .on_changed = {}});
   couav::config::Config bad;
   bad.seed = 99;
   EXPECT_THROW(node.configure(bad), std::invalid_argument);

@@ -434,19 +434,23 @@ TEST(Transport, DiscoveryServerClientsMatchThroughTheServer) {
     Participant server(test_domain(), profile_name(profiles::kDiscoveryServer));
     Participant a(test_domain(), profile_name(profiles::kParticipantClient));
     Participant b(test_domain(), profile_name(profiles::kParticipantClient));
-    Writer<msg::Heartbeat> writer(a, topics::kHeartbeat, profiles::kLatestState);
-    Reader<msg::Heartbeat> reader(b, topics::kHeartbeat, profiles::kLatestState);
+    Writer<msg::ParticipantInfo> writer(a, topics::kParticipantInfo, profiles::kLatestState);
+    Reader<msg::ParticipantInfo> reader(b, topics::kParticipantInfo, profiles::kLatestState);
     ASSERT_TRUE(writer.wait_for_matched(1, kGuard));
     ASSERT_TRUE(reader.wait_for_matched(1, kGuard));
-    msg::Heartbeat beat;
-    beat.participant("station_agent/1");
-    beat.role("station_agent");
-    beat.state(msg::lifecycle::kActive);
-    beat.step(17);
-    writer.write(beat);
-    std::vector<msg::Heartbeat> got;
+    msg::ParticipantInfo info;
+    info.participant("station_agent/1");
+    info.role("station_agent");
+    info.state(msg::lifecycle::kActive);
+    info.config_fingerprint(17);
+    msg::ConfigEntry entry;
+    entry.key("world.num_tasks");
+    entry.value("110");
+    info.config().push_back(entry);
+    writer.write(info);
+    std::vector<msg::ParticipantInfo> got;
     ASSERT_TRUE(reader.wait_take(got, 1, kGuard));
-    EXPECT_TRUE(got.at(0) == beat);
+    EXPECT_TRUE(got.at(0) == info);
   }
   ASSERT_EQ(unsetenv(couav::transport::kDiscoveryServerEnv), 0);
 }
@@ -454,21 +458,21 @@ TEST(Transport, DiscoveryServerClientsMatchThroughTheServer) {
 TEST(Transport, LatestStateKeepsOnlyTheNewestSamplePerInstance) {
   Participant a(test_domain());
   Participant b(test_domain());
-  Writer<msg::Heartbeat> writer(a, topics::kHeartbeat, profiles::kLatestState);
-  msg::Heartbeat beat;
-  beat.role("station_agent");
+  Writer<msg::ParticipantInfo> writer(a, topics::kParticipantInfo, profiles::kLatestState);
+  msg::ParticipantInfo info;
+  info.role("station_agent");
   for (int station = 0; station < 4; ++station) {
-    beat.participant("station_agent/" + std::to_string(station));
-    for (int step = 0; step < 5; ++step) {
-      beat.step(step);
-      writer.write(beat);
+    info.participant("station_agent/" + std::to_string(station));
+    for (int configured = 0; configured < 5; ++configured) {
+      info.config_fingerprint(configured);
+      writer.write(info);
     }
   }
-  Reader<msg::Heartbeat> reader(b, topics::kHeartbeat, profiles::kLatestState);
-  std::vector<msg::Heartbeat> got;
+  Reader<msg::ParticipantInfo> reader(b, topics::kParticipantInfo, profiles::kLatestState);
+  std::vector<msg::ParticipantInfo> got;
   ASSERT_TRUE(reader.wait_take(got, 4, kGuard));
   ASSERT_EQ(got.size(), 4U);
-  for (const auto& h : got) EXPECT_EQ(h.step(), 4) << h.participant();
+  for (const auto& h : got) EXPECT_EQ(h.config_fingerprint(), 4U) << h.participant();
 }
 
 // The QoS come from deploy/dds/profiles.xml (Fast DDS's defaults differ on every line checked).
@@ -479,8 +483,8 @@ TEST(Transport, ProfilesSetTheQos) {
   Reader<msg::Actions> keep_all_r(p, topics::kActions, profiles::kReliableKeepAll);
   Writer<msg::EpisodeMetrics> metrics_w(p, topics::kEpisodeMetrics, profiles::kMetrics);
   Reader<msg::EpisodeMetrics> metrics_r(p, topics::kEpisodeMetrics, profiles::kMetrics);
-  Writer<msg::Heartbeat> state_w(p, topics::kHeartbeat, profiles::kLatestState);
-  Reader<msg::Heartbeat> state_r(p, topics::kHeartbeat, profiles::kLatestState);
+  Writer<msg::ParticipantInfo> state_w(p, topics::kParticipantInfo, profiles::kLatestState);
+  Reader<msg::ParticipantInfo> state_r(p, topics::kParticipantInfo, profiles::kLatestState);
 
   struct Limits {
     int samples, instances, per_instance;

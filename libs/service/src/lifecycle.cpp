@@ -43,6 +43,16 @@ void Lifecycle::require(State from, std::string_view transition) const {
   }
 }
 
+void Lifecycle::enter(State state) {
+  state_ = state;
+  if (hooks_.on_changed) hooks_.on_changed(state_, config_);
+}
+
+void Lifecycle::notify() {
+  const std::lock_guard lock(mutex_);
+  if (hooks_.on_changed) hooks_.on_changed(state_, config_);
+}
+
 config::Config Lifecycle::parse(std::string_view yaml, const std::vector<std::string>& overrides) {
   try {
     config::Config cfg =
@@ -64,28 +74,28 @@ void Lifecycle::configure(const config::Config& cfg) {
   require(State::kUnconfigured, "configure");
   if (hooks_.on_configure) hooks_.on_configure(cfg);
   config_ = cfg;
-  state_ = State::kInactive;
+  enter(State::kInactive);
 }
 
 void Lifecycle::activate() {
   const std::lock_guard lock(mutex_);
   require(State::kInactive, "activate");
   if (hooks_.on_activate) hooks_.on_activate();
-  state_ = State::kActive;
+  enter(State::kActive);
 }
 
 void Lifecycle::deactivate() {
   const std::lock_guard lock(mutex_);
   require(State::kActive, "deactivate");
   if (hooks_.on_deactivate) hooks_.on_deactivate();
-  state_ = State::kInactive;
+  enter(State::kInactive);
 }
 
 void Lifecycle::cleanup() {
   const std::lock_guard lock(mutex_);
   require(State::kInactive, "cleanup");
   if (hooks_.on_cleanup) hooks_.on_cleanup();
-  state_ = State::kUnconfigured;
+  enter(State::kUnconfigured);
 }
 
 void Lifecycle::shutdown() {
@@ -93,7 +103,7 @@ void Lifecycle::shutdown() {
   if (state_ == State::kFinalized) return;
   if (state_ == State::kActive && hooks_.on_deactivate) hooks_.on_deactivate();
   if (hooks_.on_shutdown) hooks_.on_shutdown();
-  state_ = State::kFinalized;
+  enter(State::kFinalized);
 }
 
 void WorkerThread::start(std::function<void()> loop, FailureHandler on_failure) {
@@ -154,6 +164,9 @@ grpc::Status status_of(const std::exception& error) {
   }
   if (dynamic_cast<const std::logic_error*>(&error) != nullptr) {
     return {grpc::StatusCode::FAILED_PRECONDITION, error.what()};
+  }
+  if (dynamic_cast<const AlreadyExistsError*>(&error) != nullptr) {
+    return {grpc::StatusCode::ALREADY_EXISTS, error.what()};
   }
   return {grpc::StatusCode::INTERNAL, error.what()};
 }

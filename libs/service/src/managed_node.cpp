@@ -5,7 +5,10 @@
 #include <thread>
 #include <utility>
 
+#include "couav/config/loader.hpp"
 #include "couav/transport/dds_security.hpp"
+#include "couav/transport/topics.hpp"
+#include "couav/util/files.hpp"
 
 namespace couav::service {
 
@@ -17,11 +20,15 @@ ManagedNode::ManagedNode(std::string name, std::string role, const NodeEndpoints
                   .on_activate = [this] { on_activate(); },
                   .on_deactivate = [this] { on_deactivate(); },
                   .on_cleanup = [this] { on_cleanup(); },
-                  .on_shutdown = [this] { on_shutdown(); }}),
+                  .on_shutdown = [this] { on_shutdown(); },
+                  .on_changed = [this](State state,
+                                       const config::Config& cfg) { announce(state, cfg); }}),
       participant_(endpoints.domain_id,
                    endpoints.participant_profile.empty() ? transport::default_participant_profile()
                                                          : endpoints.participant_profile,
                    transport::default_profiles_file(), name_, endpoints.keystore),
+      info_writer_(participant_, transport::topics::kParticipantInfo,
+                   transport::profiles::kLatestState),
       grpc_address_(endpoints.grpc_address),
       grpc_security_{
           .keystore = endpoints.tls,
@@ -41,6 +48,36 @@ ManagedNode::~ManagedNode() {
 
 void ManagedNode::on_configure(const config::Config& cfg) { log_effective_config(name_, cfg); }
 
+msg::ParticipantInfo announcement_of(const std::string& participant, const std::string& role,
+                                     State state, const std::string& method,
+                                     const config::Config& cfg) {
+  msg::ParticipantInfo info;
+  info.participant(participant);
+  info.role(role);
+  info.state(static_cast<std::uint8_t>(state));
+  info.method(method);
+  if (state != State::kUnconfigured && state != State::kFinalized) {
+    info.config_fingerprint(util::fnv1a64(config::dump_yaml(cfg)));
+    for (const auto& key : config::describe_keys(cfg)) {
+      msg::ConfigEntry entry;
+      entry.key(key.key);
+      entry.value(key.value);
+      info.config().push_back(std::move(entry));
+    }
+  }
+  return info;
+}
+
+void ManagedNode::announce(State state, const config::Config& cfg) {
+  try {
+    info_writer_.write(announcement_of(name_, lifecycle_.role(), state, announced_method(), cfg));
+  } catch (const std::exception& e) {
+    // The transition has happened; a run's Start then misses this node's announcement and
+    // says so. Not a reason to undo the transition.
+    std::cerr << name_ << ": cannot announce its state on DDS: " << e.what() << "\n";
+  }
+}
+
 void ManagedNode::start_serving(std::initializer_list<grpc::Service*> services) {
   lifecycle_service_ = std::make_unique<LifecycleService>(lifecycle_, &rejected_);
   std::vector<grpc::Service*> all(services);
@@ -48,6 +85,7 @@ void ManagedNode::start_serving(std::initializer_list<grpc::Service*> services) 
   const std::lock_guard lock(server_mutex_);
   server_.emplace(transport::start_server(grpc_address_, all, grpc_security_));
   port_ = server_->port();
+  lifecycle_.notify();  // the state before any transition
   if (handshake_stall_.count() > 0) {
     watchdog_.start([this] { watch_handshakes(); }, worker_failure_handler());
   }

@@ -38,7 +38,7 @@ std::vector<Grant> couav_grants() {
   Grant fleet{
       .identity = "fleet_sim",
       .publish = names({tp::kClock, tp::kGlobalObservation, tp::kLinkRequest, tp::kEpisodeMetrics}),
-      .subscribe = names({tp::kLinkResponse})};
+      .subscribe = names({tp::kLinkResponse, tp::kParticipantInfo})};
   for (int station = 0; station < kStations; ++station) {
     fleet.publish.push_back(tp::station_topic(tp::kObservation, station));
   }
@@ -66,6 +66,8 @@ std::vector<Grant> couav_grants() {
     collector.subscribe.push_back(tp::station_topic(tp::kTrainingMetrics, role));
   }
   grants.push_back(std::move(collector));
+  // Every service says what it is and how it is configured; fleet_sim checks them at Start.
+  for (Grant& g : grants) g.publish.emplace_back(tp::kParticipantInfo);
   grants.push_back({.identity = "ctl", .publish = {}, .subscribe = {}});
   return grants;
 }

@@ -4,7 +4,6 @@
 #include <chrono>
 #include <ostream>
 #include <string>
-#include <thread>
 
 #include "couav/transport/grpc.hpp"
 
@@ -34,6 +33,15 @@ std::chrono::system_clock::time_point model_io_deadline() {
   return std::chrono::system_clock::now() +
          std::max<std::chrono::milliseconds>(transport::default_timeout(),
                                              std::chrono::minutes(10));
+}
+
+// Start waits for the run's participants to announce themselves and checks them (fleet_sim's
+// startup timeout, 30 s by default, or until shortly before this deadline): it gets 45 s, or
+// the configured deadline if it is longer.
+std::chrono::system_clock::time_point start_deadline() {
+  return std::chrono::system_clock::now() +
+         std::max<std::chrono::milliseconds>(transport::default_timeout(),
+                                             std::chrono::seconds(45));
 }
 
 }  // namespace
@@ -94,7 +102,8 @@ control::GetStateReply ControlClient::get_state() const {
 
 control::StartReply ControlClient::start(const control::StartRequest& request) const {
   return call<control::RunControl::Stub, control::StartRequest, control::StartReply>(
-      channel_, target_, "RunControl.Start", &control::RunControl::Stub::Start, request);
+      channel_, target_, "RunControl.Start", &control::RunControl::Stub::Start, request,
+      start_deadline());
 }
 
 control::StopReply ControlClient::stop(const std::string& run_id) const {
@@ -189,21 +198,45 @@ control::ExportCsvReply ControlClient::export_csv(const control::ExportCsvReques
       request);
 }
 
-control::StatusReply wait_for_run(
-    const ControlClient& fleet, const std::function<void(const control::StatusReply&)>& progress) {
+control::StatusReply ControlClient::watch_status(
+    const std::string& run_id, std::chrono::milliseconds min_interval,
+    const std::function<void(const control::StatusReply&)>& on_status) const {
+  control::WatchStatusRequest request;
+  request.set_run_id(run_id);
+  request.set_min_interval_ms(static_cast<std::uint32_t>(min_interval.count()));
+  control::RunControl::Stub stub(channel_);
   for (;;) {
-    control::StatusReply status = fleet.status();
-    if (progress) progress(status);
-    switch (status.state()) {
-      case control::RUN_STATE_DONE:
-      case control::RUN_STATE_IDLE: return status;
-      case control::RUN_STATE_FAILED:
-        throw ControlError("run " + status.run_id() + " failed: " + status.message());
-      default: break;
+    grpc::ClientContext context;
+    context.set_deadline(std::chrono::system_clock::now() + std::chrono::minutes(1));
+    auto stream = stub.WatchStatus(&context, request);
+    control::StatusReply status;
+    control::StatusReply last;
+    bool any = false;
+    while (stream->Read(&status)) {
+      if (on_status) on_status(status);
+      last = status;
+      any = true;
     }
-    // Status is polled, not streamed: a few times a second is plenty for a progress bar.
-    std::this_thread::sleep_for(std::chrono::milliseconds(100));
+    const grpc::Status end = stream->Finish();
+    if (end.ok() && any) return last;
+    if (end.error_code() == grpc::StatusCode::DEADLINE_EXCEEDED) continue;  // open it again
+    throw ControlError("RunControl.WatchStatus on " + target_ + ": " +
+                       (end.ok() ? std::string("the stream ended without a status")
+                                 : end.error_message()) +
+                       " (gRPC code " + std::to_string(end.error_code()) + ")");
   }
+}
+
+control::StatusReply wait_for_run(const ControlClient& fleet,
+                                  const std::function<void(const control::StatusReply&)>& progress,
+                                  const std::string& run_id) {
+  // Four updates a second at most: plenty for a progress bar.
+  control::StatusReply status =
+      fleet.watch_status(run_id, std::chrono::milliseconds(250), progress);
+  if (status.state() == control::RUN_STATE_FAILED) {
+    throw ControlError("run " + status.run_id() + " failed: " + status.message());
+  }
+  return status;
 }
 
 }  // namespace couav::cli

@@ -180,8 +180,8 @@ int EmbeddedSystem::metrics_http_port() const { return impl_->collector->http_po
 control::StatusReply EmbeddedSystem::run(
     const control::StartRequest& request,
     const std::function<void(const control::StatusReply&)>& progress) {
-  fleet().start(request);
-  return wait_for_run(fleet(), progress);
+  const std::string run_id = fleet().start(request).run_id();
+  return wait_for_run(fleet(), progress, run_id);
 }
 
 }  // namespace couav::cli

@@ -58,13 +58,19 @@ config::Config unit_config(const config::Config& base, const ExperimentUnit& u) 
 }
 
 // Waits until the collector holds every round of the run, exactly once, so that the files
-// written from it are complete.
+// written from it are complete, and every station's learner statistics of its last round: a
+// station writes them once it has ended the round, so its learner is then between rounds and
+// can be checkpointed (the run's DONE comes as soon as fleet_sim has sent the last step).
 void wait_for_every_round(const EmbeddedSystem& system, const std::string& unit_run,
                           const ExperimentUnit& u) {
   control::CountRequest count;
   count.set_run_id(unit_run);
-  const auto expected = static_cast<std::uint64_t>(u.train_episodes + u.eval_episodes);
-  for (int i = 0; system.metrics().count(count).episode_samples() < expected; ++i) {
+  const auto rounds = static_cast<std::uint64_t>(u.train_episodes + u.eval_episodes);
+  const auto training =
+      methods::method_info(u.method).learns ? rounds * system.stations().size() : 0;
+  for (int i = 0;; ++i) {
+    const auto counted = system.metrics().count(count);
+    if (counted.episode_samples() >= rounds && counted.training_samples() >= training) return;
     if (i > 400) throw std::runtime_error(u.id + ": the collector did not get every round");
     std::this_thread::sleep_for(std::chrono::milliseconds(25));
   }

@@ -33,12 +33,15 @@ FleetSim::FleetSim(const config::Config& cfg, RunSpec spec)
   if (spec_.train_episodes < 0) throw std::invalid_argument("train_episodes must be >= 0");
   if (spec_.eval_episodes < 0) throw std::invalid_argument("eval_episodes must be >= 0");
   if (!info.learns) spec_.train_episodes = 0;
-  if (distributed_) {
-    for (int g = 0; g < cfg.world.num_stations; ++g) participants_.push_back(g);
-  } else {
-    participants_.push_back(kCentral);
-  }
+  participants_ = participants_of(spec_.method, cfg);
   submitted_.resize(participants_.size());
+}
+
+std::vector<int> FleetSim::participants_of(const std::string& method, const config::Config& cfg) {
+  if (!methods::method_info(method).distributed) return {kCentral};
+  std::vector<int> stations;
+  for (int g = 0; g < cfg.world.num_stations; ++g) stations.push_back(g);
+  return stations;
 }
 
 bool FleetSim::finished() const {

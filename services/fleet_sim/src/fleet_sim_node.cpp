@@ -4,6 +4,8 @@
 #include <atomic>
 #include <cmath>
 #include <condition_variable>
+#include <deque>
+#include <functional>
 #include <iostream>
 #include <map>
 #include <mutex>
@@ -19,6 +21,8 @@
 #include "couav/service/managed_node.hpp"
 #include "couav/transport/dds.hpp"
 #include "couav/transport/grpc.hpp"
+#include "couav/util/wire.hpp"
+#include "couav/fleet_sim/participant_checks.hpp"
 #include "run_request.hpp"
 #include "step_timings.hpp"
 
@@ -35,9 +39,13 @@ struct ParticipantState {
   std::uint64_t missed_steps = 0;
 };
 
+constexpr std::uint32_t kMaxWatchIntervalMs = 600000;
+constexpr std::size_t kRecentEvents = 1024;  // a run's every episode start, a few runs' states
+
 double micros(Clock::duration d) { return std::chrono::duration<double, std::micro>(d).count(); }
 
 }  // namespace
+
 
 struct FleetSimNode::Impl final : service::ManagedNode {
   NodeOptions options;
@@ -56,10 +64,20 @@ struct FleetSimNode::Impl final : service::ManagedNode {
   bool link_idle = false;    // the last LinkResponse's idle (run thread only)
   std::string previous_run;  // the run before this one: its late answers are not strays
   transport::Writer<msg::EpisodeMetrics> metrics_writer;
+  // What every service announced (checked starts), by participant name; guarded by
+  // announced_mutex, as the takes of two Starts could interleave.
+  transport::Reader<msg::ParticipantInfo> info_reader;
+  std::mutex announced_mutex;
+  std::map<std::string, msg::ParticipantInfo> announced;
 
   // Run state, guarded by mutex.
   mutable std::mutex mutex;
   std::condition_variable changed;
+  // The status at each change of state or episode, newest last, for WatchStatus: `events`
+  // counts every one recorded, `recent` keeps the last kRecentEvents (a watcher that falls
+  // further behind misses the older ones; it still gets the newest).
+  std::uint64_t events = 0;
+  std::deque<control::StatusReply> recent;
   control::RunState run_state = control::RUN_STATE_IDLE;
   std::string failure;
   std::optional<RunSpec> spec;
@@ -70,12 +88,15 @@ struct FleetSimNode::Impl final : service::ManagedNode {
   std::map<int, ParticipantState> participants;  // by station id (kCentral = -1)
   StepTimings timings;                           // of the current (or last) run
   std::atomic<bool> stop_run{false};
+  std::atomic<bool> closing{false};  // the node is stopping: WatchStatus streams end
   // The run's thread, started by a Start RPC's thread and joined by stop() from another (a
   // signal's, the destructor's): both under thread_mutex, and no run starts once stopping.
   std::mutex thread_mutex;
   std::thread run_thread;
   bool stopping = false;
   int run_counter = 0;
+  // Every run this node started, by run id: its request, serialised (an idempotent Start).
+  std::map<std::string, std::string> started_requests;
 
   class RunControlService;
   std::unique_ptr<RunControlService> run_control;
@@ -100,6 +121,7 @@ struct FleetSimNode::Impl final : service::ManagedNode {
       }
       if (last.joinable()) last.join();
     }
+    closing = true;
     const std::lock_guard lock(mutex);
     changed.notify_all();
   }
@@ -108,10 +130,92 @@ struct FleetSimNode::Impl final : service::ManagedNode {
     const std::lock_guard lock(mutex);
     run_state = s;
     failure = std::move(message);
+    record_event();
+  }
+
+  // Keeps the status now as an event and wakes the watchers. Under mutex.
+  void record_event() {
+    recent.emplace_back();
+    fill_status_locked(recent.back());
+    if (recent.size() > kRecentEvents) recent.pop_front();
+    ++events;
     changed.notify_all();
   }
 
-  std::string start(const control::StartRequest& request) {
+  // The run id of the earlier run `request` repeats ("" if it names none); RunExists when
+  // it names one with another request (service::AlreadyExistsError). Under mutex.
+  [[nodiscard]] std::string repeated_run(const control::StartRequest& request) const {
+    if (request.run_id().empty()) return {};
+    const auto it = started_requests.find(request.run_id());
+    if (it == started_requests.end()) return {};
+    if (it->second != request.SerializeAsString()) {
+      throw service::AlreadyExistsError("run_id: run " + request.run_id() +
+                      " exists with another request (a Start is repeated only as it was)");
+    }
+    return request.run_id();
+  }
+
+  // Takes the announcements received so far into `announced` (a malformed one is dropped and
+  // counted). Under announced_mutex.
+  void take_announcements() {
+    std::vector<transport::FromWriter<msg::ParticipantInfo>> received;
+    info_reader.take_all_with_writers(received);
+    for (auto& in : received) {
+      if (auto problem = participant_info_problem(in.sample); !problem.empty()) {
+        rejected_samples().reject(info_reader.topic(), in.writer, problem);
+        continue;
+      }
+      announced[in.sample.participant()] = std::move(in.sample);
+    }
+  }
+
+  // Checked starts: waits, until `deadline`, for every participant a run of `method` needs
+  // (its station agents and satellite_link) to have announced itself active, and checks them
+  // and every other announced service but idle station agents against `run_cfg`. Throws
+  // std::logic_error (FAILED_PRECONDITION) naming the first that disagrees, or one still
+  // missing at the deadline.
+  void check_participants(const std::string& method, const config::Config& run_cfg,
+                          Clock::time_point deadline) {
+    std::vector<std::string> needed = {"satellite_link"};
+    for (int role : FleetSim::participants_of(method, run_cfg)) {
+      needed.push_back(tp::station_participant(role));
+    }
+    const std::lock_guard lock(announced_mutex);
+    for (;;) {
+      take_announcements();
+      std::string waiting_for;
+      for (const auto& name : needed) {
+        const auto it = announced.find(name);
+        if (it == announced.end()) {
+          waiting_for = name + " has not announced itself";
+        } else if (it->second.state() != msg::lifecycle::kActive) {
+          waiting_for = disagreement(it->second, method, run_cfg);
+        } else if (auto problem = disagreement(it->second, method, run_cfg); !problem.empty()) {
+          throw std::logic_error("checked start: " + problem);
+        }
+      }
+      for (const auto& [name, info] : announced) {
+        if (info.role() == "station_agent" || info.role() == "fleet_sim" ||
+            info.state() != msg::lifecycle::kActive) {
+          continue;
+        }
+        if (auto problem = disagreement(info, method, run_cfg); !problem.empty()) {
+          throw std::logic_error("checked start: " + problem);
+        }
+      }
+      if (waiting_for.empty()) return;
+      const auto left = std::chrono::duration_cast<std::chrono::milliseconds>(deadline - Clock::now());
+      if (left.count() <= 0) {
+        throw std::logic_error("checked start: " + waiting_for + " (is every service running on DDS domain " +
+                               std::to_string(options.domain_id) + " and configured?)");
+      }
+      info_reader.wait_for_data(std::min(left, std::chrono::milliseconds(200)));
+    }
+  }
+
+  // Starts the run `request` asks for, once its participants are checked (until `deadline`),
+  // and returns its id; a repeated Start returns the run it repeats.
+  std::string start(const control::StartRequest& request, Clock::time_point deadline) {
     if (lifecycle().state() != service::State::kActive) {
       throw std::logic_error("Start needs the fleet_sim active (it is " +
                              service::to_string(lifecycle().state()) + ")");
@@ -119,6 +223,11 @@ struct FleetSimNode::Impl final : service::ManagedNode {
     config::Config cfg = lifecycle().config();
     RunSpec s = run_spec_of(request, cfg);
     cfg.seed = s.seed;
+    {
+      const std::lock_guard lock(mutex);
+      if (auto existing = repeated_run(request); !existing.empty()) return existing;
+    }
+    check_participants(s.method, cfg, deadline);
     {
       // Refused before anything changes; the check after the join below closes the race with
       // a stop() that begins in between.
@@ -131,15 +240,18 @@ struct FleetSimNode::Impl final : service::ManagedNode {
       if (run_state == control::RUN_STATE_RUNNING || run_state == control::RUN_STATE_STOPPING) {
         throw std::logic_error("a run is in progress: " + spec->run_id);
       }
+      if (auto existing = repeated_run(request); !existing.empty()) return existing;
       if (spec) last_run = spec->run_id;
       s.run_id =
           request.run_id().empty() ? "run-" + std::to_string(++run_counter) : request.run_id();
+      if (!request.run_id().empty()) started_requests[s.run_id] = request.SerializeAsString();
       spec = s;
       run_state = control::RUN_STATE_RUNNING;
       failure.clear();
       missed_decisions = 0;
       participants.clear();
       timings = StepTimings{};
+      record_event();
     }
     std::thread previous;
     {
@@ -171,6 +283,10 @@ struct FleetSimNode::Impl final : service::ManagedNode {
 
   void fill_status(control::StatusReply& reply) const {
     const std::lock_guard lock(mutex);
+    fill_status_locked(reply);
+  }
+
+  void fill_status_locked(control::StatusReply& reply) const {
     reply.set_state(run_state);
     reply.set_message(failure);
     rejected_samples().put(*reply.mutable_rejected_samples());
@@ -186,13 +302,58 @@ struct FleetSimNode::Impl final : service::ManagedNode {
     timings.put(reply);
     for (const auto& [id, p] : participants) {
       auto* s = reply.add_participants();
-      s->set_participant(id == kCentral ? "station_agent/central"
-                                        : "station_agent/" + std::to_string(id));
+      s->set_participant(tp::station_participant(id));
       s->set_role("station_agent");
       s->set_last_step(p.last_step);
       s->set_missed_steps(p.missed_steps);
       s->set_live(p.live);
       s->set_state(control::STATE_ACTIVE);
+    }
+  }
+
+  // A WatchStatus stream: the status at once, then every event (a change of state or
+  // episode) in order, and a step's progress at most every `interval`, until the watched run
+  // (`run_id`, "" the current) is over; `send` false means the client went away.
+  grpc::Status watch(const std::string& run_id, std::chrono::milliseconds interval,
+                     const std::function<bool(const control::StatusReply&)>& send,
+                     const std::function<bool()>& cancelled) {
+    const auto over = [&](const control::StatusReply& s) {
+      return (s.state() == control::RUN_STATE_DONE || s.state() == control::RUN_STATE_FAILED ||
+              s.state() == control::RUN_STATE_IDLE) &&
+             (run_id.empty() || s.run_id() == run_id);
+    };
+    std::uint64_t next = 0;  // the first event not sent yet
+    std::int32_t last_step = -1;
+    auto sent_at = Clock::now();
+    for (bool first = true;; first = false) {
+      std::vector<control::StatusReply> batch;
+      {
+        std::unique_lock lock(mutex);
+        if (!first) {
+          changed.wait_for(lock, std::min(interval, std::chrono::milliseconds(1000)));
+        }
+        if (closing) return {grpc::StatusCode::UNAVAILABLE, "fleet_sim is stopping"};
+        if (first) {
+          next = events;
+        } else {
+          const std::uint64_t oldest = events - recent.size();
+          for (std::uint64_t e = std::max(next, oldest); e < events; ++e) {
+            batch.push_back(recent[static_cast<std::size_t>(e - oldest)]);
+          }
+          next = events;
+        }
+        if (batch.empty() && (first || (step != last_step && Clock::now() - sent_at >= interval))) {
+          batch.emplace_back();
+          fill_status_locked(batch.back());
+        }
+      }
+      for (const auto& status : batch) {
+        if (!send(status)) return grpc::Status::OK;
+        last_step = status.step();
+        sent_at = Clock::now();
+        if (over(status)) return grpc::Status::OK;
+      }
+      if (cancelled()) return {grpc::StatusCode::CANCELLED, "the client cancelled the watch"};
     }
   }
 
@@ -437,6 +598,7 @@ struct FleetSimNode::Impl final : service::ManagedNode {
         episode = sim.episode();
         step = 0;
         timings.world_s += begin_us * 1e-6;
+        record_event();  // a new episode
       }
       msg::Clock clock;
       clock.run_id(run_spec.run_id);
@@ -509,10 +671,16 @@ class FleetSimNode::Impl::RunControlService final : public control::RunControl::
     });
   }
 
-  grpc::Status Start(grpc::ServerContext* /*context*/, const control::StartRequest* request,
+  grpc::Status Start(grpc::ServerContext* context, const control::StartRequest* request,
                      control::StartReply* reply) override {
+    // The participants are checked until the startup timeout, or until shortly before the
+    // client's deadline, whichever comes first: the answer then still reaches the client.
+    const auto client_left = context->deadline() - std::chrono::system_clock::now();
+    const auto deadline =
+        Clock::now() + std::min<Clock::duration>(impl_.options.startup_timeout,
+                                                 client_left - std::chrono::milliseconds(250));
     return service::guarded([&] {
-      reply->set_run_id(impl_.start(*request));
+      reply->set_run_id(impl_.start(*request, deadline));
       return grpc::Status::OK;
     });
   }
@@ -543,6 +711,26 @@ class FleetSimNode::Impl::RunControlService final : public control::RunControl::
     return grpc::Status::OK;
   }
 
+  grpc::Status WatchStatus(grpc::ServerContext* context, const control::WatchStatusRequest* request,
+                           grpc::ServerWriter<control::StatusReply>* writer) override {
+    if (request->min_interval_ms() > kMaxWatchIntervalMs) {
+      return {grpc::StatusCode::INVALID_ARGUMENT,
+              "min_interval_ms: " + std::to_string(request->min_interval_ms()) + ", at most " +
+                  std::to_string(kMaxWatchIntervalMs)};
+    }
+    if (!request->run_id().empty()) {
+      if (auto problem = util::run_id_problem(request->run_id()); !problem.empty()) {
+        return {grpc::StatusCode::INVALID_ARGUMENT, problem};
+      }
+    }
+    const std::chrono::milliseconds interval(
+        request->min_interval_ms() == 0 ? 1000 : request->min_interval_ms());
+    return impl_.watch(
+        request->run_id(), interval,
+        [&](const control::StatusReply& reply) { return writer->Write(reply); },
+        [&] { return context->IsCancelled(); });
+  }
+
  private:
   Impl& impl_;
 };
@@ -556,7 +744,8 @@ FleetSimNode::Impl::Impl(NodeOptions o)
       global_writer(participant(), tp::kGlobalObservation, options.lockstep_profile),
       link_writer(participant(), tp::kLinkRequest, options.lockstep_profile),
       link_reader(participant(), tp::kLinkResponse, options.lockstep_profile),
-      metrics_writer(participant(), tp::kEpisodeMetrics, pr::kMetrics) {
+      metrics_writer(participant(), tp::kEpisodeMetrics, pr::kMetrics),
+      info_reader(participant(), tp::kParticipantInfo, pr::kLatestState) {
   for (int g = 0; g < 4; ++g) {
     observation_writers.push_back(std::make_unique<transport::Writer<msg::Observation>>(
         participant(), tp::station_topic(tp::kObservation, g), options.lockstep_profile));
@@ -568,6 +757,7 @@ FleetSimNode::Impl::Impl(NodeOptions o)
     rejected_samples().track(*actions_readers.back());
   }
   rejected_samples().track(link_reader);
+  rejected_samples().track(info_reader);
   run_control = std::make_unique<RunControlService>(*this);
   start_serving({run_control.get()});
 }

@@ -13,6 +13,7 @@
 #include <thread>
 #include <type_traits>
 
+#include "couav/methods/methods.hpp"
 #include "couav/service/managed_node.hpp"
 #include "couav/station_agent/observation_msgs.hpp"
 #include "couav/station_agent/station_agent.hpp"
@@ -29,6 +30,16 @@ namespace tp = transport::topics;
 // configured capacity), smaller than what a device or a runaway file would feed a Restore.
 constexpr std::uintmax_t kMaxCheckpointBytes = std::uintmax_t{4} << 30;
 namespace pr = transport::profiles;
+
+// A method's canonical name ("couav-pro" for "couav_pro"); an unknown one as given, which the
+// first configure then refuses with the reason.
+std::string canonical_name_of(const std::string& method) {
+  try {
+    return methods::method_info(method).name;
+  } catch (const std::invalid_argument&) {
+    return method;
+  }
+}
 
 }  // namespace
 
@@ -56,6 +67,10 @@ struct StationAgentNode::Impl final : service::ManagedNode {
 
   explicit Impl(NodeOptions o);
   ~Impl() override { stop(); }
+
+  // What fleet_sim's checked start compares with the run's method.
+  [[nodiscard]] std::string announced_method() const override { return canonical_method; }
+  std::string canonical_method;
 
   // fleet_sim's observations and action reader, and the collector's training reader.
   [[nodiscard]] bool peers_missing() const override {
@@ -310,7 +325,8 @@ StationAgentNode::Impl::Impl(NodeOptions o)
       actions_writer(participant(), tp::station_topic(tp::kActions, options.station),
                      options.lockstep_profile),
       training_writer(participant(), tp::station_topic(tp::kTrainingMetrics, options.station),
-                      pr::kMetrics) {
+                      pr::kMetrics),
+      canonical_method(canonical_name_of(options.method)) {
   if (options.station >= 0) {
     observation_reader.emplace(participant(), tp::station_topic(tp::kObservation, options.station),
                                options.lockstep_profile);
@@ -328,9 +344,7 @@ StationAgentNode::StationAgentNode(NodeOptions options)
 StationAgentNode::~StationAgentNode() = default;
 int StationAgentNode::grpc_port() const { return impl_->grpc_port(); }
 std::string StationAgentNode::participant_name() const { return impl_->name(); }
-std::string participant_name_of(int station) {
-  return station < 0 ? "station_agent/central" : "station_agent/" + std::to_string(station);
-}
+std::string participant_name_of(int station) { return tp::station_participant(station); }
 
 bool StationAgentNode::wait_for_peers(std::chrono::milliseconds timeout) const {
   const bool observations = impl_->observation_reader

@@ -8,6 +8,7 @@
 #include <condition_variable>
 #include <functional>
 #include <mutex>
+#include <stdexcept>
 #include <string>
 #include <string_view>
 #include <thread>
@@ -29,6 +30,9 @@ struct LifecycleHooks {
   std::function<void()> on_deactivate;
   std::function<void()> on_cleanup;
   std::function<void()> on_shutdown;  // must not block; the process ends after it
+  /// After every transition, with the new state and the configuration (under the lifecycle's
+  /// lock: it must not call back into the lifecycle). What a node announces on DDS.
+  std::function<void(State, const config::Config&)> on_changed;
 };
 
 /// The state machine, thread-safe. Transitions not allowed from the current state throw
@@ -55,9 +59,12 @@ class Lifecycle {
   void deactivate();
   void cleanup();
   void shutdown();
+  /// Calls the on_changed hook with the current state, under the lock as a transition does.
+  void notify();
 
  private:
   void require(State from, std::string_view transition) const;
+  void enter(State state);  // under mutex_
 
   std::string participant_;
   std::string role_;
@@ -118,8 +125,15 @@ class WorkerThread {
   std::thread thread_;
 };
 
+/// A request that would create what exists already (a run id of another run's request).
+class AlreadyExistsError : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
+
 /// Maps an exception to a gRPC status: std::invalid_argument -> INVALID_ARGUMENT,
-/// std::logic_error -> FAILED_PRECONDITION, others -> INTERNAL; the message is kept.
+/// std::logic_error -> FAILED_PRECONDITION, AlreadyExistsError -> ALREADY_EXISTS, others ->
+/// INTERNAL; the message is kept.
 grpc::Status status_of(const std::exception& error);
 
 /// Installs SIGINT/SIGTERM handlers that call `on_signal` once, from a helper thread.

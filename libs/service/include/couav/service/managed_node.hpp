@@ -25,6 +25,7 @@
 #include "couav/service/rejected_samples.hpp"
 #include "couav/transport/dds.hpp"
 #include "couav/transport/grpc.hpp"
+#include "couav/transport/msgs.hpp"
 
 namespace couav::service {
 
@@ -93,6 +94,9 @@ class ManagedNode {
   /// without fleet_sim's observations, say). The default, false, never restarts the node:
   /// fleet_sim's, whose peers restart instead. Called on the watchdog's thread.
   [[nodiscard]] virtual bool peers_missing() const { return false; }
+  /// The method a station agent runs (canonical name), announced in its ParticipantInfo;
+  /// "" (the default) for a service that runs none.
+  [[nodiscard]] virtual std::string announced_method() const { return {}; }
   /// The remote participants whose handshake has been pending at least `age` (the
   /// participant's; a test overrides it).
   [[nodiscard]] virtual std::vector<std::string> stalled_peers(std::chrono::milliseconds age);
@@ -120,6 +124,8 @@ class ManagedNode {
   RejectedSamples rejected_;
   Lifecycle lifecycle_;
   transport::Participant participant_;
+  // What the node is and how it is configured, written at each transition (announce).
+  transport::Writer<msg::ParticipantInfo> info_writer_;
   std::unique_ptr<LifecycleService> lifecycle_service_;
   std::string grpc_address_;
   transport::GrpcSecurity grpc_security_;
@@ -133,7 +139,16 @@ class ManagedNode {
   std::chrono::milliseconds handshake_stall_;
   WorkerThread watchdog_;  // checks the handshakes once a second (handshake_stall > 0)
   void watch_handshakes();
+  void announce(State state, const config::Config& cfg);
 };
+
+/// What a node announces on DDS at each lifecycle transition (topics::kParticipantInfo): its
+/// name, role, state and method, and, once configured, its configuration's fingerprint and
+/// every key's value in schema order.
+[[nodiscard]] msg::ParticipantInfo announcement_of(const std::string& participant,
+                                                   const std::string& role, State state,
+                                                   const std::string& method,
+                                                   const config::Config& cfg);
 
 /// An RPC's body with what it throws mapped to a gRPC status (status_of), the one place where
 /// an exception becomes a status; anything not a std::exception is INTERNAL.

@@ -35,8 +35,8 @@ inline constexpr std::string_view kEpisodeMetrics = "couav/metrics/episode";
 inline constexpr std::string_view kTrainingMetrics = "couav/metrics/training";
 /// couav::msg::LinkMetrics, satellite_link -> metrics_collector; metrics.
 inline constexpr std::string_view kLinkMetrics = "couav/metrics/link";
-/// couav::msg::Heartbeat (key participant), every service -> fleet_sim; latest_state.
-inline constexpr std::string_view kHeartbeat = "couav/heartbeat";
+/// couav::msg::ParticipantInfo (key participant), every service -> fleet_sim; latest_state.
+inline constexpr std::string_view kParticipantInfo = "couav/participant_info";
 
 /// The roles that have a per-station topic: stations 0-3, and the central agent (-1).
 inline constexpr std::array<int, 5> kStationRoles = {0, 1, 2, 3, -1};
@@ -55,6 +55,12 @@ inline std::size_t station_role_index(int role) {
 inline std::string station_topic(std::string_view topic, int station) {
   return std::string(topic) + "/" +
          (station < 0 ? std::string("central") : std::to_string(station));
+}
+
+/// The participant name of the station agent of `station`: "station_agent/<station>" (0..3), or
+/// "station_agent/central" (-1). Its DDS Security identity is identity_of of it.
+inline std::string station_participant(int station) {
+  return station_topic("station_agent", station);
 }
 }  // namespace topics
 

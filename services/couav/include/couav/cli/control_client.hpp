@@ -44,6 +44,13 @@ class ControlClient {
   control::StartReply start(const control::StartRequest& request) const;
   control::StopReply stop(const std::string& run_id) const;
   control::StatusReply status() const;
+  /// RunControl.WatchStatus of `run_id` ("" the current run): `on_status` with each status
+  /// streamed, until the run is over; returns its last status. Each stream lasts at most a
+  /// minute and is opened again (the server sends the current status first), so a server that
+  /// is gone is noticed within one.
+  control::StatusReply watch_status(
+      const std::string& run_id, std::chrono::milliseconds min_interval,
+      const std::function<void(const control::StatusReply&)>& on_status) const;
 
   control::ListImpairmentsReply list_impairments() const;
   control::ImpairmentsReply set_impairments(const control::SetImpairmentsRequest& request) const;
@@ -65,9 +72,10 @@ class ControlClient {
   std::shared_ptr<grpc::Channel> channel_;
 };
 
-/// Polls RunControl.Status of `fleet` until the run is done (or failed, or idle after a stop);
-/// throws ControlError if it failed.
+/// Watches `fleet`'s run `run_id` ("" the current) until it is done (or failed, or idle after a
+/// stop), `progress` called with every status streamed; throws ControlError if it failed.
 control::StatusReply wait_for_run(const ControlClient& fleet,
-                                  const std::function<void(const control::StatusReply&)>& progress);
+                                  const std::function<void(const control::StatusReply&)>& progress,
+                                  const std::string& run_id = {});
 
 }  // namespace couav::cli

@@ -52,7 +52,7 @@ class EmbeddedSystem {
   [[nodiscard]] const std::vector<ControlClient>& stations() const;
   [[nodiscard]] int metrics_http_port() const;
 
-  /// Starts a run and polls its status until it ends; `progress` is called at every poll.
+  /// Starts a run and watches it (WatchStatus) until it ends; `progress` gets every status.
   /// Returns the final status; throws ControlError if the run failed.
   control::StatusReply run(const control::StartRequest& request,
                            const std::function<void(const control::StatusReply&)>& progress = {});

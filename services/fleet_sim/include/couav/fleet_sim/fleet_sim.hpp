@@ -66,6 +66,9 @@ class FleetSim {
   [[nodiscard]] bool centralised() const { return !distributed_; }
   /// The participants whose actions a step waits for: stations 0..3, or {kCentral}.
   [[nodiscard]] const std::vector<int>& participants() const { return participants_; }
+  /// The participants of a run of `method` (a name methods::method_info knows) under `cfg`.
+  [[nodiscard]] static std::vector<int> participants_of(const std::string& method,
+                                                        const config::Config& cfg);
 
   /// True once every episode of the run has been played.
   [[nodiscard]] bool finished() const;

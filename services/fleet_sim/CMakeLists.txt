@@ -4,8 +4,8 @@ couav_add_library(fleet_sim_core
   PUBLIC_DEPS couav::world couav::config
   PRIVATE_DEPS couav::methods couav::agents couav::knowledge)
 couav_add_library(fleet_sim_node
-  SOURCES src/fleet_sim_node.cpp src/messages.cpp src/participant_checks.cpp src/run_request.cpp
-          src/sample_checks.cpp
+  SOURCES src/fleet_sim_node.cpp src/run_control.cpp src/messages.cpp src/participant_checks.cpp
+          src/run_request.cpp src/sample_checks.cpp
   PUBLIC_DEPS couav::fleet_sim_core couav::msgs
   PRIVATE_DEPS couav::service couav::transport couav::methods couav::util couav::uav_report)
 # The cores in lockstep without middleware (observations as the topics carry them, the link

@@ -62,13 +62,13 @@ TEST(ControlPlane, StartRefusesAStationOfAnotherMethodConfigurationOrSeedNamingI
   tp::Participant participant(domain, couav::cli::embedded_participant_profile(),
                               tp::default_profiles_file(), "announcer");
   tp::Writer<couav::msg::ParticipantInfo> announcer(participant, tp::topics::kParticipantInfo,
-                                                   tp::profiles::kLatestState);
+                                                    tp::profiles::kLatestState);
   ASSERT_TRUE(announcer.wait_for_matched(1, kGuard));  // fleet_sim's reader
   const auto announce = [&](int station, const std::string& method,
                             const couav::config::Config& as) {
     announcer.write(couav::service::announcement_of(tp::topics::station_participant(station),
-                                                    "station_agent",
-                                                    couav::service::State::kActive, method, as));
+                                                    "station_agent", couav::service::State::kActive,
+                                                    method, as));
     ASSERT_TRUE(announcer.wait_for_acknowledgments(kGuard));
   };
   for (int g = 0; g < 4; ++g) announce(g, "masac", cfg);
@@ -83,8 +83,9 @@ TEST(ControlPlane, StartRefusesAStationOfAnotherMethodConfigurationOrSeedNamingI
   other.world.area_m = 2000.0;
   announce(2, "masac", other);
   why = refusal_of([&] { system.fleet().start(request); });
-  EXPECT_TRUE(says(why, "station_agent/2's configuration differs from fleet_sim's at "
-                        "world.area_m: 2000.0 (fleet_sim: 1500.0)"))
+  EXPECT_TRUE(says(why,
+                   "station_agent/2's configuration differs from fleet_sim's at "
+                   "world.area_m: 2000.0 (fleet_sim: 1500.0)"))
       << why;
 
   announce(2, "masac", cfg);
@@ -125,8 +126,9 @@ TEST(ControlPlane, ServicesStartedWithAnotherConfigurationOrSeedAreRefusedUntilC
   const auto request = start_request("agreed", "sac", 1, 1, 0);
 
   std::string why = refusal_of([&] { fleet.start(request); });
-  EXPECT_TRUE(says(why, "satellite_link's configuration differs from fleet_sim's at "
-                        "world.area_m: 1800.0"))
+  EXPECT_TRUE(says(why,
+                   "satellite_link's configuration differs from fleet_sim's at "
+                   "world.area_m: 1800.0"))
       << why;
   const auto reconfigure = [&](const ServiceProcess& service) {
     const ControlClient client(service.target());

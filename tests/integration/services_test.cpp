@@ -355,7 +355,7 @@ TEST(Services, AStationsFailureFailsTheRunWithItsReason) {
   for (const auto& w : writers) ASSERT_TRUE(w->wait_for_matched(1, std::chrono::seconds(30)));
   // And it announces the four, as their nodes would: the fleet checks them before the run.
   tp::Writer<couav::msg::ParticipantInfo> announcer(participant, tp::topics::kParticipantInfo,
-                                                   tp::profiles::kLatestState);
+                                                    tp::profiles::kLatestState);
   for (int g = 0; g < 4; ++g) {
     announcer.write(couav::service::announcement_of(tp::topics::station_participant(g),
                                                     "station_agent", couav::service::State::kActive,

@@ -60,11 +60,11 @@ TEST(Lifecycle, FollowsTheManagedNodeStatesAndRefusesIllegalTransitionsNamingBot
   node.shutdown();  // from active: deactivates first
   EXPECT_EQ(node.state(), State::kFinalized);
   node.shutdown();  // idempotent
-  EXPECT_EQ(calls, (std::vector<std::string>{
-                       "configure", "-> inactive seed 5", "activate", "-> active seed 5",
-                       "deactivate", "-> inactive seed 5", "cleanup", "-> unconfigured seed 5",
-                       "configure", "-> inactive seed 1", "activate", "-> active seed 1",
-                       "deactivate", "shutdown", "-> finalized seed 1"}));
+  EXPECT_EQ(calls, (std::vector<std::string>{"configure", "-> inactive seed 5", "activate",
+                                             "-> active seed 5", "deactivate", "-> inactive seed 5",
+                                             "cleanup", "-> unconfigured seed 5", "configure",
+                                             "-> inactive seed 1", "activate", "-> active seed 1",
+                                             "deactivate", "shutdown", "-> finalized seed 1"}));
   node.notify();  // the current state again, as a node's first announcement
   EXPECT_EQ(calls.back(), "-> finalized seed 1");
   EXPECT_EQ(calls.size(), 16U);

@@ -15,14 +15,14 @@ namespace couav::service {
 ManagedNode::ManagedNode(std::string name, std::string role, const NodeEndpoints& endpoints)
     : name_(std::move(name)),
       rejected_(name_),
-      lifecycle_(name_, std::move(role),
-                 {.on_configure = [this](const config::Config& cfg) { on_configure(cfg); },
-                  .on_activate = [this] { on_activate(); },
-                  .on_deactivate = [this] { on_deactivate(); },
-                  .on_cleanup = [this] { on_cleanup(); },
-                  .on_shutdown = [this] { on_shutdown(); },
-                  .on_changed = [this](State state,
-                                       const config::Config& cfg) { announce(state, cfg); }}),
+      lifecycle_(
+          name_, std::move(role),
+          {.on_configure = [this](const config::Config& cfg) { on_configure(cfg); },
+           .on_activate = [this] { on_activate(); },
+           .on_deactivate = [this] { on_deactivate(); },
+           .on_cleanup = [this] { on_cleanup(); },
+           .on_shutdown = [this] { on_shutdown(); },
+           .on_changed = [this](State state, const config::Config& cfg) { announce(state, cfg); }}),
       participant_(endpoints.domain_id,
                    endpoints.participant_profile.empty() ? transport::default_participant_profile()
                                                          : endpoints.participant_profile,

@@ -220,10 +220,10 @@ control::StatusReply ControlClient::watch_status(
     const grpc::Status end = stream->Finish();
     if (end.ok() && any) return last;
     if (end.error_code() == grpc::StatusCode::DEADLINE_EXCEEDED) continue;  // open it again
-    throw ControlError("RunControl.WatchStatus on " + target_ + ": " +
-                       (end.ok() ? std::string("the stream ended without a status")
-                                 : end.error_message()) +
-                       " (gRPC code " + std::to_string(end.error_code()) + ")");
+    throw ControlError(
+        "RunControl.WatchStatus on " + target_ + ": " +
+        (end.ok() ? std::string("the stream ended without a status") : end.error_message()) +
+        " (gRPC code " + std::to_string(end.error_code()) + ")");
   }
 }
 

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <numeric>
 #include <stdexcept>
 
 #include "couav/agents/training.hpp"
@@ -39,8 +40,8 @@ FleetSim::FleetSim(const config::Config& cfg, RunSpec spec)
 
 std::vector<int> FleetSim::participants_of(const std::string& method, const config::Config& cfg) {
   if (!methods::method_info(method).distributed) return {kCentral};
-  std::vector<int> stations;
-  for (int g = 0; g < cfg.world.num_stations; ++g) stations.push_back(g);
+  std::vector<int> stations(static_cast<std::size_t>(cfg.world.num_stations));
+  std::iota(stations.begin(), stations.end(), 0);
   return stations;
 }
 

@@ -89,8 +89,9 @@ std::string disagreement(const msg::ParticipantInfo& info, const std::string& me
     return who + "'s configuration has " + std::to_string(theirs.size()) + " keys, fleet_sim's " +
            std::to_string(mine.size()) + " (another couav version?)";
   }
-  return who + "'s configuration fingerprint differs from fleet_sim's though every key is equal "
-               "(another couav version?)";
+  return who +
+         "'s configuration fingerprint differs from fleet_sim's though every key is equal "
+         "(another couav version?)";
 }
 
 }  // namespace couav::fleet_sim

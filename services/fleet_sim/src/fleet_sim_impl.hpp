@@ -1,0 +1,184 @@
+// fleet_sim's node, private to it: its state and the members of its two halves.
+// fleet_sim_node.cpp runs the lockstep (observations, actions, the link, metrics);
+// run_control.cpp starts, stops and reports runs (RunControl: checked starts, an idempotent
+// Start, WatchStatus) and makes the node.
+#pragma once
+
+#include <atomic>
+#include <chrono>
+#include <condition_variable>
+#include <cstdint>
+#include <deque>
+#include <functional>
+#include <map>
+#include <memory>
+#include <mutex>
+#include <optional>
+#include <string>
+#include <string_view>
+#include <thread>
+#include <vector>
+
+#include "couav/control/control.grpc.pb.h"
+#include "couav/fleet_sim/fleet_sim.hpp"
+#include "couav/fleet_sim/fleet_sim_node.hpp"
+#include "couav/service/managed_node.hpp"
+#include "couav/transport/dds.hpp"
+#include "couav/transport/msgs.hpp"
+#include "couav/transport/topics.hpp"
+#include "step_timings.hpp"
+
+namespace couav::fleet_sim {
+
+namespace tp = transport::topics;
+namespace pr = transport::profiles;
+using Clock = std::chrono::steady_clock;
+
+struct ParticipantState {
+  bool live = true;
+  int last_step = -1;
+  std::uint64_t missed_steps = 0;
+};
+
+struct FleetSimNode::Impl final : service::ManagedNode {
+  NodeOptions options;
+  transport::Writer<msg::Clock> clock_writer;
+  std::vector<std::unique_ptr<transport::Writer<msg::Observation>>> observation_writers;
+  transport::Writer<msg::GlobalObservation> global_writer;
+  // One Actions topic per station and one for the central agent (topics::station_topic):
+  // DDS Security lets station g write only its own. Declared before the readers it wakes.
+  transport::DataSignal actions_arrived;
+  std::vector<std::unique_ptr<transport::Reader<msg::Actions>>> actions_readers;  // kStationRoles
+  transport::Reader<msg::Actions>& actions_reader_of(int role) {
+    return *actions_readers[tp::station_role_index(role)];
+  }
+  transport::Writer<msg::LinkRequest> link_writer;
+  transport::Reader<msg::LinkResponse> link_reader;
+  bool link_idle = false;    // the last LinkResponse's idle (run thread only)
+  std::string previous_run;  // the run before this one: its late answers are not strays
+  transport::Writer<msg::EpisodeMetrics> metrics_writer;
+  // What every service announced (checked starts), by participant name; guarded by
+  // announced_mutex, as the takes of two Starts could interleave.
+  transport::Reader<msg::ParticipantInfo> info_reader;
+  std::mutex announced_mutex;
+  std::map<std::string, msg::ParticipantInfo> announced;
+
+  // Run state, guarded by mutex.
+  mutable std::mutex mutex;
+  std::condition_variable changed;
+  // The status at each change of state or episode, newest last, for WatchStatus: `events`
+  // counts every one recorded, `recent` keeps the last kRecentEvents (a watcher that falls
+  // further behind misses the older ones; it still gets the newest).
+  std::uint64_t events = 0;
+  std::deque<control::StatusReply> recent;
+  control::RunState run_state = control::RUN_STATE_IDLE;
+  std::string failure;
+  std::optional<RunSpec> spec;
+  Phase phase = Phase::kTrain;
+  int episode = 0;
+  int step = 0;
+  std::uint64_t missed_decisions = 0;
+  std::map<int, ParticipantState> participants;  // by station id (kCentral = -1)
+  StepTimings timings;                           // of the current (or last) run
+  std::atomic<bool> stop_run{false};
+  std::atomic<bool> closing{false};  // the node is stopping: WatchStatus streams end
+  // The run's thread, started by a Start RPC's thread and joined by stop() from another (a
+  // signal's, the destructor's): both under thread_mutex, and no run starts once stopping.
+  std::mutex thread_mutex;
+  std::thread run_thread;
+  bool stopping = false;
+  int run_counter = 0;
+  // Every run this node started, by run id: its request, serialised (an idempotent Start).
+  std::map<std::string, std::string> started_requests;
+
+  class RunControlService;
+  std::unique_ptr<RunControlService> run_control;
+
+  explicit Impl(NodeOptions o);
+  ~Impl() override;
+
+  void on_deactivate() override { stop_run = true; }
+  void on_shutdown() override { stop_run = true; }
+
+  // Ends a run in progress and joins its thread; no run starts after it (ManagedNode::stop).
+  void on_stop() override;
+
+  void set_state(control::RunState s, std::string message = {});
+
+  // Keeps the status now as an event and wakes the watchers. Under mutex.
+  void record_event();
+
+  // The run id of the earlier run `request` repeats ("" if it names none); RunExists when
+  // it names one with another request (service::AlreadyExistsError). Under mutex.
+  [[nodiscard]] std::string repeated_run(const control::StartRequest& request) const;
+
+  // Takes the announcements received so far into `announced` (a malformed one is dropped and
+  // counted). Under announced_mutex.
+  void take_announcements();
+
+  // Checked starts: waits, until `deadline`, for every participant a run of `method` needs
+  // (its station agents and satellite_link) to have announced itself active, and checks them
+  // and every other announced service but idle station agents against `run_cfg`. Throws
+  // std::logic_error (FAILED_PRECONDITION) naming the first that disagrees, or one still
+  // missing at the deadline.
+  void check_participants(const std::string& method, const config::Config& run_cfg,
+                          Clock::time_point deadline);
+
+  // Starts the run `request` asks for, once its participants are checked (until `deadline`),
+  // and returns its id; a repeated Start returns the run it repeats.
+  std::string start(const control::StartRequest& request, Clock::time_point deadline);
+
+  void fill_status(control::StatusReply& reply) const;
+
+  void fill_status_locked(control::StatusReply& reply) const;
+
+  // A WatchStatus stream: the status at once, then every event (a change of state or
+  // episode) in order, and a step's progress at most every `interval`, until the watched run
+  // (`run_id`, "" the current) is over; `send` false means the client went away.
+  grpc::Status watch(const std::string& run_id, std::chrono::milliseconds interval,
+                     const std::function<bool(const control::StatusReply&)>& send,
+                     const std::function<bool()>& cancelled);
+
+  // --- The lockstep run ----------------------------------------------------------------------
+
+  void wait_for_participants(const FleetSim& sim);
+
+  // Whether `m` is for the step in progress; a stray sample is counted on `topic` (a late
+  // answer of a real participant to an earlier step is normal in lockstep, and only dropped).
+  template <class T>
+  [[nodiscard]] bool is_for_this_step(const transport::FromWriter<T>& in, std::string_view field,
+                                      std::string_view topic, const FleetSim& sim);
+
+  // One LinkRequest/LinkResponse round trip: this step's uplinks up, what is due at it down.
+  // Skipped when the link said it is idle (simulated time, nothing in flight) and there is
+  // nothing to send: its answer would be empty, so the step's deliveries and traffic are the
+  // same, and a step costs one round trip (observations/actions) instead of two. The first
+  // step of a round always asks: it starts the round's random streams in the link.
+  void exchange_with_link(FleetSim& sim);
+
+  // Merges a LinkResponse of this step into the world; false if it is not of this step or is
+  // malformed (dropped and counted, `rejected` says why): the step then waits for another.
+  bool deliver_response(FleetSim& sim, const transport::FromWriter<msg::LinkResponse>& in,
+                        std::string& rejected);
+
+  void publish_observations(const FleetSim& sim);
+
+  // What the step's answers tell about its critical path (StepTimings).
+  struct Replies {
+    Clock::time_point ready{};  // latest (taken - compute_us) over the answers of the step
+    double max_compute_us = 0.0;
+    double sum_compute_us = 0.0;
+  };
+
+  Replies gather_actions(FleetSim& sim);
+
+  // One Actions sample taken at `taken` from the topic of `role`: submitted if it is this
+  // step's, names the topic's station and is valid, else dropped (counted unless it is a late
+  // answer); a participant's failure fails the run.
+  void take_actions(FleetSim& sim, int role, const transport::FromWriter<msg::Actions>& in,
+                    Clock::time_point taken, Replies& replies);
+
+  void run(const config::Config& cfg, const RunSpec& run_spec, const std::string& last_run);
+};
+
+}  // namespace couav::fleet_sim

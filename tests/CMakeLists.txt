@@ -32,6 +32,9 @@ couav_add_test(services_core_test LABEL unit SOURCES unit/services_core_test.cpp
   couav::station_agent_core couav::fleet_sim_lockstep couav::methods couav::agents couav::msgs)
 couav_add_test(participant_checks_test LABEL unit SOURCES unit/participant_checks_test.cpp
   DEPS couav::fleet_sim_node couav::service couav::config)
+couav_add_test(interface_compat_test LABEL unit SOURCES unit/interface_compat_test.cpp
+  support/interface_compat.cpp DEPS couav::control_proto)
+target_compile_definitions(interface_compat_test PRIVATE COUAV_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 couav_add_test(lifecycle_test LABEL unit SOURCES unit/lifecycle_test.cpp DEPS couav::service)
 couav_add_test(managed_node_test LABEL unit SOURCES unit/managed_node_test.cpp DEPS couav::service couav::transport)
 couav_add_test(rejected_samples_test LABEL unit SOURCES unit/rejected_samples_test.cpp DEPS couav::service

@@ -4,7 +4,7 @@
 usage: scripts/report RESULTS_DIR
 
 Reads what `couav experiment` wrote into RESULTS_DIR (metrics.csv, training_curves.csv,
-optional gaps.csv, plan.txt, config.yaml, versions.txt, units.csv) and writes, atomically
+optional gaps.csv, plan.txt, config.yaml, versions.txt, format.txt, units.csv) and writes, atomically
 (temporary file in the same folder, then os.replace):
 
   figures/convergence.png      reward vs training episode, CoUAV-Pro, SAC, MASAC, DQN, per scale
@@ -29,7 +29,8 @@ get paired differences between methods and the episode where each seed's curve f
 A missing or malformed input (bad header, wrong field count, non-numeric value, a last line
 without its line break) is reported with file and line, and the bad rows or files are ignored.
 Exit status: 0 on success, 1 if metrics.csv is missing or unusable (a report.md saying so is
-still written), 2 on a usage error. Debian's python3 with matplotlib (Agg) and numpy only.
+still written) or format.txt names a results format newer than this report reads (nothing is
+written), 2 on a usage error. Debian's python3 with matplotlib (Agg) and numpy only.
 """
 import os
 import sys
@@ -50,6 +51,7 @@ from report.claims import build_claims  # noqa: E402
 from report.data import Data  # noqa: E402
 from report.figures import (figure_communication, figure_convergence,  # noqa: E402
                             figure_link_degradation, figure_link_tradeoff, figure_overall)
+from report.inputs import RESULTS_FORMAT  # noqa: E402
 from report.sections import write_failure_report, write_report  # noqa: E402
 from report.stats import NOT_REPRODUCED, NOTRUN, PARTLY, REPRODUCED  # noqa: E402
 from report.summary import results_summary  # noqa: E402
@@ -64,6 +66,12 @@ def main(argv):
         sys.stderr.write(f"report: {folder}: not a directory\n")
         return 2
     data = Data(folder)
+    if data.format is None or data.format > RESULTS_FORMAT:
+        said = "not a format line" if data.format is None else f"results format {data.format}"
+        sys.stderr.write(f"report: {os.path.join(folder, 'format.txt')}: {said}; this report "
+                         f"reads results format {RESULTS_FORMAT} and earlier (a newer couav "
+                         "wrote the folder: report it with that version)\n")
+        return 1
     for t in (data.metrics, data.curves_table, data.gaps, data.units, data.methods_table):
         for p in t.problems:
             sys.stderr.write(f"report: {p}\n")

@@ -8,8 +8,8 @@ from collections import defaultdict
 
 from report.inputs import (CURVES_COLUMNS, GAPS_COLUMNS, GAPS_OPTIONAL_COLUMNS,
                            METHODS_COLUMNS, METRICS_COLUMNS, OPTIONAL_COLUMNS, UNITS_COLUMNS,
-                           Problem, flatten_yaml, read_table, read_text, validate_curve_row,
-                           validate_metric_row)
+                           Problem, flatten_yaml, read_table, read_text, results_format,
+                           validate_curve_row, validate_metric_row)
 from report.methods import METRIC_ORDER, method_sort_key, norm_method, use_methods
 from report.output import fmt_ci
 from report.seeds import run_sort_key, seed_summary
@@ -26,6 +26,8 @@ class Data:
         self.methods_table = read_table(folder, "methods.csv", METHODS_COLUMNS)
         self.plan = read_text(folder, "plan.txt")
         self.versions = read_text(folder, "versions.txt")
+        self.format_text = read_text(folder, "format.txt")
+        self.format = results_format(self.format_text)
         config_text = read_text(folder, "config.yaml")
         self.config_present = config_text is not None
         self.config = flatten_yaml(config_text) if config_text else {}

@@ -237,6 +237,21 @@ def validate_curve_row(rec):
     return None
 
 
+# The results format this report reads (format.txt, written by `couav experiment`; CHANGELOG.md
+# says what each changed). A folder without format.txt predates the versions: it is format 1.
+RESULTS_FORMAT = 1
+FORMAT_LINE = re.compile(r"^couav results format (\d+)\n?$")
+
+
+def results_format(text):
+    """The format number of format.txt's text: 1 (the first) if there is none; None if the
+    text is not a format line."""
+    if text is None:
+        return 1
+    m = FORMAT_LINE.match(text)
+    return int(m.group(1)) if m else None
+
+
 def read_text(folder, name):
     path = os.path.join(folder, name)
     try:

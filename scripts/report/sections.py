@@ -298,6 +298,9 @@ def section_inputs(data, ignored):
             out.append(f"  - {p}")
         if len(t.problems) > MAX_PROBLEMS_LISTED:
             out.append(f"  - ... {len(t.problems) - MAX_PROBLEMS_LISTED} more (see stderr)")
+    out.append(f"- `format.txt`: results format {data.format}" +
+               (" (missing: a folder from before the format versions)."
+                if data.format_text is None else "."))
     for name, present in (("plan.txt", data.plan is not None),
                           ("versions.txt", data.versions is not None),
                           ("config.yaml", data.config_present)):

@@ -74,6 +74,8 @@ TEST(Experiment, APlanOfOnesOwnRunsAndResumesFromItsCompletedUnits) {
             std::string::npos);
   EXPECT_TRUE(fs::exists(run / "models" / "masac_20" / "station_3.ckpt"));
   // The CPU kind, on which bit-for-bit agreement of training runs depends (libtorch's kernels).
+  // The folder's format, which the report checks (and reads: the report below is written).
+  EXPECT_EQ(couav::util::read_file(run / "format.txt"), "couav results format 1\n");
   const std::string versions = couav::util::read_file(run / "versions.txt");
   EXPECT_NE(versions.find("\ncpu "), std::string::npos) << versions;
   EXPECT_NE(versions.find("avx"), std::string::npos) << versions;

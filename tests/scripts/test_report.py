@@ -663,5 +663,42 @@ class UnusableMetricsTest(unittest.TestCase):
             self.assertNotEqual(run_report(folder).returncode, 0)
 
 
+class ResultsFormatTest(unittest.TestCase):
+    """format.txt: a folder of a newer format than the report reads is refused, nothing
+    written; the current format and a folder without the file (older) are read."""
+
+    def test_a_newer_format_is_refused_and_nothing_is_written(self):
+        with tempfile.TemporaryDirectory() as folder:
+            write_results(folder)
+            with open(os.path.join(folder, "format.txt"), "w") as f:
+                f.write("couav results format 2\n")
+            proc = run_report(folder)
+            self.assertEqual(proc.returncode, 1)
+            self.assertIn("format.txt: results format 2; this report reads results format 1",
+                          proc.stderr)
+            self.assertFalse(os.path.exists(os.path.join(folder, "report.md")))
+
+    def test_a_line_that_is_no_format_is_refused(self):
+        with tempfile.TemporaryDirectory() as folder:
+            write_results(folder)
+            with open(os.path.join(folder, "format.txt"), "w") as f:
+                f.write("results v1\n")
+            proc = run_report(folder)
+            self.assertEqual(proc.returncode, 1)
+            self.assertIn("format.txt: not a format line", proc.stderr)
+
+    def test_the_current_format_and_a_folder_without_one_are_read(self):
+        with tempfile.TemporaryDirectory() as folder:
+            write_results(folder)
+            self.assertEqual(run_report(folder).returncode, 0)
+            with open(os.path.join(folder, "report.md"), encoding="utf-8") as f:
+                self.assertIn("`format.txt`: results format 1 (missing", f.read())
+            with open(os.path.join(folder, "format.txt"), "w") as f:
+                f.write("couav results format 1\n")
+            self.assertEqual(run_report(folder).returncode, 0)
+            with open(os.path.join(folder, "report.md"), encoding="utf-8") as f:
+                self.assertIn("`format.txt`: results format 1.", f.read())
+
+
 if __name__ == "__main__":
     unittest.main()

@@ -160,6 +160,10 @@ std::string cpu_text() {
   return "cpu " + model + " (" + extensions + ")\n";
 }
 
+// The results folder's format (format.txt), which the report checks: raised, with a line in
+// CHANGELOG.md, whenever a file's columns or meaning change (scripts/report/inputs.py reads it).
+constexpr const char* kFormatLine = "couav results format 1\n";
+
 std::string versions_text() {
   std::ostringstream v;
   v << "couav 0.1.0, commit " << git_commit() << "\n";
@@ -295,6 +299,11 @@ ExperimentPlan plan_of(const Options& o) {
 void write_plan_files(const ExperimentPlan& plan, const config::Config& base, const fs::path& dir) {
   const std::string plan_now = plan_text(plan);
   const std::string config_now = config::dump_yaml(base);
+  if (fs::exists(dir / "format.txt") && util::read_file(dir / "format.txt") != kFormatLine) {
+    throw std::invalid_argument(dir.string() + " holds results of another format (" +
+                                (dir / "format.txt").string() +
+                                "): give another --run-id, or remove the folder to start over");
+  }
   if (fs::exists(dir / "plan.txt")) {
     if (util::read_file(dir / "plan.txt") != plan_now ||
         util::read_file(dir / "config.yaml") != config_now) {
@@ -303,6 +312,7 @@ void write_plan_files(const ExperimentPlan& plan, const config::Config& base, co
                                   "--run-id, or remove the folder to start over");
     }
   }
+  util::write_file_atomically(dir / "format.txt", kFormatLine);
   util::write_file_atomically(dir / "plan.txt", plan_now);
   util::write_file_atomically(dir / "config.yaml", config_now);
   util::write_file_atomically(dir / "versions.txt", versions_text());

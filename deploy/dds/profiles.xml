@@ -38,7 +38,7 @@
                        writer wrote before it matched, and one that is matched loses none (a
                        full history waits for its oldest sample to be acknowledged by every
                        reader, then drops it; with no reader matched it drops it at once).
-    latest_state       RELIABLE, KEEP_LAST 1 per instance, TRANSIENT_LOCAL: heartbeat/lifecycle,
+    latest_state       RELIABLE, KEEP_LAST 1 per instance, TRANSIENT_LOCAL: participant info,
                        a late joiner sees the current state of every participant.
   Resource limits bound every history (docs/INTERFACES.md, "QoS profiles"): the lockstep
   profiles 1024 samples per instance and 8 instances (a topic's instances are the stations; a
@@ -287,7 +287,7 @@
       <historyMemoryPolicy>PREALLOCATED_WITH_REALLOC</historyMemoryPolicy>
     </data_reader>
 
-    <!-- latest_state: the newest sample of every instance (heartbeat / lifecycle). -->
+    <!-- latest_state: the newest sample of every instance (participant info). -->
     <data_writer profile_name="latest_state">
       <topic>
         <historyQos>

@@ -171,6 +171,24 @@ std::vector<Call> lifecycle_and_run_calls() {
                        invoke(*s.run, &RunControl::Stub::Start, r), names};
       },
       [](Malformed& m, Stubs& s) {
+        control::WatchStatusRequest r;
+        std::string names = "run_id";
+        if (m.number(0, 1) == 0) {
+          r.set_min_interval_ms(600001U + static_cast<unsigned>(m.number(0, 1 << 30)));
+          names = "min_interval_ms";
+        } else {
+          r.set_run_id(m.run_id());
+        }
+        grpc::ClientContext context;
+        context.set_deadline(couav::transport::default_deadline());
+        auto stream = s.run->WatchStatus(&context, r);
+        control::StatusReply streamed;
+        while (stream->Read(&streamed)) {
+        }
+        return Refusal{"WatchStatus " + r.ShortDebugString().substr(0, 300), stream->Finish(),
+                       names};
+      },
+      [](Malformed& m, Stubs& s) {
         control::StopRequest r;
         r.set_run_id(m.run_id());
         return Refusal{"Stop", invoke(*s.run, &RunControl::Stub::Stop, r), "run"};

@@ -43,3 +43,21 @@ add_library(couav_control_proto ${couav_control_generated})
 add_library(couav::control_proto ALIAS couav_control_proto)
 target_include_directories(couav_control_proto SYSTEM PUBLIC ${couav_gen_dir})
 target_link_libraries(couav_control_proto PUBLIC gRPC::grpc++ protobuf::libprotobuf)
+
+# --- Python stubs of the control services (clients/python) ------------------------------------
+# control_pb2.py and control_pb2_grpc.py for Debian's python3-grpcio and python3-protobuf, by
+# protoc and grpc_python_plugin (protobuf-compiler-grpc), into <build>/clients/python.
+find_program(COUAV_GRPC_PYTHON_PLUGIN grpc_python_plugin REQUIRED)
+set(couav_python_dir ${CMAKE_BINARY_DIR}/clients/python)
+add_custom_command(
+  OUTPUT ${couav_python_dir}/control_pb2.py ${couav_python_dir}/control_pb2_grpc.py
+  COMMAND ${CMAKE_COMMAND} -E make_directory ${couav_python_dir}
+  COMMAND protobuf::protoc -I ${CMAKE_CURRENT_SOURCE_DIR}
+          --python_out=${couav_python_dir} --grpc_out=${couav_python_dir}
+          --plugin=protoc-gen-grpc=${COUAV_GRPC_PYTHON_PLUGIN}
+          ${CMAKE_CURRENT_SOURCE_DIR}/control.proto
+  DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/control.proto
+  COMMENT "protoc + grpc_python_plugin control.proto"
+  VERBATIM)
+add_custom_target(couav_python_stubs ALL
+  DEPENDS ${couav_python_dir}/control_pb2.py ${couav_python_dir}/control_pb2_grpc.py)

@@ -18,8 +18,8 @@ packages=(
   # services: Fast DDS data plane, gRPC control plane, durable metrics store
   libfastrtps-dev fastddsgen fastdds-tools libgrpc++-dev protobuf-compiler-grpc
   libprotobuf-dev protobuf-compiler libsqlite3-dev
-  # figures of the experiment reports
-  python3-matplotlib
+  # figures of the experiment reports; the Python client (clients/python)
+  python3-matplotlib python3-grpcio python3-protobuf
 )
 
 missing=()

@@ -33,6 +33,7 @@
 #include "couav/station_agent/station_agent_node.hpp"
 #include "couav/transport/dds.hpp"
 #include "couav/transport/dds_security.hpp"
+#include "couav/transport/topics.hpp"
 #include "couav/util/table.hpp"
 
 namespace couav::cli {
@@ -137,6 +138,34 @@ int metrics_collector_command(const ServiceOptions& o, std::ostream& out, std::o
 
 // --- couav run ------------------------------------------------------------------------------
 
+// `couav run --serve`: the embedded system's control addresses, one "<participant> HOST:PORT"
+// line each after a header, then served until SIGINT or SIGTERM.
+int serve_embedded(const EmbeddedSystem& system, const std::string& method, std::ostream& out) {
+  std::mutex mutex;
+  std::condition_variable signalled;
+  bool terminating = false;
+  service::on_termination_signal([&] {
+    const std::lock_guard lock(mutex);
+    terminating = true;
+    signalled.notify_all();
+  });
+  out << "couav run --serve: " << method << "; SIGINT or SIGTERM ends it\n"
+      << "fleet_sim " << system.fleet().target() << "\n"
+      << "satellite_link " << system.satellite().target() << "\n"
+      << "metrics_collector " << system.metrics().target() << "\n";
+  const auto& stations = system.stations();
+  for (std::size_t g = 0; g < stations.size(); ++g) {
+    // One agent: the central one; else station g's.
+    out << transport::topics::station_participant(stations.size() == 1 ? -1 : static_cast<int>(g))
+        << " " << stations[g].target() << "\n";
+  }
+  out << "serving" << std::endl;
+  std::unique_lock lock(mutex);
+  signalled.wait(lock, [&] { return terminating; });
+  out << "couav run --serve: stopped" << std::endl;
+  return 0;
+}
+
 int run_command(const ServiceOptions& o, std::ostream& out, std::ostream& err) {
   config::Config cfg = load(o);
   if (o.seed) cfg.seed = *o.seed;
@@ -153,6 +182,7 @@ int run_command(const ServiceOptions& o, std::ostream& out, std::ostream& err) {
   e.keystore = o.security;
   e.tls = o.tls;
   EmbeddedSystem system(cfg, e);
+  if (o.serve) return serve_embedded(system, info.name, out);
   const control::StartRequest request =
       start_request(o.run_id.empty() ? info.name + "-" + std::to_string(cfg.seed) : o.run_id,
                     info.name, info.learns ? (o.episodes < 0 ? 20 : o.episodes) : 0,
@@ -260,6 +290,9 @@ Command add_run_command(CLI::App& couav) {
   app.add_option("--csv", o->csv, "also export the run's metrics as CSV (long format)")
       ->type_name("FILE");
   app.add_flag("--quiet", o->quiet, "no progress bar");
+  app.add_flag("--serve", o->serve,
+               "start no run: print every service's control address, then serve them until\n"
+               "SIGINT or SIGTERM (for a client that drives the embedded system: clients/python)");
   add_step_deadline_option(app, *o);
   app.footer(std::string(kServicesHelp) + std::string(kCtlVerbsHelp));
   return command;

@@ -31,6 +31,7 @@ struct ServiceOptions {
   std::string csv;
   std::string http = "127.0.0.1:9464";
   bool quiet = false;
+  bool serve = false;  // run: serve the embedded system's control APIs, start no run
   int station = -1;  // station_agent: -1 when not given
   bool central = false;
   std::string checkpoint;

@@ -32,7 +32,7 @@ struct ServiceOptions {
   std::string http = "127.0.0.1:9464";
   bool quiet = false;
   bool serve = false;  // run: serve the embedded system's control APIs, start no run
-  int station = -1;  // station_agent: -1 when not given
+  int station = -1;    // station_agent: -1 when not given
   bool central = false;
   std::string checkpoint;
   std::string data_dir;  // station_agent, metrics_collector: the folder of files named over RPC

@@ -290,8 +290,8 @@ void print_training_share(const Options& o, const couav::config::Config& cfg,
       << " steps; core: " << fixed(core.compute_s, 2) << " s in the policies and learners, "
       << fixed(core.world_s, 3) << " s in the world\n"
       << "| set-up | wall s | CPU s, every thread | middleware CPU s (CPU - core's) | share of"
-         " CPU | steps outside the policies + episode ends, s | share of wall | gRPC: Status"
-         " polls x round trip (us), share of wall | rounds differing from core |\n"
+         " CPU | steps outside the policies + episode ends, s | share of wall | gRPC: statuses"
+         " streamed x round trip (us), share of wall | rounds differing from core |\n"
       << "|---|---:|---:|---:|---:|---:|---:|---:|---:|\n";
   std::cout << "| core (no middleware, one thread) | " << fixed(core.wall_s, 2) << " | "
             << fixed(core.wall_s, 2) << " | 0 | 0 % | "

@@ -252,7 +252,7 @@ class Processes final : public Deployment {
 struct ServicesRun {
   std::map<std::string, double> timing;  // StatusReply.step_timing
   double cpu_s = 0.0;
-  int polls = 0;                                      // Status calls made while waiting
+  int polls = 0;  // statuses WatchStatus sent while waiting (before it: Status calls)
   std::vector<std::map<std::string, double>> rounds;  // from the collector, in episode order
 };
 

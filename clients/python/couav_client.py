@@ -25,8 +25,15 @@ import grpc  # noqa: E402
 import control_pb2 as pb  # noqa: E402
 import control_pb2_grpc as rpc  # noqa: E402
 
-# As `couav ctl`: $COUAV_GRPC_TIMEOUT_MS if set, else 5 s (a sanitized server needs longer).
-DEFAULT_TIMEOUT_S = int(os.environ.get("COUAV_GRPC_TIMEOUT_MS") or 5000) / 1000.0
+
+
+def _default_timeout_s():
+    """As `couav ctl`: $COUAV_GRPC_TIMEOUT_MS if it is a positive number of ms, else 5 s."""
+    text = os.environ.get("COUAV_GRPC_TIMEOUT_MS", "")
+    return int(text) / 1000.0 if text.isdigit() and int(text) > 0 else 5.0
+
+
+DEFAULT_TIMEOUT_S = _default_timeout_s()  # a sanitized server needs longer
 START_TIMEOUT_S = max(DEFAULT_TIMEOUT_S, 45.0)  # Start waits for the participants (SERVICES.md)
 WATCH_STREAM_S = 60.0    # a watch stream is opened again after this long
 OVER = (pb.RUN_STATE_DONE, pb.RUN_STATE_FAILED, pb.RUN_STATE_IDLE)

@@ -159,7 +159,12 @@ TEST(ControlPlane, AStartRepeatedIsOneRunAndAnotherRequestUnderItsIdIsRefused) {
   options.method = "greedy";
   EmbeddedSystem system(cfg, options);
   const auto request = start_request("once", "greedy", 0, 2, cfg.seed);
-  EXPECT_EQ(system.fleet().start(request).run_id(), "once");
+  // Two at once (a retry while the first is still checking the participants), then one more
+  // while the run runs: each is the one run.
+  auto first = std::async(std::launch::async, [&] { return system.fleet().start(request); });
+  auto second = std::async(std::launch::async, [&] { return system.fleet().start(request); });
+  EXPECT_EQ(first.get().run_id(), "once");
+  EXPECT_EQ(second.get().run_id(), "once");
   EXPECT_EQ(system.fleet().start(request).run_id(), "once");  // while it runs
   const auto status = couav::cli::wait_for_run(system.fleet(), {}, "once");
   EXPECT_EQ(status.state(), couav::control::RUN_STATE_DONE);
@@ -189,18 +194,26 @@ TEST(ControlPlane, WatchStatusSeesEveryStateChangeOfAShortRun) {
   EmbeddedSystem system(cfg, options);
   std::promise<void> watching;
   std::vector<couav::control::StatusReply> seen;
+  std::string watch_error;
   std::thread watcher([&] {
     bool first = true;
-    system.fleet().watch_status("watched", std::chrono::milliseconds(10),
-                                [&](const couav::control::StatusReply& s) {
-                                  seen.push_back(s);
-                                  if (first) watching.set_value();
-                                  first = false;
-                                });
+    try {
+      // The longest interval: what arrives is the event log alone, no step snapshots.
+      system.fleet().watch_status("watched", std::chrono::milliseconds(600000),
+                                  [&](const couav::control::StatusReply& s) {
+                                    seen.push_back(s);
+                                    if (first) watching.set_value();
+                                    first = false;
+                                  });
+    } catch (const std::exception& e) {
+      watch_error = e.what();
+    }
+    if (first) watching.set_value();  // nothing came: the test below fails, it does not hang
   });
   watching.get_future().wait();
   system.fleet().start(start_request("watched", "greedy", 0, 4, cfg.seed));
   watcher.join();
+  EXPECT_EQ(watch_error, "");
   ASSERT_GE(seen.size(), 3U);
   EXPECT_EQ(seen.front().state(), couav::control::RUN_STATE_IDLE);  // before the Start
   EXPECT_EQ(seen.back().state(), couav::control::RUN_STATE_DONE);
@@ -212,7 +225,13 @@ TEST(ControlPlane, WatchStatusSeesEveryStateChangeOfAShortRun) {
     if (episodes.empty() || episodes.back() != s.episode()) episodes.push_back(s.episode());
   }
   EXPECT_EQ(episodes, (std::vector<std::uint32_t>{0, 1, 2, 3}));
-  // Watching the current run once it is over ends at once with its last status.
+  // Watching the current run once it is over ends at once with its last status; so does
+  // watching a run that is over once another has started since.
   const auto last = system.fleet().watch_status("", std::chrono::milliseconds(0), {});
   EXPECT_EQ(last.state(), couav::control::RUN_STATE_DONE);
+  system.run(start_request("next", "greedy", 0, 1, cfg.seed));
+  const auto earlier = system.fleet().watch_status("watched", std::chrono::milliseconds(0), {});
+  EXPECT_EQ(earlier.run_id(), "watched");
+  EXPECT_EQ(earlier.state(), couav::control::RUN_STATE_DONE);
+  EXPECT_EQ(earlier.episode(), 3U);
 }

@@ -174,7 +174,9 @@ std::vector<Call> lifecycle_and_run_calls() {
         control::WatchStatusRequest r;
         std::string names = "run_id";
         if (m.number(0, 1) == 0) {
-          r.set_min_interval_ms(600001U + static_cast<unsigned>(m.number(0, 1 << 30)));
+          r.set_min_interval_ms(m.number(0, 1) == 0
+                                    ? 600001U + static_cast<unsigned>(m.number(0, 1 << 30))
+                                    : static_cast<unsigned>(m.number(1, 49)));  // below 50 ms
           names = "min_interval_ms";
         } else {
           r.set_run_id(m.run_id());

@@ -26,12 +26,17 @@ class Served:
                                       *extra], stdout=subprocess.PIPE, stderr=subprocess.DEVNULL,
                                      text=True)
         self.targets = {}
+        serving = False
         for line in self.proc.stdout:  # the addresses, then "serving"
             words = line.split()
             if words == ["serving"]:
+                serving = True
                 break
             if len(words) == 2:
                 self.targets[words[0]] = words[1]
+        if not serving:
+            code = self.proc.wait(timeout=30)
+            raise RuntimeError(f"couav run --serve ended (status {code}) before it served")
 
     def __enter__(self):
         return self

@@ -84,6 +84,27 @@ TEST(ParticipantChecks, AConfigurationOfAnotherSchemaIsNamedAsAnotherVersion) {
   EXPECT_NE(disagreement(info, "masac", cfg).find("keys, fleet_sim's"), std::string::npos);
 }
 
+// A value longer than an announcement carries (forty outage windows) goes as its hash: the
+// announcement stays well-formed and agrees, and another list of windows is told apart.
+TEST(ParticipantChecks, AValueTooLongToCarryIsComparedByItsHash) {
+  auto cfg = run_config();
+  std::string windows = "satellite.uplink_outages=[";
+  for (int w = 0; w < 40; ++w) {
+    windows += (w == 0 ? "[" : ", [") + std::to_string(100 * w) + ", " +
+               std::to_string(100 * w + 50) + "]";
+  }
+  couav::config::apply_override(cfg, windows + "]");
+  const auto info = station(cfg);
+  EXPECT_EQ(participant_info_problem(info), "");
+  EXPECT_EQ(disagreement(info, "masac", cfg), "");
+  auto other = cfg;
+  couav::config::apply_override(other, windows + ", [9000, 9001]]");
+  const std::string why = disagreement(station(other), "masac", cfg);
+  EXPECT_NE(why.find("differs from fleet_sim's at satellite.uplink_outages: fnv1a64:"),
+            std::string::npos)
+      << why;
+}
+
 TEST(ParticipantChecks, MalformedAnnouncementsAreNamedByField) {
   const auto cfg = run_config();
   auto info = station(cfg);

@@ -2,6 +2,7 @@
 
 #include <chrono>
 #include <iostream>
+#include <sstream>
 #include <thread>
 #include <utility>
 
@@ -48,6 +49,13 @@ ManagedNode::~ManagedNode() {
 
 void ManagedNode::on_configure(const config::Config& cfg) { log_effective_config(name_, cfg); }
 
+std::string announced_value(const std::string& value) {
+  if (value.size() <= kMaxAnnouncedValue) return value;
+  std::ostringstream hashed;
+  hashed << "fnv1a64:" << std::hex << util::fnv1a64(value);
+  return hashed.str();
+}
+
 msg::ParticipantInfo announcement_of(const std::string& participant, const std::string& role,
                                      State state, const std::string& method,
                                      const config::Config& cfg) {
@@ -61,7 +69,7 @@ msg::ParticipantInfo announcement_of(const std::string& participant, const std::
     for (const auto& key : config::describe_keys(cfg)) {
       msg::ConfigEntry entry;
       entry.key(key.key);
-      entry.value(key.value);
+      entry.value(announced_value(key.value));
       info.config().push_back(std::move(entry));
     }
   }
@@ -129,6 +137,9 @@ void ManagedNode::stop() {
   std::call_once(stop_once_, [this] {
     watchdog_.stop();
     on_stop();
+    // Gone, as fleet_sim's checked starts should see it (a node killed outright cannot say so:
+    // its last announcement stays until a new node of its name replaces it).
+    announce(State::kFinalized, config::Config{});
     // Shut down, wait for the handlers and join the server's threads before the derived
     // node's services are destroyed (ThreadSanitizer saw a handler's last virtual call race
     // with a service's destructor while the threads were only shut down).

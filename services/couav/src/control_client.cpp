@@ -4,6 +4,7 @@
 #include <chrono>
 #include <ostream>
 #include <string>
+#include <thread>
 
 #include "couav/transport/grpc.hpp"
 
@@ -198,6 +199,20 @@ control::ExportCsvReply ControlClient::export_csv(const control::ExportCsvReques
       request);
 }
 
+control::StatusReply ControlClient::poll_status(
+    const std::string& run_id, std::chrono::milliseconds interval,
+    const std::function<void(const control::StatusReply&)>& on_status) const {
+  for (;;) {
+    control::StatusReply s = status();
+    if (on_status) on_status(s);
+    const bool over = s.state() == control::RUN_STATE_DONE ||
+                      s.state() == control::RUN_STATE_FAILED ||
+                      s.state() == control::RUN_STATE_IDLE;
+    if (over && (run_id.empty() || s.run_id() == run_id)) return s;
+    std::this_thread::sleep_for(interval);
+  }
+}
+
 control::StatusReply ControlClient::watch_status(
     const std::string& run_id, std::chrono::milliseconds min_interval,
     const std::function<void(const control::StatusReply&)>& on_status) const {
@@ -220,6 +235,9 @@ control::StatusReply ControlClient::watch_status(
     const grpc::Status end = stream->Finish();
     if (end.ok() && any) return last;
     if (end.error_code() == grpc::StatusCode::DEADLINE_EXCEEDED) continue;  // open it again
+    if (end.error_code() == grpc::StatusCode::UNIMPLEMENTED && !any) {
+      return poll_status(run_id, min_interval, on_status);  // a fleet_sim from before the stream
+    }
     throw ControlError(
         "RunControl.WatchStatus on " + target_ + ": " +
         (end.ok() ? std::string("the stream ended without a status") : end.error_message()) +

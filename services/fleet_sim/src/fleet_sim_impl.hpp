@@ -90,6 +90,8 @@ struct FleetSimNode::Impl final : service::ManagedNode {
   int run_counter = 0;
   // Every run this node started, by run id: its request, serialised (an idempotent Start).
   std::map<std::string, std::string> started_requests;
+  // The last status of every run that is over, by run id (a watch of it ends at once).
+  std::map<std::string, control::StatusReply> finished;
 
   class RunControlService;
   std::unique_ptr<RunControlService> run_control;
@@ -120,13 +122,14 @@ struct FleetSimNode::Impl final : service::ManagedNode {
   // (its station agents and satellite_link) to have announced itself active, and checks them
   // and every other announced service but idle station agents against `run_cfg`. Throws
   // std::logic_error (FAILED_PRECONDITION) naming the first that disagrees, or one still
-  // missing at the deadline.
+  // missing at the deadline, when the node stops or when `cancelled` says the client went.
   void check_participants(const std::string& method, const config::Config& run_cfg,
-                          Clock::time_point deadline);
+                          Clock::time_point deadline, const std::function<bool()>& cancelled);
 
   // Starts the run `request` asks for, once its participants are checked (until `deadline`),
   // and returns its id; a repeated Start returns the run it repeats.
-  std::string start(const control::StartRequest& request, Clock::time_point deadline);
+  std::string start(const control::StartRequest& request, Clock::time_point deadline,
+                    const std::function<bool()>& cancelled);
 
   void fill_status(control::StatusReply& reply) const;
 

@@ -5,6 +5,7 @@
 #include <vector>
 
 #include "couav/config/loader.hpp"
+#include "couav/service/managed_node.hpp"
 #include "couav/util/files.hpp"
 #include "couav/util/wire.hpp"
 
@@ -76,14 +77,15 @@ std::string disagreement(const msg::ParticipantInfo& info, const std::string& me
       return who + "'s configuration has key " + theirs[i].key() + " where fleet_sim's has " +
              mine[i].key + " (another couav version?)";
     }
-    if (theirs[i].value() == mine[i].value) continue;
+    const std::string value = service::announced_value(mine[i].value);
+    if (theirs[i].value() == value) continue;
     if (mine[i].key == "seed") {
       return who + " is configured with seed " + theirs[i].value() + ", the run's seed is " +
              mine[i].value + " (configure every service with --set seed=" + mine[i].value +
              ", or start with seed 0: the configured one)";
     }
     return who + "'s configuration differs from fleet_sim's at " + mine[i].key + ": " +
-           theirs[i].value() + " (fleet_sim: " + mine[i].value + ")";
+           theirs[i].value() + " (fleet_sim: " + value + ")";
   }
   if (theirs.size() != mine.size()) {
     return who + "'s configuration has " + std::to_string(theirs.size()) + " keys, fleet_sim's " +

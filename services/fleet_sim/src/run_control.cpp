@@ -14,6 +14,8 @@ namespace couav::fleet_sim {
 namespace {
 
 constexpr std::uint32_t kMaxWatchIntervalMs = 600000;
+// A step is sent at most every 50 ms: a watcher cannot wake the lockstep's lock more often.
+constexpr std::uint32_t kMinWatchIntervalMs = 50;
 constexpr std::size_t kRecentEvents = 1024;  // a run's every episode start, a few runs' states
 
 }  // namespace
@@ -46,6 +48,11 @@ void FleetSimNode::Impl::set_state(control::RunState s, std::string message) {
 void FleetSimNode::Impl::record_event() {
   recent.emplace_back();
   fill_status_locked(recent.back());
+  const control::StatusReply& now = recent.back();
+  if (spec && (now.state() == control::RUN_STATE_DONE || now.state() == control::RUN_STATE_FAILED ||
+               now.state() == control::RUN_STATE_IDLE)) {
+    finished[spec->run_id] = now;  // a later watch of this run gets it at once
+  }
   if (recent.size() > kRecentEvents) recent.pop_front();
   ++events;
   changed.notify_all();
@@ -77,7 +84,8 @@ void FleetSimNode::Impl::take_announcements() {
 
 void FleetSimNode::Impl::check_participants(const std::string& method,
                                             const config::Config& run_cfg,
-                                            Clock::time_point deadline) {
+                                            Clock::time_point deadline,
+                                            const std::function<bool()>& cancelled) {
   std::vector<std::string> needed = {"satellite_link"};
   for (int role : FleetSim::participants_of(method, run_cfg)) {
     needed.push_back(tp::station_participant(role));
@@ -106,6 +114,10 @@ void FleetSimNode::Impl::check_participants(const std::string& method,
       }
     }
     if (waiting_for.empty()) return;
+    if (closing || cancelled()) {
+      throw std::logic_error("checked start: " + waiting_for + " when the " +
+                             (closing ? "node began to stop" : "client cancelled the Start"));
+    }
     const auto left =
         std::chrono::duration_cast<std::chrono::milliseconds>(deadline - Clock::now());
     if (left.count() <= 0) {
@@ -118,7 +130,8 @@ void FleetSimNode::Impl::check_participants(const std::string& method,
 }
 
 std::string FleetSimNode::Impl::start(const control::StartRequest& request,
-                                      Clock::time_point deadline) {
+                                      Clock::time_point deadline,
+                                      const std::function<bool()>& cancelled) {
   if (lifecycle().state() != service::State::kActive) {
     throw std::logic_error("Start needs the fleet_sim active (it is " +
                            service::to_string(lifecycle().state()) + ")");
@@ -130,7 +143,7 @@ std::string FleetSimNode::Impl::start(const control::StartRequest& request,
     const std::lock_guard lock(mutex);
     if (auto existing = repeated_run(request); !existing.empty()) return existing;
   }
-  check_participants(s.method, cfg, deadline);
+  check_participants(s.method, cfg, deadline, cancelled);
   {
     // Refused before anything changes; the check after the join below closes the race with
     // a stop() that begins in between.
@@ -140,15 +153,25 @@ std::string FleetSimNode::Impl::start(const control::StartRequest& request,
   std::string last_run;
   {
     const std::lock_guard lock(mutex);
+    // Before the check of a run in progress: a Start retried while its first is running is
+    // that run, not a refusal.
+    if (auto existing = repeated_run(request); !existing.empty()) return existing;
     if (run_state == control::RUN_STATE_RUNNING || run_state == control::RUN_STATE_STOPPING) {
       throw std::logic_error("a run is in progress: " + spec->run_id);
     }
-    if (auto existing = repeated_run(request); !existing.empty()) return existing;
     if (spec) last_run = spec->run_id;
-    s.run_id = request.run_id().empty() ? "run-" + std::to_string(++run_counter) : request.run_id();
-    if (!request.run_id().empty()) started_requests[s.run_id] = request.SerializeAsString();
+    s.run_id = request.run_id();
+    while (s.run_id.empty() || started_requests.count(s.run_id) != 0) {
+      s.run_id = "run-" + std::to_string(++run_counter);  // never an id a run already has
+    }
+    // An id fleet_sim picked is kept with the request that had none: a later Start naming
+    // it is another request (ALREADY_EXISTS), not a second run under one id.
+    started_requests[s.run_id] = request.SerializeAsString();
     spec = s;
     run_state = control::RUN_STATE_RUNNING;
+    phase = Phase::kTrain;  // the new run's progress, not the last one's
+    episode = 0;
+    step = 0;
     failure.clear();
     missed_decisions = 0;
     participants.clear();
@@ -232,9 +255,11 @@ grpc::Status FleetSimNode::Impl::watch(const std::string& run_id,
       if (!first) {
         changed.wait_for(lock, std::min(interval, std::chrono::milliseconds(1000)));
       }
-      if (closing) return {grpc::StatusCode::UNAVAILABLE, "fleet_sim is stopping"};
       if (first) {
         next = events;
+        const auto done = run_id.empty() ? finished.end() : finished.find(run_id);
+        const bool current = spec && spec->run_id == run_id;
+        if (done != finished.end() && !current) batch.push_back(done->second);  // ends at once
       } else {
         const std::uint64_t oldest = events - recent.size();
         for (std::uint64_t e = std::max(next, oldest); e < events; ++e) {
@@ -253,6 +278,8 @@ grpc::Status FleetSimNode::Impl::watch(const std::string& run_id,
       sent_at = Clock::now();
       if (over(status)) return grpc::Status::OK;
     }
+    // After what was due is sent: a clean stop's last events still reach the watcher.
+    if (closing) return {grpc::StatusCode::UNAVAILABLE, "fleet_sim is stopping"};
     if (cancelled()) return {grpc::StatusCode::CANCELLED, "the client cancelled the watch"};
   }
 }
@@ -285,7 +312,7 @@ class FleetSimNode::Impl::RunControlService final : public control::RunControl::
         Clock::now() + std::min<Clock::duration>(impl_.options.startup_timeout,
                                                  client_left - std::chrono::milliseconds(250));
     return service::guarded([&] {
-      reply->set_run_id(impl_.start(*request, deadline));
+      reply->set_run_id(impl_.start(*request, deadline, [&] { return context->IsCancelled(); }));
       return grpc::Status::OK;
     });
   }
@@ -304,6 +331,7 @@ class FleetSimNode::Impl::RunControlService final : public control::RunControl::
       reply->set_step(impl_.step);
       if (impl_.run_state == control::RUN_STATE_RUNNING) {
         impl_.run_state = control::RUN_STATE_STOPPING;
+        impl_.record_event();
       }
     }
     impl_.stop_run = true;
@@ -318,10 +346,12 @@ class FleetSimNode::Impl::RunControlService final : public control::RunControl::
 
   grpc::Status WatchStatus(grpc::ServerContext* context, const control::WatchStatusRequest* request,
                            grpc::ServerWriter<control::StatusReply>* writer) override {
-    if (request->min_interval_ms() > kMaxWatchIntervalMs) {
-      return {grpc::StatusCode::INVALID_ARGUMENT,
-              "min_interval_ms: " + std::to_string(request->min_interval_ms()) + ", at most " +
-                  std::to_string(kMaxWatchIntervalMs)};
+    const std::uint32_t ms = request->min_interval_ms();
+    if (ms > kMaxWatchIntervalMs || (ms != 0 && ms < kMinWatchIntervalMs)) {
+      return {grpc::StatusCode::INVALID_ARGUMENT, "min_interval_ms: " + std::to_string(ms) +
+                                                      ", not 0 or in [" +
+                                                      std::to_string(kMinWatchIntervalMs) + ", " +
+                                                      std::to_string(kMaxWatchIntervalMs) + "]"};
     }
     if (!request->run_id().empty()) {
       if (auto problem = util::run_id_problem(request->run_id()); !problem.empty()) {

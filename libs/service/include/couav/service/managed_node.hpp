@@ -142,6 +142,12 @@ class ManagedNode {
   void announce(State state, const config::Config& cfg);
 };
 
+/// A configuration value as a ParticipantInfo carries it: as it is up to kMaxAnnouncedValue
+/// bytes, else "fnv1a64:<hex>" of it (a long list of outage windows), so that two announced
+/// values are equal exactly when the values are (but for a hash collision).
+inline constexpr std::size_t kMaxAnnouncedValue = 200;
+[[nodiscard]] std::string announced_value(const std::string& value);
+
 /// What a node announces on DDS at each lifecycle transition (topics::kParticipantInfo): its
 /// name, role, state and method, and, once configured, its configuration's fingerprint and
 /// every key's value in schema order.

@@ -51,6 +51,11 @@ class ControlClient {
   control::StatusReply watch_status(
       const std::string& run_id, std::chrono::milliseconds min_interval,
       const std::function<void(const control::StatusReply&)>& on_status) const;
+  /// What watch_status does against a fleet_sim without WatchStatus (UNIMPLEMENTED): Status
+  /// polled every `interval` until the run is over.
+  control::StatusReply poll_status(
+      const std::string& run_id, std::chrono::milliseconds interval,
+      const std::function<void(const control::StatusReply&)>& on_status) const;
 
   control::ListImpairmentsReply list_impairments() const;
   control::ImpairmentsReply set_impairments(const control::SetImpairmentsRequest& request) const;

@@ -90,8 +90,12 @@ class PythonClientTest(unittest.TestCase):
     def test_the_example_speaks_mutual_tls(self):
         with tempfile.TemporaryDirectory() as tmp:
             keystore = os.path.join(tmp, "keystore")
+            # The keystore is this test's fixture, not its subject (tests/unit/security_test
+            # checks the keystore code under every sanitizer): no leak check on the tool.
+            env = dict(os.environ)
+            env["ASAN_OPTIONS"] = (env.get("ASAN_OPTIONS", "") + ":detect_leaks=0").lstrip(":")
             subprocess.run([BINARY, "security", "init", keystore], check=True,
-                           capture_output=True, timeout=120)
+                           capture_output=True, timeout=120, env=env)
             with Served("--tls", keystore) as served:
                 proc = run_example(served, "py-tls", tls=keystore)
                 self.assertEqual(proc.returncode, 0, proc.stderr)

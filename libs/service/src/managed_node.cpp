@@ -77,6 +77,7 @@ msg::ParticipantInfo announcement_of(const std::string& participant, const std::
 }
 
 void ManagedNode::announce(State state, const config::Config& cfg) {
+  const std::lock_guard lock(announce_mutex_);
   try {
     info_writer_.write(announcement_of(name_, lifecycle_.role(), state, announced_method(), cfg));
   } catch (const std::exception& e) {

@@ -124,7 +124,10 @@ class ManagedNode {
   RejectedSamples rejected_;
   Lifecycle lifecycle_;
   transport::Participant participant_;
-  // What the node is and how it is configured, written at each transition (announce).
+  // What the node is and how it is configured, written at each transition (announce), one at
+  // a time: stop()'s announcement is not under the lifecycle's lock, and the generated type's
+  // key computation shares one buffer.
+  std::mutex announce_mutex_;
   transport::Writer<msg::ParticipantInfo> info_writer_;
   std::unique_ptr<LifecycleService> lifecycle_service_;
   std::string grpc_address_;

@@ -13,11 +13,13 @@
 // thread that takes), so that ReaderCore can report it with the writer's GUID.
 #pragma once
 
+#include <fastdds/rtps/common/InstanceHandle.h>
 #include <fastdds/rtps/common/SerializedPayload.h>
 
 #include <cstddef>
 #include <cstdint>
 #include <exception>
+#include <mutex>
 #include <string>
 
 namespace couav::transport {
@@ -59,6 +61,18 @@ class CheckedType final : public PubSubT {
     }
     return false;
   }
+
+  // The generated getKey computes a keyed sample's instance into the type's one key buffer
+  // (m_keyBuffer): two writers' threads, or a writer's and a reader's on one participant,
+  // would race on it (ThreadSanitizer saw two announcements of one node do so). One at a time.
+  bool getKey(void* data, eprosima::fastrtps::rtps::InstanceHandle_t* handle,
+              bool force_md5) override {
+    const std::lock_guard lock(key_mutex_);
+    return PubSubT::getKey(data, handle, force_md5);
+  }
+
+ private:
+  std::mutex key_mutex_;
 };
 
 }  // namespace couav::transport::detail

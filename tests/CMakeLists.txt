@@ -67,11 +67,18 @@ set_tests_properties(report_script PROPERTIES LABELS unit TIMEOUT 120)
 add_test(NAME report_gaps_script
          COMMAND /usr/bin/python3 -B ${PROJECT_SOURCE_DIR}/tests/scripts/test_report_gaps.py)
 set_tests_properties(report_gaps_script PROPERTIES LABELS unit TIMEOUT 60)
-# The Python client (clients/python) against `couav run --serve`, with its generated stubs.
-add_test(NAME python_client_script
-         COMMAND /usr/bin/python3 -B ${PROJECT_SOURCE_DIR}/tests/scripts/test_python_client.py)
-set_tests_properties(python_client_script PROPERTIES LABELS integration TIMEOUT 300
-  ENVIRONMENT "COUAV_BINARY=$<TARGET_FILE:couav>;COUAV_PYTHON_STUBS=${CMAKE_BINARY_DIR}/clients/python")
+# The Python client (clients/python) against `couav run --serve`, with its generated stubs; in
+# plaintext, and with mutual TLS under the name the TLS tests share (scripts/sanitize.sh leaves
+# them out under ThreadSanitizer: gRPC 1.51's TLS channel races in frames with no symbol).
+foreach(case IN ITEMS "python_client_script;test_the_example_runs_watches_and_tabulates"
+                      "ControlTls.python_client;test_the_example_speaks_mutual_tls")
+  list(GET case 0 name)
+  list(GET case 1 method)
+  add_test(NAME ${name} COMMAND /usr/bin/python3 -B
+           ${PROJECT_SOURCE_DIR}/tests/scripts/test_python_client.py PythonClientTest.${method})
+  set_tests_properties(${name} PROPERTIES LABELS integration TIMEOUT 300
+    ENVIRONMENT "COUAV_BINARY=$<TARGET_FILE:couav>;COUAV_PYTHON_STUBS=${CMAKE_BINARY_DIR}/clients/python")
+endforeach()
 # The benchmark regression gate's verdicts (bench/callgrind_gate.py) on synthetic counts.
 add_test(NAME callgrind_gate_script
          COMMAND /usr/bin/python3 -B ${PROJECT_SOURCE_DIR}/tests/scripts/test_callgrind_gate.py)

@@ -115,8 +115,8 @@ struct FleetSimNode::Impl final : service::ManagedNode {
   [[nodiscard]] std::string repeated_run(const control::StartRequest& request) const;
 
   // Takes the announcements received so far into `announced` (a malformed one is dropped and
-  // counted). Under announced_mutex.
-  void take_announcements();
+  // counted); returns how many it took. Under announced_mutex.
+  std::size_t take_announcements();
 
   // Checked starts: waits, until `deadline`, for every participant a run of `method` needs
   // (its station agents and satellite_link) to have announced itself active, and checks them

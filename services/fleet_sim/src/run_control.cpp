@@ -16,7 +16,11 @@ namespace {
 constexpr std::uint32_t kMaxWatchIntervalMs = 600000;
 // A step is sent at most every 50 ms: a watcher cannot wake the lockstep's lock more often.
 constexpr std::uint32_t kMinWatchIntervalMs = 50;
-constexpr std::size_t kRecentEvents = 1024;  // a run's every episode start, a few runs' states
+constexpr std::size_t kRecentEvents = 1024;
+// How long a Start waits for an announcement newer than one that disagrees (test: a station
+// reconfigured just before the Start).
+constexpr std::chrono::milliseconds kSettle{
+    1000};  // a run's every episode start, a few runs' states
 
 }  // namespace
 
@@ -70,9 +74,9 @@ std::string FleetSimNode::Impl::repeated_run(const control::StartRequest& reques
   return request.run_id();
 }
 
-void FleetSimNode::Impl::take_announcements() {
+std::size_t FleetSimNode::Impl::take_announcements() {
   std::vector<transport::FromWriter<msg::ParticipantInfo>> received;
-  info_reader.take_all_with_writers(received);
+  const std::size_t taken = info_reader.take_all_with_writers(received);
   for (auto& in : received) {
     if (auto problem = participant_info_problem(in.sample); !problem.empty()) {
       rejected_samples().reject(info_reader.topic(), in.writer, problem);
@@ -80,6 +84,7 @@ void FleetSimNode::Impl::take_announcements() {
     }
     announced[in.sample.participant()] = std::move(in.sample);
   }
+  return taken;
 }
 
 void FleetSimNode::Impl::check_participants(const std::string& method,
@@ -91,28 +96,35 @@ void FleetSimNode::Impl::check_participants(const std::string& method,
     needed.push_back(tp::station_participant(role));
   }
   const std::lock_guard lock(announced_mutex);
+  // A disagreement is refused once no newer announcement has come for kSettle: the one taken
+  // may be older than a reconfiguration whose announcements are still on the way.
+  auto settled_at = Clock::now() + kSettle;
   for (;;) {
-    take_announcements();
+    if (take_announcements() > 0) settled_at = Clock::now() + kSettle;
     std::string waiting_for;
+    std::string refusal;
     for (const auto& name : needed) {
       const auto it = announced.find(name);
       if (it == announced.end()) {
         waiting_for = name + " has not announced itself";
       } else if (it->second.state() != msg::lifecycle::kActive) {
         waiting_for = disagreement(it->second, method, run_cfg);
-      } else if (auto problem = disagreement(it->second, method, run_cfg); !problem.empty()) {
-        throw std::logic_error("checked start: " + problem);
+      } else if (auto problem = disagreement(it->second, method, run_cfg);
+                 !problem.empty() && refusal.empty()) {
+        refusal = problem;  // the first in the order above
       }
     }
     for (const auto& [name, info] : announced) {
       if (info.role() == "station_agent" || info.role() == "fleet_sim" ||
-          info.state() != msg::lifecycle::kActive) {
+          info.state() != msg::lifecycle::kActive || !refusal.empty()) {
         continue;
       }
-      if (auto problem = disagreement(info, method, run_cfg); !problem.empty()) {
-        throw std::logic_error("checked start: " + problem);
-      }
+      refusal = disagreement(info, method, run_cfg);
     }
+    if (!refusal.empty() && (Clock::now() >= settled_at || Clock::now() >= deadline)) {
+      throw std::logic_error("checked start: " + refusal);
+    }
+    if (!refusal.empty()) waiting_for = refusal;
     if (waiting_for.empty()) return;
     if (closing || cancelled()) {
       throw std::logic_error("checked start: " + waiting_for + " when the " +

@@ -121,10 +121,14 @@ void FleetSimNode::Impl::check_participants(const std::string& method,
       }
       refusal = disagreement(info, method, run_cfg);
     }
-    if (!refusal.empty() && (Clock::now() >= settled_at || Clock::now() >= deadline)) {
+    // Refused once every participant is there (so that the one named is the first in a fixed
+    // order, whichever came up first) and nothing newer came; or at the deadline.
+    const bool all_there = waiting_for.empty();
+    if (!refusal.empty() &&
+        ((all_there && Clock::now() >= settled_at) || Clock::now() >= deadline)) {
       throw std::logic_error("checked start: " + refusal);
     }
-    if (!refusal.empty()) waiting_for = refusal;
+    if (!refusal.empty() && all_there) waiting_for = refusal;
     if (waiting_for.empty()) return;
     if (closing || cancelled()) {
       throw std::logic_error("checked start: " + waiting_for + " when the " +

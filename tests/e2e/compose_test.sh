@@ -206,14 +206,15 @@ refused="$(outsider '
   couavctl --target fleet_sim:50051 --tls /tmp/other state 2>&1 && echo "OTHER CA ANSWERED"
   couav fleet_sim --grpc 127.0.0.1:50051 --startup-timeout-ms 8000 >/tmp/fleet.log 2>&1 &
   couavctl --target 127.0.0.1:50051 health >/dev/null 2>&1
-  couavctl --target 127.0.0.1:50051 start --method masac --episodes 0 --eval-episodes 1     --run-id outsider >/dev/null 2>&1
-  couavctl --target 127.0.0.1:50051 wait --quiet 2>&1 | tail -1
+  couavctl --target 127.0.0.1:50051 start --method masac --episodes 0 --eval-episodes 1     --run-id outsider 2>&1 | tail -1
   true')"
 echo "$refused"
 if grep -qE "PLAINTEXT ANSWERED|OTHER CA ANSWERED" <<<"$refused"; then
   echo "e2e: FAIL: a container without the keystore called a control API"; exit 1
 fi
-if ! grep -q "no station agent" <<<"$refused"; then
+# Its Start is refused: no station's announcement reaches it (DDS Security refuses it).
+if ! grep -qE "checked start: (satellite_link|station_agent/[0-3]) has not announced itself" \
+    <<<"$refused"; then
   echo "e2e: FAIL: a fleet_sim without the keystore's identity was not refused the stations"; exit 1
 fi
 log "security: every service with DDS Security and mutual TLS; a container without the keystore" \

@@ -106,9 +106,9 @@ void FleetSimNode::Impl::check_participants(const std::string& method,
     for (const auto& name : needed) {
       const auto it = announced.find(name);
       if (it == announced.end()) {
-        waiting_for = name + " has not announced itself";
+        if (waiting_for.empty()) waiting_for = name + " has not announced itself";  // the first
       } else if (it->second.state() != msg::lifecycle::kActive) {
-        waiting_for = disagreement(it->second, method, run_cfg);
+        if (waiting_for.empty()) waiting_for = disagreement(it->second, method, run_cfg);
       } else if (auto problem = disagreement(it->second, method, run_cfg);
                  !problem.empty() && refusal.empty()) {
         refusal = problem;  // the first in the order above

@@ -72,13 +72,19 @@ std::string disagreement(const msg::ParticipantInfo& info, const std::string& me
   if (info.config_fingerprint() == util::fnv1a64(config::dump_yaml(run_cfg))) return {};
   const std::vector<config::KeyInfo> mine = config::describe_keys(run_cfg);
   const auto& theirs = info.config();
-  for (std::size_t i = 0; i < mine.size() && i < theirs.size(); ++i) {
+  // The first key that differs in name or value, in schema order (the message after the loop).
+  std::size_t i = 0;
+  std::string value;  // fleet_sim's, as an announcement carries it
+  for (; i < mine.size() && i < theirs.size(); ++i) {
+    if (theirs[i].key() != mine[i].key) break;
+    value = service::announced_value(mine[i].value);
+    if (theirs[i].value() != value) break;
+  }
+  if (i < mine.size() && i < theirs.size()) {
     if (theirs[i].key() != mine[i].key) {
       return who + "'s configuration has key " + theirs[i].key() + " where fleet_sim's has " +
              mine[i].key + " (another couav version?)";
     }
-    const std::string value = service::announced_value(mine[i].value);
-    if (theirs[i].value() == value) continue;
     if (mine[i].key == "seed") {
       return who + " is configured with seed " + theirs[i].value() + ", the run's seed is " +
              mine[i].value + " (configure every service with --set seed=" + mine[i].value +

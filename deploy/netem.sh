@@ -154,3 +154,20 @@ for c in $containers; do
     *) echo "netem.sh: give apply, clear or show (--help)" >&2; exit 2 ;;
   esac
 done
+
+# The change goes into the run's provenance (docs/SERVICES.md, "Provenance"): fleet_sim records
+# it at the step its run has reached, or at step 0 of the next run. Best effort: a stack
+# without a fleet_sim still gets its netem.
+case "$action" in
+  apply) what="${service}: delay ${delay} jitter ${jitter} loss ${loss} (${method})" ;;
+  clear) what="${service}: cleared" ;;
+  *) what="" ;;
+esac
+fleet_container=$(docker ps -q --filter "label=com.docker.compose.project=${project}" \
+                               --filter "label=com.docker.compose.service=fleet_sim" | head -1)
+if [ -n "$what" ] && [ -n "$fleet_container" ]; then
+  if ! err=$(docker exec "$fleet_container" couav ctl --target 127.0.0.1:50051 event "$what" \
+               --kind netem --by deploy/netem.sh 2>&1 >/dev/null); then
+    echo "netem.sh: not recorded in the run's timeline: ${err}" >&2
+  fi
+fi

@@ -1,9 +1,9 @@
 // The metrics topics' samples as the collector takes them: each chunk of the input
-// (fuzz_support.hpp) is one sample, its first byte choosing the topic (0: EpisodeMetrics,
-// 1: TrainingMetrics, 2: LinkMetrics), the rest its CDR bytes; decoded as the reader decodes
-// it, converted to records (sample_records.hpp: std::invalid_argument naming the field) and
-// inserted into an in-memory store, whose result names every record it refuses. A new store
-// for every input.
+// (fuzz_support.hpp) is one sample, its first byte choosing the topic (240 and above: RunEvent,
+// else modulo 3 — 0: EpisodeMetrics, 1: TrainingMetrics, 2: LinkMetrics), the rest its CDR bytes;
+// decoded as the reader decodes it, converted to records (sample_records.hpp: std::invalid_argument
+// naming the field) and inserted into an in-memory store, whose result names every record it
+// refuses. A new store for every input.
 #include <cstddef>
 #include <cstdint>
 #include <span>
@@ -18,6 +18,9 @@
 namespace mc = couav::metrics_collector;
 
 namespace {
+
+// Above the three metrics topics' tags (the corpus' seeds start with 0, 1 or 2).
+constexpr std::uint8_t kRunEventTag = 240;
 
 template <class Record>
 void insert(mc::MetricsStore& store, const std::vector<Record>& records) {
@@ -35,7 +38,13 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
     const std::uint8_t* bytes = chunk + 1;
     const std::size_t n = length - 1;
     try {
-      if (chunk[0] % 3 == 0) {
+      if (chunk[0] >= kRunEventTag) {
+        couav::msg::RunEvent m;
+        if (couav::fuzz::decode<couav::msg::RunEventPubSubType>(bytes, n, m)) {
+          insert(store, std::vector{mc::to_record(m)});
+          (void)store.events(m.run_id());
+        }
+      } else if (chunk[0] % 3 == 0) {
         couav::msg::EpisodeMetrics m;
         if (couav::fuzz::decode<couav::msg::EpisodeMetricsPubSubType>(bytes, n, m)) {
           insert(store, std::vector{mc::to_record(m)});

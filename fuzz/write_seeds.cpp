@@ -167,6 +167,20 @@ void metrics_seeds(const std::filesystem::path& corpus) {
     l.metrics().push_back(m);
   }
   chunks.push_back(tagged(2, encode<msg::LinkMetricsPubSubType>(l)));
+  msg::RunEvent e;
+  e.run_id("fuzz");
+  e.source("satellite_link");
+  e.ordinal(0);
+  e.phase(1);
+  e.episode(0);
+  e.step(10);
+  e.kind("impairment");
+  e.detail("uplink_latency_s 0.0 -> 0.6");
+  msg::ConfigEntry fact;
+  fact.key("by");
+  fact.value("ctl");
+  e.facts().push_back(fact);
+  chunks.push_back(tagged(static_cast<char>(0xF0), encode<msg::RunEventPubSubType>(e)));
   write(corpus / "metrics_samples", "one-of-each", join_chunks(chunks));
 }
 

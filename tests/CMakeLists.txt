@@ -26,6 +26,8 @@ couav_add_test(networks_test LABEL unit SOURCES unit/networks_test.cpp DEPS coua
 couav_add_test(agents_test LABEL unit SOURCES unit/agents_test.cpp DEPS couav::agents couav::knowledge couav::util)
 couav_add_test(learning_test LABEL integration SOURCES integration/learning_test.cpp DEPS couav::agents couav::planners)
 couav_add_test(planners_test LABEL unit SOURCES unit/planners_test.cpp DEPS couav::planners)
+couav_add_test(run_events_test LABEL unit SOURCES unit/run_events_test.cpp
+  DEPS couav::metrics_collector_node couav::service SQLite::SQLite3)
 couav_add_test(metrics_collector_test LABEL unit SOURCES unit/metrics_collector_test.cpp DEPS couav::metrics_collector_core
   SQLite::SQLite3)
 couav_add_test(services_core_test LABEL unit SOURCES unit/services_core_test.cpp DEPS couav::fleet_sim_core
@@ -54,6 +56,8 @@ couav_add_test(secured_run_test LABEL integration SOURCES integration/secured_ru
   integration/foreign_participant.cpp DEPS couav::cli couav::transport couav::security couav::service)
 target_compile_definitions(services_test PRIVATE COUAV_BINARY="$<TARGET_FILE:couav>")
 add_dependencies(services_test couav)
+couav_add_test(provenance_test LABEL integration SOURCES integration/provenance_test.cpp
+  DEPS couav::cli couav::transport)
 couav_add_test(control_plane_test LABEL integration SOURCES integration/control_plane_test.cpp
   DEPS couav::cli couav::transport couav::service)
 target_compile_definitions(control_plane_test PRIVATE COUAV_BINARY="$<TARGET_FILE:couav>")

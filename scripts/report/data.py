@@ -12,6 +12,7 @@ from report.inputs import (CURVES_COLUMNS, GAPS_COLUMNS, GAPS_OPTIONAL_COLUMNS,
                            validate_curve_row, validate_metric_row)
 from report.methods import METRIC_ORDER, method_sort_key, norm_method, use_methods
 from report.output import fmt_ci
+from report.provenance import read_timeline
 from report.seeds import run_sort_key, seed_summary
 
 
@@ -26,6 +27,7 @@ class Data:
         self.methods_table = read_table(folder, "methods.csv", METHODS_COLUMNS)
         self.plan = read_text(folder, "plan.txt")
         self.versions = read_text(folder, "versions.txt")
+        self.timeline = read_timeline(folder)
         self.format_text = read_text(folder, "format.txt")
         self.format = results_format(self.format_text)
         config_text = read_text(folder, "config.yaml")

@@ -10,6 +10,7 @@ from report.data import variant_sort_key
 from report.methods import (CRITERIA, CRITERION_LABEL, DRL_METHODS, METRIC_LABEL,
                             PAPER_METHODS, REFERENCE, method_sort_key, name_of, norm_method)
 from report.output import fmt_ci, md_table, write_atomically
+from report.provenance import provenance_lines
 from report.reasons import ambiguities, section_reasons
 from report.seed_sections import convergence_lines, section_paired
 from report.seeds import SEEDS, count_text, interval_label, row_interval_text
@@ -187,6 +188,7 @@ def section_run(data):
     out += plan_lines(data)
     out += units_lines(data)
     out += versions_lines(data)
+    out += provenance_lines(data.timeline)
     out += config_lines(data)
     return out
 

@@ -17,7 +17,6 @@ target_link_libraries(couav_ctl PUBLIC couav::control_proto couav::config couav:
 add_library(couav_cli src/cli.cpp src/services_cli.cpp src/embedded.cpp src/experiment.cpp
   src/experiment_plan.cpp src/experiment_unit.cpp src/process.cpp src/security_cli.cpp)
 add_library(couav::cli ALIAS couav_cli)
-# build_info.hpp (src/) is included by the generated build_info.cpp too.
 target_include_directories(couav_cli PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include
   PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
 target_link_libraries(couav_cli
@@ -26,16 +25,8 @@ target_link_libraries(couav_cli
   PRIVATE couav::warnings couav::transport couav::security couav::service couav::fleet_sim_node
           couav::station_agent_node couav::satellite_link_node couav::metrics_collector_node
           yaml-cpp)
-# The report script's path and the commit go into the results of `couav experiment`; the
-# commit is read at every build (cmake/GitCommit.cmake), not at configure time.
-set(couav_build_info ${CMAKE_CURRENT_BINARY_DIR}/build_info.cpp)
-add_custom_target(couav_git_commit
-  COMMAND ${CMAKE_COMMAND} -DSOURCE_DIR=${PROJECT_SOURCE_DIR} -DOUT=${couav_build_info}
-          -P ${PROJECT_SOURCE_DIR}/cmake/GitCommit.cmake
-  BYPRODUCTS ${couav_build_info}
-  COMMENT "couav: the commit of the build")
-target_sources(couav_cli PRIVATE ${couav_build_info})
-add_dependencies(couav_cli couav_git_commit)
+# The report script's path goes into the results of `couav experiment` (the commit comes from
+# couav::service, libs/service/CMakeLists.txt).
 set_source_files_properties(src/experiment.cpp PROPERTIES COMPILE_DEFINITIONS
   "COUAV_SOURCE_DIR=\"${PROJECT_SOURCE_DIR}\"")
 

@@ -40,7 +40,7 @@ std::vector<std::string> with_small_learners(std::vector<std::string> args) {
 }
 
 fs::path fresh_dir(const std::string& name) {
-  const fs::path dir =
+  fs::path dir =
       fs::temp_directory_path() / ("couav-exp-" + name + "-" + std::to_string(::getpid()));
   fs::remove_all(dir);
   fs::create_directories(dir);
@@ -79,6 +79,16 @@ TEST(Experiment, APlanOfOnesOwnRunsAndResumesFromItsCompletedUnits) {
   const std::string versions = couav::util::read_file(run / "versions.txt");
   EXPECT_NE(versions.find("\ncpu "), std::string::npos) << versions;
   EXPECT_NE(versions.find("avx"), std::string::npos) << versions;
+  // Each unit's provenance: its start, with the commit and the security mode it ran with.
+  const std::string timeline = couav::util::read_file(run / "timeline.csv");
+  for (const char* unit : {"\nsmall,rnd@20,rnd,20,default,", "\nsmall,greedy@20,greedy,20,default,",
+                           "\nsmall,masac@20,masac,20,default,"}) {
+    const auto at = timeline.find(unit);
+    ASSERT_NE(at, std::string::npos) << unit << " in\n" << timeline;
+    const std::string row = timeline.substr(at + 1, timeline.find('\n', at + 1) - at - 1);
+    EXPECT_NE(row.find(",fleet_sim,start,"), std::string::npos) << row;
+    EXPECT_NE(row.find("security=dds-open+grpc-plaintext"), std::string::npos) << row;
+  }
   // The method table the report reads (it keeps no list of its own).
   const std::string methods = couav::util::read_file(run / "methods.csv");
   EXPECT_EQ(methods.rfind("name,label,learns,distributed,in_paper\ncouav-pro,CoUAV-Pro,1,1,1\n", 0),

@@ -198,6 +198,34 @@ std::vector<Call> lifecycle_and_run_calls() {
   };
 }
 
+// RecordEvent: an event of a run's provenance (docs/SERVICES.md, "Provenance").
+std::vector<Call> event_calls() {
+  using control::RunControl;
+  return {
+      [](Malformed& m, Stubs& s) {
+        control::RecordEventRequest r;
+        r.set_kind("note");
+        r.set_detail("ok " + m.tag());
+        std::string names;
+        switch (m.number(0, 2)) {
+          case 0:
+            r.set_kind(m.pick<std::string>({"start", "stop", "impairment", "", m.name()}));
+            names = "kind";
+            break;
+          case 1:
+            r.set_detail(
+                m.pick<std::string>({"", "two\nlines", std::string(256, 'd'),
+                                     std::string("a") + static_cast<char>(m.number(1, 31))}));
+            names = "detail";
+            break;
+          default: r.set_by(m.run_id()), names = "by"; break;
+        }
+        return Refusal{"RecordEvent " + r.ShortDebugString().substr(0, 300),
+                       invoke(*s.run, &RunControl::Stub::RecordEvent, r), names};
+      },
+  };
+}
+
 std::vector<Call> link_and_station_calls(const fs::path& outside) {
   using control::SatelliteControl;
   using control::StationControl;
@@ -270,6 +298,12 @@ std::vector<Call> metrics_calls(const fs::path& outside) {
         }
         return Refusal{"Count " + r.ShortDebugString().substr(0, 300),
                        invoke(*s.metrics, &MetricsQuery::Stub::Count, r), id ? "run_id" : "phase"};
+      },
+      [](Malformed& m, Stubs& s) {
+        control::TimelineRequest r;
+        r.set_run_id(m.pick<std::string>({"", m.run_id()}));
+        return Refusal{"Timeline " + r.ShortDebugString().substr(0, 300),
+                       invoke(*s.metrics, &MetricsQuery::Stub::Timeline, r), "run_id"};
       },
       [outside](Malformed& m, Stubs& s) {
         control::ExportCsvRequest r;
@@ -360,9 +394,21 @@ TEST(MalformedCalls, AThousandAreRefusedNamingTheFieldAndChangeNothing) {
   couav::cli::EmbeddedSystem system(cfg, options);
   // One run first, so that the store, the learner and the link have state to lose.
   system.run(couav::cli::start_request("before", "sac", 1, 1, cfg.seed));
+  // Its metrics and its start event reach the collector over DDS after the run is done: the
+  // state compared below is taken once they are stored.
+  control::CountRequest count;
+  count.set_run_id("before");
+  for (int i = 0; i < 400; ++i) {
+    const auto c = system.metrics().count(count);
+    if (c.episode_samples() >= 2 && c.training_samples() >= 2 &&
+        system.metrics().timeline("before").events_size() >= 1) {
+      break;
+    }
+    std::this_thread::sleep_for(std::chrono::milliseconds(25));
+  }
 
   std::vector<Call> calls = lifecycle_and_run_calls();
-  for (auto more : {link_and_station_calls(tmp.path()), metrics_calls(tmp.path())}) {
+  for (auto more : {event_calls(), link_and_station_calls(tmp.path()), metrics_calls(tmp.path())}) {
     calls.insert(calls.end(), more.begin(), more.end());
   }
   const std::string before = observable_state(system);

@@ -700,5 +700,38 @@ class ResultsFormatTest(unittest.TestCase):
                 self.assertIn("`format.txt`: results format 1.", f.read())
 
 
+class ProvenanceTest(unittest.TestCase):
+    """timeline.csv: report.md gives the runs' start facts and lists what changed while they
+    ran at the step it took effect; a folder without it says so."""
+
+    HEADER = "run_id,unit,method,scale,variant,seed,phase,episode,step,source,kind,detail,facts\n"
+    START = ('r,greedy@20,greedy,20,default,1,train,0,0,fleet_sim,start,"run r",'
+             '"clock=lockstep; commit=abc1234; security=dds-security+grpc-mtls"\n')
+
+    def report_of(self, timeline):
+        with tempfile.TemporaryDirectory() as folder:
+            write_results(folder)
+            if timeline is not None:
+                with open(os.path.join(folder, "timeline.csv"), "w") as f:
+                    f.write(timeline)
+            self.assertEqual(run_report(folder).returncode, 0)
+            with open(os.path.join(folder, "report.md"), encoding="utf-8") as f:
+                return f.read()
+
+    def test_the_changes_are_listed_with_their_step(self):
+        text = self.report_of(self.HEADER + self.START +
+                              "r,greedy@20,greedy,20,default,1,eval,2,17,satellite_link,"
+                              "impairment,uplink_latency_s 0.25 -> 0.6,\n")
+        self.assertIn("### Provenance (timeline.csv)", text)
+        self.assertIn("| commit | abc1234 |", text)
+        self.assertIn("| security | dds-security+grpc-mtls |", text)
+        self.assertIn("| greedy@20 | 1 | eval | 2 | 17 | satellite_link | impairment | "
+                      "uplink_latency_s 0.25 -> 0.6 |", text)
+
+    def test_no_change_and_no_timeline_are_said(self):
+        self.assertIn("Nothing changed while the runs ran", self.report_of(self.HEADER + self.START))
+        self.assertIn("timeline.csv: not found", self.report_of(None))
+
+
 if __name__ == "__main__":
     unittest.main()

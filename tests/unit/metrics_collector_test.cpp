@@ -152,8 +152,8 @@ TEST(MetricsStore, InsertAndQueryBack) {
 
   const auto runs = store.runs();
   ASSERT_EQ(runs.size(), 2U);
-  EXPECT_EQ(runs[0], (mc::RunInfo{"r1", {"couav_pro"}, 3, 6, 2, 1}));
-  EXPECT_EQ(runs[1], (mc::RunInfo{"r2", {"rnd"}, 1, 1, 0, 0}));
+  EXPECT_EQ(runs[0], (mc::RunInfo{"r1", {"couav_pro"}, 3, 6, 2, 1, 0, {}}));
+  EXPECT_EQ(runs[1], (mc::RunInfo{"r2", {"rnd"}, 1, 1, 0, 0, 0, {}}));
 }
 
 TEST(MetricsStore, DuplicateIsIgnoredAndCounted) {

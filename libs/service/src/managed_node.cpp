@@ -15,6 +15,8 @@ namespace couav::service {
 
 ManagedNode::ManagedNode(std::string name, std::string role, const NodeEndpoints& endpoints)
     : name_(std::move(name)),
+      security_mode_(std::string(endpoints.keystore.empty() ? "dds-open" : "dds-security") +
+                     (endpoints.tls.empty() ? "+grpc-plaintext" : "+grpc-mtls")),
       rejected_(name_),
       lifecycle_(
           name_, std::move(role),

@@ -35,10 +35,10 @@ void topic_list(std::ostringstream& xml, const char* element,
 std::vector<Grant> couav_grants() {
   constexpr int kStations = static_cast<int>(msg::kMaxStations);
   std::vector<Grant> grants;
-  Grant fleet{
-      .identity = "fleet_sim",
-      .publish = names({tp::kClock, tp::kGlobalObservation, tp::kLinkRequest, tp::kEpisodeMetrics}),
-      .subscribe = names({tp::kLinkResponse, tp::kParticipantInfo})};
+  Grant fleet{.identity = "fleet_sim",
+              .publish = names({tp::kClock, tp::kGlobalObservation, tp::kLinkRequest,
+                                tp::kEpisodeMetrics, tp::kRunEvents}),
+              .subscribe = names({tp::kLinkResponse, tp::kParticipantInfo})};
   for (int station = 0; station < kStations; ++station) {
     fleet.publish.push_back(tp::station_topic(tp::kObservation, station));
   }
@@ -57,11 +57,11 @@ std::vector<Grant> couav_grants() {
                                 tp::station_topic(tp::kTrainingMetrics, -1)},
                     .subscribe = names({tp::kGlobalObservation})});
   grants.push_back({.identity = "satellite_link",
-                    .publish = names({tp::kLinkResponse, tp::kLinkMetrics}),
+                    .publish = names({tp::kLinkResponse, tp::kLinkMetrics, tp::kRunEvents}),
                     .subscribe = names({tp::kLinkRequest})});
   Grant collector{.identity = "metrics_collector",
                   .publish = {},
-                  .subscribe = names({tp::kEpisodeMetrics, tp::kLinkMetrics})};
+                  .subscribe = names({tp::kEpisodeMetrics, tp::kLinkMetrics, tp::kRunEvents})};
   for (int role : tp::kStationRoles) {
     collector.subscribe.push_back(tp::station_topic(tp::kTrainingMetrics, role));
   }

@@ -188,6 +188,20 @@ control::ListRunsReply ControlClient::list_runs() const {
       control::ListRunsRequest{});
 }
 
+control::TimelineReply ControlClient::timeline(const std::string& run_id) const {
+  control::TimelineRequest request;
+  request.set_run_id(run_id);
+  return call<control::MetricsQuery::Stub, control::TimelineRequest, control::TimelineReply>(
+      channel_, target_, "MetricsQuery.Timeline", &control::MetricsQuery::Stub::Timeline, request);
+}
+
+control::RecordEventReply ControlClient::record_event(
+    const control::RecordEventRequest& request) const {
+  return call<control::RunControl::Stub, control::RecordEventRequest, control::RecordEventReply>(
+      channel_, target_, "RunControl.RecordEvent", &control::RunControl::Stub::RecordEvent,
+      request);
+}
+
 control::CountReply ControlClient::count(const control::CountRequest& request) const {
   return call<control::MetricsQuery::Stub, control::CountRequest, control::CountReply>(
       channel_, target_, "MetricsQuery.Count", &control::MetricsQuery::Stub::Count, request);

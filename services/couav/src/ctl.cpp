@@ -120,8 +120,16 @@ void export_csv(const VerbCall& v) {
   v.out << v.client.export_csv(r).DebugString();
 }
 
+void record_event(const VerbCall& v) {
+  control::RecordEventRequest r;
+  r.set_kind(v.o.event_kind);
+  r.set_detail(v.argument("DETAIL"));
+  r.set_by(v.o.event_by);
+  v.out << v.client.record_event(r).DebugString();
+}
+
 // Every verb of kCtlVerbsHelp.
-constexpr std::array<std::pair<std::string_view, Verb>, 23> kVerbs = {{
+constexpr std::array<std::pair<std::string_view, Verb>, 25> kVerbs = {{
     {"health",
      [](const VerbCall& v) {
        v.client.wait_until_serving(std::chrono::seconds(5));
@@ -137,6 +145,7 @@ constexpr std::array<std::pair<std::string_view, Verb>, 23> kVerbs = {{
     {"stop", [](const VerbCall& v) { v.out << v.client.stop(v.o.run_id).DebugString(); }},
     {"status", [](const VerbCall& v) { v.out << v.client.status().DebugString(); }},
     {"wait", wait},
+    {"event", record_event},
     {"impairments", [](const VerbCall& v) { v.out << v.client.list_impairments().DebugString(); }},
     {"impair", impair},
     {"reset-impairments",
@@ -154,6 +163,11 @@ constexpr std::array<std::pair<std::string_view, Verb>, 23> kVerbs = {{
     {"station-status", [](const VerbCall& v) { v.out << v.client.station_status().DebugString(); }},
     {"query", query},
     {"runs", [](const VerbCall& v) { v.out << v.client.list_runs().DebugString(); }},
+    {"timeline",
+     [](const VerbCall& v) {
+       if (v.o.run_id.empty()) throw UsageError("ctl timeline: --run-id is required");
+       v.out << v.client.timeline(v.o.run_id).DebugString();
+     }},
     {"count", count},
     {"export", export_csv},
 }};
@@ -174,7 +188,7 @@ void add_ctl_options(CLI::App& app, ServiceOptions& o) {
       ->required();
   app.add_option("verb", o.verb, "the call (see the verbs below)")->required();
   app.add_option("argument", o.verb_argument,
-                 "FILE of checkpoint, restore, export; train|eval of mode");
+                 "FILE of checkpoint, restore, export; train|eval of mode; DETAIL of event");
   add_tls_option(
       app, o, "the client presents the --identity\nenclave's certificate and checks the server's");
   app.add_option("--identity", o.identity, "with --tls: the enclave to present (default ctl)")
@@ -184,7 +198,8 @@ void add_ctl_options(CLI::App& app, ServiceOptions& o) {
   add_episode_options(app, o, "start: training episodes (default 0; ignored for planners)",
                       "start: evaluation episodes (default 1)");
   add_seed_option(app, o, "start: the run's seed (default 0 = the configuration's)");
-  app.add_option("--run-id", o.run_id, "start, stop: the run's id; query, count, export: its rows")
+  app.add_option("--run-id", o.run_id,
+                 "start, stop: the run's id; query, count, export, timeline: its rows")
       ->type_name("ID");
   add_number_option(app, "--scale", o.scale, 1, 100000, "start: |Tk|, the tasks per round");
   app.add_flag("--quiet", o.quiet, "wait: no progress bar");
@@ -192,6 +207,8 @@ void add_ctl_options(CLI::App& app, ServiceOptions& o) {
   app.add_option("--field", o.fields, "impair: one impairment field (repeatable)")
       ->type_name("NAME=VALUE")
       ->allow_extra_args(false);
+  app.add_option("--kind", o.event_kind, "event: netem, fault or note (default)")->type_name("K");
+  app.add_option("--by", o.event_by, "event: who records it (default ctl)")->type_name("WHO");
   app.add_option("--metric", o.metric, "query: one metric's rows")->type_name("NAME");
   app.add_option("--phase", o.phase, "query, count: train or eval rows")->type_name("P");
   app.add_option("--source", o.source, "query, export: all (default), episode, training or link")

@@ -22,13 +22,13 @@
 #include <stdexcept>
 #include <thread>
 
-#include "build_info.hpp"
 #include "couav/cli/command_line.hpp"
 #include "couav/cli/experiment_unit.hpp"
 #include "couav/cli/process.hpp"
 #include "couav/cli/progress.hpp"
 #include "couav/config/loader.hpp"
 #include "couav/methods/methods.hpp"
+#include "couav/service/build_info.hpp"
 #include "couav/util/files.hpp"
 #include "couav/util/table.hpp"
 
@@ -103,12 +103,13 @@ void add_experiment_options(CLI::App& app, Options& o) {
 // A unit is complete when its CSVs exist and match the checksums of its .done file.
 struct UnitFiles {
   fs::path metrics, curves, done;
+  fs::path timeline;  // not in the .done checksums: units of results without it resume
 };
 
 UnitFiles files_of(const fs::path& dir, const ExperimentUnit& u) {
   const std::string base = safe_name(u.id);
   return {dir / "units" / (base + ".metrics.csv"), dir / "units" / (base + ".curves.csv"),
-          dir / "units" / (base + ".done")};
+          dir / "units" / (base + ".done"), dir / "units" / (base + ".timeline.csv")};
 }
 
 bool unit_complete(const UnitFiles& f, std::string& why) {
@@ -166,7 +167,7 @@ constexpr const char* kFormatLine = "couav results format 1\n";
 
 std::string versions_text() {
   std::ostringstream v;
-  v << "couav 0.1.0, commit " << git_commit() << "\n";
+  v << "couav " << service::kVersion << ", commit " << service::git_commit() << "\n";
   v << run_process({"/usr/bin/dpkg-query", "-W", "-f=${Package} ${Version}\n", "libtorch-dev",
                     "libopenblas0-pthread", "libfastrtps-dev", "libgrpc++-dev", "libprotobuf-dev",
                     "coinor-libcbc-dev", "libsqlite3-dev", "python3-matplotlib"},
@@ -206,6 +207,8 @@ void gather(const ExperimentPlan& plan, const std::set<std::string>& run_now, co
   std::string units_csv = "unit,method,scale,variant,seed,status,wall_s\n";
   std::string all_metrics = "run_id,unit,method,scale,variant,seed,episode,phase,metric,value\n";
   std::string all_curves = "run_id,unit,method,scale,variant,seed,step,tag,value\n";
+  std::string timeline =
+      "run_id,unit,method,scale,variant,seed,phase,episode,step,source,kind,detail,facts\n";
   for (const auto& u : plan.units) {
     const UnitFiles f = files_of(dir, u);
     std::string why;
@@ -216,10 +219,12 @@ void gather(const ExperimentPlan& plan, const std::set<std::string>& run_now, co
                  "\n";
     all_metrics += util::read_file(f.metrics);
     all_curves += util::read_file(f.curves);
+    if (fs::exists(f.timeline)) timeline += util::read_file(f.timeline);
   }
   util::write_file_atomically(dir / "units.csv", units_csv);
   util::write_file_atomically(dir / "metrics.csv", all_metrics);
   util::write_file_atomically(dir / "training_curves.csv", all_curves);
+  util::write_file_atomically(dir / "timeline.csv", timeline);
 }
 
 // Runs `todo` on `jobs` threads; each unit's files are written as it completes and the
@@ -251,6 +256,7 @@ void run_units(const std::vector<const ExperimentUnit*>& todo, int jobs, const E
         const UnitFiles f = files_of(dir, u);
         util::write_file_atomically(f.metrics, csv.metrics);
         util::write_file_atomically(f.curves, csv.curves);
+        util::write_file_atomically(f.timeline, csv.timeline);
         std::ostringstream done;
         done << std::hex << util::fnv1a64(csv.metrics) << " " << util::fnv1a64(csv.curves) << "\n"
              << std::dec << "wall_s " << wall << "\n";

@@ -70,7 +70,11 @@ void wait_for_every_round(const EmbeddedSystem& system, const std::string& unit_
       methods::method_info(u.method).learns ? rounds * system.stations().size() : 0;
   for (int i = 0;; ++i) {
     const auto counted = system.metrics().count(count);
-    if (counted.episode_samples() >= rounds && counted.training_samples() >= training) return;
+    // The start event too (the run's provenance, written at Start, long before the end).
+    if (counted.episode_samples() >= rounds && counted.training_samples() >= training &&
+        !system.metrics().timeline(unit_run).events().empty()) {
+      return;
+    }
     if (i > 400) throw std::runtime_error(u.id + ": the collector did not get every round");
     std::this_thread::sleep_for(std::chrono::milliseconds(25));
   }
@@ -138,6 +142,26 @@ std::string curve_rows(const EmbeddedSystem& system, const std::string& unit_run
   return curves.str();
 }
 
+// Rows of timeline.csv, each after `prefix`: the run's events (docs/SERVICES.md,
+// "Provenance") in the collector's order, their facts as "key=value" joined by "; ".
+std::string timeline_rows(const EmbeddedSystem& system, const std::string& unit_run,
+                          const std::string& prefix) {
+  std::ostringstream rows;
+  const control::TimelineReply timeline = system.metrics().timeline(unit_run);
+  for (const auto& e : timeline.events()) {
+    std::map<std::string, std::string> sorted(e.facts().begin(), e.facts().end());
+    std::string facts;
+    for (const auto& [key, value] : sorted) {
+      if (!facts.empty()) facts += "; ";
+      facts.append(key).append("=").append(value);
+    }
+    rows << prefix << (e.phase() == control::PHASE_EVAL ? "eval" : "train") << "," << e.episode()
+         << "," << e.step() << "," << csv_field(e.source()) << "," << csv_field(e.kind()) << ","
+         << csv_field(e.detail()) << "," << csv_field(facts) << "\n";
+  }
+  return rows.str();
+}
+
 }  // namespace
 
 UnitCsv run_unit(const config::Config& base, const ExperimentUnit& u, const std::string& run_id,
@@ -171,7 +195,8 @@ UnitCsv run_unit(const config::Config& base, const ExperimentUnit& u, const std:
   EpisodeValues train_values;
   std::string metrics = metrics_rows(system, unit_run, prefix, train_values);
   std::string curves = curve_rows(system, unit_run, curve_prefix, train_values);
-  return {std::move(metrics), std::move(curves)};
+  std::string timeline = timeline_rows(system, unit_run, curve_prefix);
+  return {std::move(metrics), std::move(curves), std::move(timeline)};
 }
 
 namespace {

@@ -23,6 +23,7 @@
 #include "couav/fleet_sim/fleet_sim.hpp"
 #include "couav/fleet_sim/fleet_sim_node.hpp"
 #include "couav/service/managed_node.hpp"
+#include "couav/service/run_events.hpp"
 #include "couav/transport/dds.hpp"
 #include "couav/transport/msgs.hpp"
 #include "couav/transport/topics.hpp"
@@ -88,6 +89,17 @@ struct FleetSimNode::Impl final : service::ManagedNode {
   std::thread run_thread;
   bool stopping = false;
   int run_counter = 0;
+  // Provenance (docs/SERVICES.md): the run's start with its facts, stations going silent and
+  // answering again, RecordEvent's events and stops. An event recorded while no run is in
+  // progress waits in pending_events (under mutex; at most kMaxPendingEvents) for the next.
+  service::RunEventWriter run_events;
+  struct PendingEvent {
+    std::string kind;
+    std::string detail;
+    service::RunFacts facts;
+  };
+  static constexpr std::size_t kMaxPendingEvents = 16;
+  std::vector<PendingEvent> pending_events;
   // Every run this node started, by run id: its request, serialised (an idempotent Start).
   std::map<std::string, std::string> started_requests;
   // The last status of every run that is over, by run id (a watch of it ends at once).
@@ -123,8 +135,11 @@ struct FleetSimNode::Impl final : service::ManagedNode {
   // and every other announced service but idle station agents against `run_cfg`. Throws
   // std::logic_error (FAILED_PRECONDITION) naming the first that disagrees, or one still
   // missing at the deadline, when the node stops or when `cancelled` says the client went.
-  void check_participants(const std::string& method, const config::Config& run_cfg,
-                          Clock::time_point deadline, const std::function<bool()>& cancelled);
+  // Returns the participants it checked.
+  std::vector<std::string> check_participants(const std::string& method,
+                                              const config::Config& run_cfg,
+                                              Clock::time_point deadline,
+                                              const std::function<bool()>& cancelled);
 
   // Starts the run `request` asks for, once its participants are checked (until `deadline`),
   // and returns its id; a repeated Start returns the run it repeats.
@@ -132,6 +147,19 @@ struct FleetSimNode::Impl final : service::ManagedNode {
                     const std::function<bool()>& cancelled);
 
   void fill_status(control::StatusReply& reply) const;
+
+  // Where the run in progress stands (under mutex; spec set).
+  [[nodiscard]] service::RunPoint run_point_locked() const;
+
+  // The start event of run `s` with its provenance facts, then the events pending, at step 0.
+  void record_start(const RunSpec& s, const config::Config& cfg,
+                    const std::vector<std::string>& checked);
+
+  // RunControl.RecordEvent: `kind` one of service::kRecordableKinds, recorded in the run in
+  // progress at its step, or held for the next run (reply.pending). std::invalid_argument
+  // names a bad field; std::logic_error when kMaxPendingEvents are held already.
+  void record_requested(const control::RecordEventRequest& request,
+                        control::RecordEventReply& reply);
 
   void fill_status_locked(control::StatusReply& reply) const;
 

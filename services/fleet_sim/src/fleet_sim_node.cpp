@@ -152,15 +152,25 @@ FleetSimNode::Impl::Replies FleetSimNode::Impl::gather_actions(FleetSim& sim) {
     if (sim.has_submitted(p)) continue;
     const int before = sim.counters().missed_decisions;
     sim.miss(p);
-    const std::lock_guard lock(mutex);
-    auto& state = participants[p];
-    if (state.live) {
-      std::cerr << "fleet_sim: station " << p << " silent at step " << sim.step()
-                << "; its deciding UAVs return and it is no longer waited for\n";
+    std::optional<service::RunPoint> fell_silent;
+    {
+      const std::lock_guard lock(mutex);
+      auto& state = participants[p];
+      if (state.live) {
+        std::cerr << "fleet_sim: station " << p << " silent at step " << sim.step()
+                  << "; its deciding UAVs return and it is no longer waited for\n";
+        fell_silent = run_point_locked();
+      }
+      state.live = false;
+      ++state.missed_steps;
+      missed_decisions += static_cast<std::uint64_t>(sim.counters().missed_decisions - before);
     }
-    state.live = false;
-    ++state.missed_steps;
-    missed_decisions += static_cast<std::uint64_t>(sim.counters().missed_decisions - before);
+    if (fell_silent) {
+      run_events.record(*fell_silent, "participant",
+                        tp::station_participant(p) +
+                            " silent past the step deadline: its deciding UAVs return, and it "
+                            "is waited for again at the next episode's first step");
+    }
   }
   return replies;
 }
@@ -207,10 +217,18 @@ void FleetSimNode::Impl::take_actions(FleetSim& sim, int role,
                                           std::chrono::duration<double, std::micro>(compute)));
   replies.max_compute_us = std::max(replies.max_compute_us, compute);
   replies.sum_compute_us += compute;
-  const std::lock_guard lock(mutex);
-  auto& p = participants[a.station()];
-  p.live = true;
-  p.last_step = sim.step();
+  std::optional<service::RunPoint> answers_again;
+  {
+    const std::lock_guard lock(mutex);
+    auto& p = participants[a.station()];
+    if (!p.live) answers_again = run_point_locked();
+    p.live = true;
+    p.last_step = sim.step();
+  }
+  if (answers_again) {
+    run_events.record(*answers_again, "participant",
+                      tp::station_participant(a.station()) + " answers again");
+  }
 }
 
 void FleetSimNode::Impl::run(const config::Config& cfg, const RunSpec& run_spec,

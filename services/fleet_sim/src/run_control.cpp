@@ -2,10 +2,14 @@
 // what every participant announced, repeated Starts, Stop, Status and the WatchStatus stream.
 #include <algorithm>
 #include <iostream>
+#include <optional>
+#include <sstream>
 #include <stdexcept>
 
 #include "couav/config/loader.hpp"
 #include "couav/fleet_sim/participant_checks.hpp"
+#include "couav/service/build_info.hpp"
+#include "couav/util/files.hpp"
 #include "couav/util/wire.hpp"
 #include "fleet_sim_impl.hpp"
 #include "run_request.hpp"
@@ -87,10 +91,9 @@ std::size_t FleetSimNode::Impl::take_announcements() {
   return taken;
 }
 
-void FleetSimNode::Impl::check_participants(const std::string& method,
-                                            const config::Config& run_cfg,
-                                            Clock::time_point deadline,
-                                            const std::function<bool()>& cancelled) {
+std::vector<std::string> FleetSimNode::Impl::check_participants(
+    const std::string& method, const config::Config& run_cfg, Clock::time_point deadline,
+    const std::function<bool()>& cancelled) {
   std::vector<std::string> needed = {"satellite_link"};
   for (int role : FleetSim::participants_of(method, run_cfg)) {
     needed.push_back(tp::station_participant(role));
@@ -129,7 +132,7 @@ void FleetSimNode::Impl::check_participants(const std::string& method,
       throw std::logic_error("checked start: " + refusal);
     }
     if (!refusal.empty() && all_there) waiting_for = refusal;
-    if (waiting_for.empty()) return;
+    if (waiting_for.empty()) return needed;
     if (closing || cancelled()) {
       throw std::logic_error("checked start: " + waiting_for + " when the " +
                              (closing ? "node began to stop" : "client cancelled the Start"));
@@ -159,7 +162,7 @@ std::string FleetSimNode::Impl::start(const control::StartRequest& request,
     const std::lock_guard lock(mutex);
     if (auto existing = repeated_run(request); !existing.empty()) return existing;
   }
-  check_participants(s.method, cfg, deadline, cancelled);
+  const std::vector<std::string> checked = check_participants(s.method, cfg, deadline, cancelled);
   {
     // Refused before anything changes; the check after the join below closes the race with
     // a stop() that begins in between.
@@ -194,6 +197,7 @@ std::string FleetSimNode::Impl::start(const control::StartRequest& request,
     timings = StepTimings{};
     record_event();
   }
+  record_start(s, cfg, checked);
   std::thread previous;
   {
     const std::lock_guard lock(thread_mutex);
@@ -220,6 +224,87 @@ std::string FleetSimNode::Impl::start(const control::StartRequest& request,
     }
   });
   return s.run_id;
+}
+
+service::RunPoint FleetSimNode::Impl::run_point_locked() const {
+  return {spec->run_id, static_cast<std::uint8_t>(phase), static_cast<std::uint32_t>(episode),
+          step};
+}
+
+void FleetSimNode::Impl::record_start(const RunSpec& s, const config::Config& cfg,
+                                      const std::vector<std::string>& checked) {
+  std::ostringstream fingerprint;
+  fingerprint << "fnv1a64:" << std::hex << util::fnv1a64(config::dump_yaml(cfg));
+  std::string names;
+  for (const auto& name : checked) {
+    if (!names.empty()) names += ' ';
+    names += name;
+  }
+  const service::RunFacts facts = {
+      {"commit", service::git_commit()},
+      {"version", service::kVersion},
+      {"config_fingerprint", fingerprint.str()},
+      {"security", security_mode()},
+      {"clock", "lockstep"},
+      {"method", s.method},
+      {"seed", std::to_string(s.seed)},
+      {"eval_seed", std::to_string(s.eval_seed != 0 ? s.eval_seed : s.seed)},
+      {"train_episodes", std::to_string(s.train_episodes)},
+      {"eval_episodes", std::to_string(s.eval_episodes)},
+      {"num_tasks", std::to_string(cfg.world.num_tasks)},
+      {"participants", names}};
+  const service::RunPoint start{s.run_id, 0, 0, 0};
+  run_events.record(start, "start",
+                    "run " + s.run_id + " of " + s.method + ", seed " + std::to_string(s.seed) +
+                        ", commit " + service::git_commit() + ", " + security_mode(),
+                    facts);
+  std::vector<PendingEvent> pending;
+  {
+    const std::lock_guard lock(mutex);
+    pending.swap(pending_events);
+  }
+  for (const auto& e : pending) run_events.record(start, e.kind, e.detail, e.facts);
+}
+
+void FleetSimNode::Impl::record_requested(const control::RecordEventRequest& request,
+                                          control::RecordEventReply& reply) {
+  const bool recordable =
+      std::any_of(std::begin(service::kRecordableKinds), std::end(service::kRecordableKinds),
+                  [&](const char* k) { return request.kind() == k; });
+  if (!recordable) {
+    throw std::invalid_argument("kind: '" + request.kind().substr(0, 32) +
+                                "' is not one of netem|fault|note");
+  }
+  if (auto p = service::event_text_problem(request.detail(), "detail"); !p.empty()) {
+    throw std::invalid_argument(p);
+  }
+  if (request.detail().empty()) throw std::invalid_argument("detail: empty");
+  if (!request.by().empty()) {
+    if (auto p = util::run_id_problem(request.by(), "by"); !p.empty()) {
+      throw std::invalid_argument(p);
+    }
+  }
+  PendingEvent event{
+      request.kind(), request.detail(), {{"by", request.by().empty() ? "ctl" : request.by()}}};
+  service::RunPoint at;
+  {
+    const std::lock_guard lock(mutex);
+    if (!spec || run_state != control::RUN_STATE_RUNNING) {
+      if (pending_events.size() >= kMaxPendingEvents) {
+        throw std::logic_error(std::to_string(kMaxPendingEvents) +
+                               " events wait for a run already: start one");
+      }
+      pending_events.push_back(std::move(event));
+      reply.set_pending(true);
+      return;
+    }
+    at = run_point_locked();
+  }
+  run_events.record(at, event.kind, event.detail, event.facts);
+  reply.set_run_id(at.run_id);
+  reply.set_phase(at.phase == 0 ? control::PHASE_TRAIN : control::PHASE_EVAL);
+  reply.set_episode(at.episode);
+  reply.set_step(at.step);
 }
 
 void FleetSimNode::Impl::fill_status(control::StatusReply& reply) const {
@@ -335,6 +420,7 @@ class FleetSimNode::Impl::RunControlService final : public control::RunControl::
 
   grpc::Status Stop(grpc::ServerContext* /*context*/, const control::StopRequest* request,
                     control::StopReply* reply) override {
+    std::optional<service::RunPoint> at;
     {
       const std::lock_guard lock(impl_.mutex);
       if (!impl_.spec) return {grpc::StatusCode::FAILED_PRECONDITION, "no run"};
@@ -348,9 +434,11 @@ class FleetSimNode::Impl::RunControlService final : public control::RunControl::
       if (impl_.run_state == control::RUN_STATE_RUNNING) {
         impl_.run_state = control::RUN_STATE_STOPPING;
         impl_.record_event();
+        at = impl_.run_point_locked();
       }
     }
     impl_.stop_run = true;
+    if (at) impl_.run_events.record(*at, "stop", "stopped by a Stop request");
     return grpc::Status::OK;
   }
 
@@ -382,6 +470,15 @@ class FleetSimNode::Impl::RunControlService final : public control::RunControl::
         [&] { return context->IsCancelled(); });
   }
 
+  grpc::Status RecordEvent(grpc::ServerContext* /*context*/,
+                           const control::RecordEventRequest* request,
+                           control::RecordEventReply* reply) override {
+    return service::guarded([&] {
+      impl_.record_requested(*request, *reply);
+      return grpc::Status::OK;
+    });
+  }
+
  private:
   Impl& impl_;
 };
@@ -396,7 +493,8 @@ FleetSimNode::Impl::Impl(NodeOptions o)
       link_writer(participant(), tp::kLinkRequest, options.lockstep_profile),
       link_reader(participant(), tp::kLinkResponse, options.lockstep_profile),
       metrics_writer(participant(), tp::kEpisodeMetrics, pr::kMetrics),
-      info_reader(participant(), tp::kParticipantInfo, pr::kLatestState) {
+      info_reader(participant(), tp::kParticipantInfo, pr::kLatestState),
+      run_events(participant(), "fleet_sim") {
   for (int g = 0; g < 4; ++g) {
     observation_writers.push_back(std::make_unique<transport::Writer<msg::Observation>>(
         participant(), tp::station_topic(tp::kObservation, g), options.lockstep_profile));

@@ -23,221 +23,13 @@
 #include "couav/transport/grpc.hpp"
 #include "couav/util/files.hpp"
 #include "couav/util/wire.hpp"
+#include "query_replies.hpp"
 
 namespace couav::metrics_collector {
 namespace {
 
 namespace tp = transport::topics;
 namespace pr = transport::profiles;
-
-// What is wrong with a request's optional filters (empty: not given), "" when nothing is.
-std::string filter_problem(const std::string& run_id, const std::string& method,
-                           const std::string& metric) {
-  if (!run_id.empty()) {
-    if (auto problem = util::run_id_problem(run_id); !problem.empty()) return problem;
-  }
-  if (!method.empty()) {
-    if (auto problem = util::name_problem(method, "method"); !problem.empty()) return problem;
-  }
-  if (!metric.empty()) {
-    if (auto problem = util::name_problem(metric, "metric"); !problem.empty()) return problem;
-  }
-  return {};
-}
-
-control::Phase phase_of(const std::string& phase) {
-  return phase == kEvalPhase ? control::PHASE_EVAL : control::PHASE_TRAIN;
-}
-
-// An optional phase that is set must be one (proto3 keeps any enum number it is sent).
-std::string phase_problem(bool has_phase, int phase) {
-  if (!has_phase || control::Phase_IsValid(phase)) return {};
-  return "phase: " + std::to_string(phase) + " is not a phase (0: training, 1: evaluation)";
-}
-
-// What is wrong with a Query request, "" when nothing is.
-std::string query_problem(const control::QueryRequest& request) {
-  // The filters are names the store holds (util/wire.hpp): anything else matches nothing
-  // and is refused as the mistake it is.
-  if (auto problem = filter_problem(request.run_id(), request.method(), request.metric());
-      !problem.empty()) {
-    return problem;
-  }
-  if (auto problem = phase_problem(request.has_phase(), request.phase()); !problem.empty()) {
-    return problem;
-  }
-  if (request.has_episode_to() && request.episode_to() < request.episode_from()) {
-    return "episode_to: below episode_from";
-  }
-  if (request.source() < control::METRIC_SOURCE_ALL ||
-      request.source() > control::METRIC_SOURCE_LINK) {
-    return "source: not a metric source";
-  }
-  // Episode numbers fit below the evaluation offset of the stored training episodes.
-  if (request.episode_from() >= static_cast<std::uint32_t>(kEvalEpisodeOffset) ||
-      (request.has_episode_to() &&
-       request.episode_to() >= static_cast<std::uint32_t>(kEvalEpisodeOffset))) {
-    return "episode_from / episode_to: at most " + std::to_string(kEvalEpisodeOffset - 1);
-  }
-  return {};
-}
-
-// A Query's reply against its limit (0: no limit).
-class QueryRows {
- public:
-  QueryRows(const control::QueryRequest& request, control::QueryReply& reply)
-      : limit_(request.limit() == 0 ? std::numeric_limits<std::uint32_t>::max() : request.limit()),
-        reply_(reply) {}
-
-  [[nodiscard]] bool full() const {
-    return static_cast<std::uint32_t>(reply_.rows_size()) >= limit_;
-  }
-  // What is left of the limit, for the store to apply in SQL (a limit of 10 does not load
-  // a million rows first).
-  [[nodiscard]] std::size_t remaining() const {
-    return limit_ - static_cast<std::uint32_t>(reply_.rows_size());
-  }
-  control::MetricRow* add() { return reply_.add_rows(); }
-
- private:
-  std::uint32_t limit_;
-  control::QueryReply& reply_;
-};
-
-// Training and link records number evaluation episodes from kEvalEpisodeOffset: a phase
-// and an episode range are one range of stored episodes, which the store filters in SQL.
-// Without a phase, a range is filtered after the store (and the limit too).
-struct StoredEpisodes {
-  std::optional<int> first;
-  std::optional<int> last;
-  bool filters_in_sql = false;
-};
-
-StoredEpisodes stored_episodes(const control::QueryRequest& request) {
-  const int from = static_cast<int>(request.episode_from());
-  StoredEpisodes stored;
-  stored.filters_in_sql = !request.has_episode_to() && from == 0;
-  if (request.has_phase()) {
-    const bool eval = request.phase() == control::PHASE_EVAL;
-    const int base = eval ? kEvalEpisodeOffset : 0;
-    stored.first = base + from;
-    if (request.has_episode_to()) {
-      stored.last = base + static_cast<int>(request.episode_to());
-    } else if (!eval) {
-      stored.last = kEvalEpisodeOffset - 1;
-    }
-    stored.filters_in_sql = true;
-  }
-  return stored;
-}
-
-// A stored training or link episode as the request names it: (phase is eval, episode), or
-// nullopt when the request's phase and episode range leave it out.
-std::optional<std::pair<bool, int>> requested_episode(const control::QueryRequest& request,
-                                                      int stored) {
-  const bool eval = stored >= kEvalEpisodeOffset;
-  const int episode = eval ? stored - kEvalEpisodeOffset : stored;
-  if (request.has_phase() && (request.phase() == control::PHASE_EVAL) != eval) return std::nullopt;
-  if (episode < static_cast<int>(request.episode_from())) return std::nullopt;
-  if (request.has_episode_to() && episode > static_cast<int>(request.episode_to())) {
-    return std::nullopt;
-  }
-  return std::pair(eval, episode);
-}
-
-void query_rounds(const MetricsStore& store, const control::QueryRequest& request,
-                  QueryRows& rows) {
-  RoundQuery q;
-  if (!request.run_id().empty()) q.run_id = request.run_id();
-  if (!request.method().empty()) q.method = request.method();
-  if (!request.metric().empty()) q.metric = request.metric();
-  if (request.has_phase()) {
-    q.phase = request.phase() == control::PHASE_EVAL ? kEvalPhase : kTrainPhase;
-  }
-  q.first_episode = static_cast<int>(request.episode_from());
-  if (request.has_episode_to()) q.last_episode = static_cast<int>(request.episode_to());
-  q.limit = rows.remaining();
-  for (const auto& row : store.rounds(q)) {
-    if (rows.full()) break;
-    auto* out = rows.add();
-    out->set_source(control::METRIC_SOURCE_EPISODE);
-    out->set_run_id(row.run_id);
-    out->set_method(row.method);
-    out->set_scale(row.scale);
-    out->set_seed(row.seed);
-    out->set_episode(static_cast<std::uint32_t>(row.episode));
-    out->set_phase(phase_of(row.phase));
-    out->set_station(-1);
-    out->set_step(-1);
-    out->set_metric(row.metric);
-    out->set_value(row.value);
-  }
-}
-
-void query_training(const MetricsStore& store, const control::QueryRequest& request,
-                    const StoredEpisodes& stored, QueryRows& rows) {
-  TrainingQuery q;
-  if (!request.run_id().empty()) q.run_id = request.run_id();
-  if (!request.method().empty()) q.method = request.method();
-  if (!request.metric().empty()) q.metric = request.metric();
-  if (stored.filters_in_sql) {
-    q.first_episode = stored.first;
-    q.last_episode = stored.last;
-    q.limit = rows.remaining();
-  }
-  for (const auto& row : store.training(q)) {
-    if (rows.full()) break;
-    const auto episode = requested_episode(request, row.episode);
-    if (!episode) continue;
-    auto* out = rows.add();
-    out->set_source(control::METRIC_SOURCE_TRAINING);
-    out->set_run_id(row.run_id);
-    out->set_method(row.method);
-    out->set_episode(static_cast<std::uint32_t>(episode->second));
-    out->set_phase(episode->first ? control::PHASE_EVAL : control::PHASE_TRAIN);
-    out->set_station(row.station);
-    out->set_step(-1);
-    out->set_metric(row.metric);
-    out->set_value(row.value);
-  }
-}
-
-void query_links(const MetricsStore& store, const control::QueryRequest& request,
-                 const StoredEpisodes& stored, QueryRows& rows) {
-  LinkQuery q;
-  if (!request.run_id().empty()) q.run_id = request.run_id();
-  const auto& wanted = request.metric();
-  // A link metric is "<direction>_<name>": only that direction's records can match.
-  if (!wanted.empty()) q.direction = wanted.substr(0, wanted.find('_'));
-  if (stored.filters_in_sql) {
-    q.first_episode = stored.first;
-    q.last_episode = stored.last;
-    q.limit = rows.remaining();  // a record gives at most four rows, one with a metric
-  }
-  for (const auto& rec : store.links(q)) {
-    const auto episode = requested_episode(request, rec.episode);
-    if (!episode) continue;
-    const std::pair<const char*, double> values[] = {
-        {"messages", static_cast<double>(rec.messages)},
-        {"bytes", static_cast<double>(rec.bytes)},
-        {"cost", rec.cost},
-        {"lost", static_cast<double>(rec.lost)}};
-    for (const auto& [name, value] : values) {
-      if (rows.full()) break;
-      const std::string metric = rec.direction + "_" + name;
-      if (!request.metric().empty() && request.metric() != metric) continue;
-      auto* out = rows.add();
-      out->set_source(control::METRIC_SOURCE_LINK);
-      out->set_run_id(rec.run_id);
-      out->set_episode(static_cast<std::uint32_t>(episode->second));
-      out->set_phase(episode->first ? control::PHASE_EVAL : control::PHASE_TRAIN);
-      out->set_station(-1);
-      out->set_step(rec.step);
-      out->set_metric(metric);
-      out->set_value(value);
-    }
-  }
-}
 
 }  // namespace
 
@@ -251,6 +43,7 @@ struct MetricsCollectorNode::Impl final : service::ManagedNode {
   // DDS Security lets station g write only its own.
   std::vector<std::unique_ptr<transport::Reader<msg::TrainingMetrics>>> training_readers;
   transport::Reader<msg::LinkMetrics> link_reader;
+  transport::Reader<msg::RunEvent> event_reader;  // runs' provenance
   service::WorkerThread worker;
 
   class QueryService;
@@ -335,7 +128,10 @@ struct MetricsCollectorNode::Impl final : service::ManagedNode {
     }
     const std::size_t links =
         store_from(link_reader, [](const msg::LinkMetrics& m) { return to_records(m); });
-    return episodes + trainings + links > 0;
+    const std::size_t events = store_from(event_reader, [](const msg::RunEvent& m) {
+      return std::vector<EventRecord>{to_record(m)};
+    });
+    return episodes + trainings + links + events > 0;
   }
 
   // Takes every sample of `reader`, converts each to its records (`convert` throws
@@ -460,6 +256,19 @@ class MetricsCollectorNode::Impl::QueryService final : public control::MetricsQu
       out->set_train_episodes(static_cast<std::uint32_t>(impl_.store.count_rounds(q).rounds));
       q.phase = kEvalPhase;
       out->set_eval_episodes(static_cast<std::uint32_t>(impl_.store.count_rounds(q).rounds));
+      out->set_events(static_cast<std::uint32_t>(run.events));
+      for (const auto& [key, value] : run.provenance) (*out->mutable_provenance())[key] = value;
+    }
+    return grpc::Status::OK;
+  }
+
+  grpc::Status Timeline(grpc::ServerContext* /*context*/, const control::TimelineRequest* request,
+                        control::TimelineReply* reply) override {
+    if (auto problem = util::run_id_problem(request->run_id()); !problem.empty()) {
+      return {grpc::StatusCode::INVALID_ARGUMENT, problem};
+    }
+    for (const EventRecord& e : impl_.store.events(request->run_id())) {
+      fill_event_row(e, *reply->add_events());
     }
     return grpc::Status::OK;
   }
@@ -542,15 +351,18 @@ MetricsCollectorNode::Impl::Impl(NodeOptions o)
       http(http_options(options.http_address),
            [this] { return render_prometheus(store, rejected_samples().counts()); }),
       episode_reader(participant(), tp::kEpisodeMetrics, pr::kMetrics),
-      link_reader(participant(), tp::kLinkMetrics, pr::kMetrics) {
+      link_reader(participant(), tp::kLinkMetrics, pr::kMetrics),
+      event_reader(participant(), tp::kRunEvents, pr::kMetrics) {
   for (int role : tp::kStationRoles) {
     training_readers.push_back(std::make_unique<transport::Reader<msg::TrainingMetrics>>(
         participant(), tp::station_topic(tp::kTrainingMetrics, role), pr::kMetrics));
   }
   episode_reader.signal_to(&arrived);
   link_reader.signal_to(&arrived);
+  event_reader.signal_to(&arrived);
   rejected_samples().track(episode_reader);
   rejected_samples().track(link_reader);
+  rejected_samples().track(event_reader);
   for (auto& reader : training_readers) {
     reader->signal_to(&arrived);
     rejected_samples().track(*reader);

@@ -7,6 +7,7 @@
 #include <stdexcept>
 #include <string>
 
+#include "couav/service/run_events.hpp"
 #include "couav/util/wire.hpp"
 
 namespace couav::metrics_collector {
@@ -104,6 +105,24 @@ std::vector<LinkRecord> to_records(const msg::LinkMetrics& m) {
     if (x.name() == "latency_s") down.latency_s.push_back(x.value());
   }
   return {up, down};
+}
+
+EventRecord to_record(const msg::RunEvent& m) {
+  if (auto problem = service::run_event_problem(m); !problem.empty()) {
+    throw std::invalid_argument(problem);
+  }
+  check_episode("run_event", m.episode(), kEvalEpisodeOffset);
+  EventRecord e{m.run_id(),
+                m.source(),
+                m.ordinal(),
+                m.phase() == 0 ? kTrainPhase : kEvalPhase,
+                static_cast<int>(m.episode()),
+                m.step(),
+                m.kind(),
+                m.detail(),
+                {}};
+  for (const auto& fact : m.facts()) e.facts.emplace_back(fact.key(), fact.value());
+  return e;
 }
 
 }  // namespace couav::metrics_collector

@@ -41,6 +41,10 @@ std::vector<double> decode(std::string_view bytes);
 inline std::int64_t as_int64(std::uint64_t v) { return static_cast<std::int64_t>(v); }
 inline std::uint64_t as_uint64(std::int64_t v) { return static_cast<std::uint64_t>(v); }
 
+// The run_events table's facts column: "key=value" lines.
+std::string encode_facts(const std::vector<std::pair<std::string, std::string>>& facts);
+std::vector<std::pair<std::string, std::string>> decode_facts(std::string_view text);
+
 inline constexpr const char* kRoundJoin = " FROM rounds r JOIN round_values v ON v.round_id = r.id";
 
 }  // namespace detail
@@ -103,6 +107,7 @@ struct MetricsStore::Impl {
   std::string put(const RoundRecord& r, Aggregates& next, bool& inserted);
   std::string put(const TrainingRecord& r, Aggregates& next, bool& inserted);
   std::string put(const LinkRecord& r, Aggregates& next, bool& inserted);
+  std::string put(const EventRecord& r, Aggregates& next, bool& inserted);
 
   template <typename Record>
   InsertResult insert_batch(std::span<const Record> records, KindCounters& kind);
@@ -120,6 +125,7 @@ struct MetricsStore::Impl {
     detail::Statement find_round, insert_round, insert_round_value, find_round_value;
     detail::Statement insert_training, find_training;
     detail::Statement insert_link, find_link;
+    detail::Statement insert_event, find_event;
   } statements;
 };
 

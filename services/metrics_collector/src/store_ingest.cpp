@@ -37,6 +37,11 @@ std::string describe(const LinkRecord& r) {
          ", station=" + std::to_string(r.station) + ")";
 }
 
+std::string describe(const EventRecord& r) {
+  return "event (run_id=" + in_quotes(r.run_id) + ", source=" + in_quotes(r.source) +
+         ", sequence=" + std::to_string(r.sequence) + ")";
+}
+
 // Validation: the first defect as "field: reason", or "" when the record is valid.
 std::string check_metrics(const std::vector<Metric>& metrics) {
   if (metrics.empty()) return "metrics: empty";
@@ -87,7 +92,45 @@ std::string check(const LinkRecord& r) {
   return {};
 }
 
+std::string check(const EventRecord& r) {
+  if (auto problem = util::run_id_problem(r.run_id); !problem.empty()) return problem;
+  if (auto problem = util::run_id_problem(r.source, "source"); !problem.empty()) return problem;
+  if (r.phase != kTrainPhase && r.phase != kEvalPhase) {
+    return "phase: must be \"train\" or \"eval\", got " + in_quotes(r.phase);
+  }
+  if (r.episode < 0) return "episode: negative";
+  if (r.step < 0) return "step: negative";
+  if (auto problem = util::name_problem(r.kind, "kind"); !problem.empty()) return problem;
+  if (r.detail.find('\n') != std::string::npos) return "detail: a newline";
+  for (const auto& [key, value] : r.facts) {
+    if (auto problem = util::name_problem(key, "facts: a key"); !problem.empty()) return problem;
+    if (value.find('\n') != std::string::npos) return "facts: " + in_quotes(key) + ": a newline";
+  }
+  return {};
+}
+
 }  // namespace
+
+std::string detail::encode_facts(const std::vector<std::pair<std::string, std::string>>& facts) {
+  std::string out;
+  for (const auto& [key, value] : facts) out.append(key).append("=").append(value).append("\n");
+  return out;
+}
+
+std::vector<std::pair<std::string, std::string>> detail::decode_facts(std::string_view text) {
+  std::vector<std::pair<std::string, std::string>> out;
+  while (!text.empty()) {
+    const auto end = text.find('\n');
+    const std::string_view line = text.substr(0, end);
+    const auto eq = line.find('=');
+    out.emplace_back(std::string(line.substr(0, eq)), eq == std::string_view::npos
+                                                          ? std::string()
+                                                          : std::string(line.substr(eq + 1)));
+    if (end == std::string_view::npos) break;
+    text.remove_prefix(end + 1);
+  }
+  return out;
+}
 
 std::string MetricsStore::Impl::put(const RoundRecord& r, Aggregates& next, bool& inserted) {
   auto& s = statements;
@@ -209,6 +252,28 @@ std::string MetricsStore::Impl::put(const LinkRecord& r, Aggregates& next, bool&
   return {};
 }
 
+std::string MetricsStore::Impl::put(const EventRecord& r, Aggregates& /*next*/, bool& inserted) {
+  auto& s = statements;
+  const std::string facts = detail::encode_facts(r.facts);
+  s.insert_event.reset();
+  s.insert_event.bind_text(1, r.run_id).bind_text(2, r.source).bind_int64(3, r.sequence);
+  s.insert_event.bind_text(4, r.phase).bind_int64(5, r.episode).bind_int64(6, r.step);
+  s.insert_event.bind_text(7, r.kind).bind_text(8, r.detail).bind_text(9, facts);
+  s.insert_event.run();
+  inserted = sqlite3_changes(db) == 1;
+  if (inserted) return {};
+  s.find_event.reset();
+  s.find_event.bind_text(1, r.run_id).bind_text(2, r.source).bind_int64(3, r.sequence);
+  if (!s.find_event.step()) fail("event record vanished during insert");
+  const bool same =
+      s.find_event.column_text(0) == r.phase && s.find_event.column_int64(1) == r.episode &&
+      s.find_event.column_int64(2) == r.step && s.find_event.column_text(3) == r.kind &&
+      s.find_event.column_text(4) == r.detail && s.find_event.column_text(5) == facts;
+  s.find_event.reset();
+  if (!same) return describe(r) + ": another event is stored under its key";
+  return {};
+}
+
 template <typename Record>
 InsertResult MetricsStore::Impl::insert_batch(std::span<const Record> records, KindCounters& kind) {
   try {
@@ -282,6 +347,11 @@ InsertResult MetricsStore::insert(std::span<const TrainingRecord> records) {
 InsertResult MetricsStore::insert(std::span<const LinkRecord> records) {
   const std::lock_guard lock(impl_->mutex);
   return impl_->insert_batch(records, impl_->counters.links);
+}
+
+InsertResult MetricsStore::insert(std::span<const EventRecord> records) {
+  const std::lock_guard lock(impl_->mutex);
+  return impl_->insert_batch(records, impl_->counters.events);
 }
 
 }  // namespace couav::metrics_collector

@@ -171,6 +171,30 @@ std::vector<LinkRecord> MetricsStore::links(const LinkQuery& query) const {
   return out;
 }
 
+std::vector<EventRecord> MetricsStore::events(const std::string& run_id) const {
+  const std::lock_guard lock(impl_->mutex);
+  // "train" sorts before "eval" only by name's reverse: a CASE keeps training first.
+  Statement s(impl_->db,
+              "SELECT source, sequence, phase, episode, step, kind, detail, facts FROM run_events"
+              " WHERE run_id = ?1 ORDER BY CASE phase WHEN 'train' THEN 0 ELSE 1 END, episode,"
+              " step, source, sequence");
+  s.bind_text(1, run_id);
+  std::vector<EventRecord> out;
+  while (s.step()) {
+    EventRecord& e = out.emplace_back();
+    e.run_id = run_id;
+    e.source = s.column_text(0);
+    e.sequence = static_cast<std::uint32_t>(s.column_int64(1));
+    e.phase = s.column_text(2);
+    e.episode = static_cast<int>(s.column_int64(3));
+    e.step = static_cast<int>(s.column_int64(4));
+    e.kind = s.column_text(5);
+    e.detail = s.column_text(6);
+    e.facts = detail::decode_facts(s.column_text(7));
+  }
+  return out;
+}
+
 std::vector<RunInfo> MetricsStore::runs() const {
   const std::lock_guard lock(impl_->mutex);
   std::map<std::string, RunInfo> by_run;
@@ -195,6 +219,17 @@ std::vector<RunInfo> MetricsStore::runs() const {
   {
     Statement s(impl_->db, "SELECT run_id, COUNT(*) FROM links GROUP BY run_id");
     while (s.step()) info(s.column_text(0)).link_records = as_uint64(s.column_int64(1));
+  }
+  {
+    Statement s(impl_->db, "SELECT run_id, COUNT(*) FROM run_events GROUP BY run_id");
+    while (s.step()) info(s.column_text(0)).events = as_uint64(s.column_int64(1));
+  }
+  {
+    // The first start event fleet_sim wrote for the run: its facts are the run's provenance.
+    Statement s(impl_->db,
+                "SELECT run_id, facts FROM run_events WHERE kind = 'start' AND source ="
+                " 'fleet_sim' ORDER BY run_id, sequence DESC");
+    while (s.step()) info(s.column_text(0)).provenance = detail::decode_facts(s.column_text(1));
   }
   {
     Statement s(impl_->db,

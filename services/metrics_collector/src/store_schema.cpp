@@ -20,7 +20,9 @@ using detail::Statement;
 
 // 'couv' as a big-endian integer; identifies a couav metrics database.
 constexpr std::int64_t kApplicationId = 0x636F7576;
-constexpr std::int64_t kSchemaVersion = 1;
+// 2 added run_events; a version 1 database is brought to 2 when it is opened (the table is
+// added, nothing else changes).
+constexpr std::int64_t kSchemaVersion = 2;
 
 constexpr const char* kSchema = R"sql(
 CREATE TABLE rounds (
@@ -63,6 +65,24 @@ CREATE TABLE links (
   lost INTEGER NOT NULL,
   latency_s BLOB NOT NULL,
   UNIQUE (run_id, episode, step, direction, station)
+);
+)sql";
+
+// A run's provenance (EventRecord): facts as "key=value" lines (keys have no '=', values no
+// newline: the store checks both).
+constexpr const char* kEventsSchema = R"sql(
+CREATE TABLE run_events (
+  id INTEGER PRIMARY KEY,
+  run_id TEXT NOT NULL,
+  source TEXT NOT NULL,
+  sequence INTEGER NOT NULL,
+  phase TEXT NOT NULL,
+  episode INTEGER NOT NULL,
+  step INTEGER NOT NULL,
+  kind TEXT NOT NULL,
+  detail TEXT NOT NULL,
+  facts TEXT NOT NULL,
+  UNIQUE (run_id, source, sequence)
 );
 )sql";
 
@@ -168,6 +188,13 @@ MetricsStore::Impl::Impl(StoreOptions opts) : options(std::move(opts)) {
                             "SELECT messages, bytes, cost, lost, latency_s FROM links WHERE"
                             " run_id = ?1 AND episode = ?2 AND step = ?3 AND direction = ?4 AND"
                             " station = ?5");
+    s.insert_event = Statement(db,
+                               "INSERT INTO run_events (run_id, source, sequence, phase, episode,"
+                               " step, kind, detail, facts) VALUES (?1, ?2, ?3, ?4, ?5, ?6, ?7,"
+                               " ?8, ?9) ON CONFLICT DO NOTHING");
+    s.find_event = Statement(db,
+                             "SELECT phase, episode, step, kind, detail, facts FROM run_events"
+                             " WHERE run_id = ?1 AND source = ?2 AND sequence = ?3");
     rebuild();
   } catch (...) {
     close();
@@ -183,10 +210,14 @@ void MetricsStore::Impl::open_schema() {
     const std::int64_t objects = pragma_int("SELECT COUNT(*) FROM sqlite_master");
     if (app == 0 && version == 0 && objects == 0) {
       exec(kSchema);
+      exec(kEventsSchema);
       exec(("PRAGMA application_id = " + std::to_string(kApplicationId)).c_str());
       exec(("PRAGMA user_version = " + std::to_string(kSchemaVersion)).c_str());
     } else if (app != kApplicationId) {
       throw std::runtime_error(options.path + ": not a couav metrics database");
+    } else if (version == 1) {
+      exec(kEventsSchema);
+      exec(("PRAGMA user_version = " + std::to_string(kSchemaVersion)).c_str());
     } else if (version != kSchemaVersion) {
       throw std::runtime_error(options.path + ": metrics schema version " +
                                std::to_string(version) + ", this build reads version " +

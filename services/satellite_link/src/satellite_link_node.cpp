@@ -11,6 +11,7 @@
 #include "couav/satellite_link/request_checks.hpp"
 #include "couav/satellite_link/satellite_link.hpp"
 #include "couav/service/managed_node.hpp"
+#include "couav/service/run_events.hpp"
 #include "couav/transport/dds.hpp"
 #include "couav/transport/grpc.hpp"
 #include "couav/util/rng.hpp"
@@ -102,6 +103,19 @@ msg::LinkMetrics link_metrics_of(const msg::LinkRequest& request,
   return m;
 }
 
+// The impairments whose effective value differs between `from` and `to` (both as
+// list_impairments gives them, in one order): "name from -> to", joined by "; ".
+std::string changes_between(const std::vector<ImpairmentInfo>& from,
+                            const std::vector<ImpairmentInfo>& to) {
+  std::string out;
+  for (std::size_t i = 0; i < from.size() && i < to.size(); ++i) {
+    if (from[i].value == to[i].value) continue;
+    if (!out.empty()) out += "; ";
+    out.append(to[i].name).append(" ").append(from[i].value).append(" -> ").append(to[i].value);
+  }
+  return out;
+}
+
 }  // namespace
 
 struct SatelliteLinkNode::Impl final : service::ManagedNode {
@@ -115,6 +129,13 @@ struct SatelliteLinkNode::Impl final : service::ManagedNode {
   std::unique_ptr<SatelliteLink> link;
   std::tuple<std::string, int, std::uint32_t> round{"", -1, 0};  // (run, phase, episode)
   int last_step = -1;
+  // Provenance (docs/SERVICES.md): an impairment change is recorded in the run at the first
+  // request it applies to, from the settings before the first change still pending; a run
+  // that starts with settings other than the configured ones records them at its step 0.
+  service::RunEventWriter run_events;
+  std::vector<ImpairmentInfo> configured_impairments;
+  std::optional<std::vector<ImpairmentInfo>> pending_from;
+  std::string events_run;  // the run of the last request
   service::WorkerThread worker;
 
   class ControlService;
@@ -136,6 +157,34 @@ struct SatelliteLinkNode::Impl final : service::ManagedNode {
     cfg = c;
     link = std::move(fresh);
     round = {"", -1, 0};
+    configured_impairments = link->list_impairments();
+    pending_from.reset();
+  }
+
+  // Before the first change of a batch of them (under `mutex`).
+  void note_change() {
+    if (!pending_from) pending_from = link->list_impairments();
+  }
+
+  // Records the impairments that changed since the last request of the run, at `request`
+  // (the first they apply to); under `mutex`.
+  void record_impairments(const msg::LinkRequest& request) {
+    const service::RunPoint at{request.run_id(), request.phase(), request.episode(),
+                               request.step()};
+    if (request.run_id() != events_run) {
+      events_run = request.run_id();
+      pending_from.reset();
+      const std::string differs = changes_between(configured_impairments, link->list_impairments());
+      if (!differs.empty()) {
+        run_events.record(at, "impairment",
+                          "in effect from the start (configured -> set): " + differs);
+      }
+      return;
+    }
+    if (!pending_from) return;
+    const std::string changed = changes_between(*pending_from, link->list_impairments());
+    pending_from.reset();
+    if (!changed.empty()) run_events.record(at, "impairment", changed);
   }
 
   void on_activate() override {
@@ -157,6 +206,7 @@ struct SatelliteLinkNode::Impl final : service::ManagedNode {
       return std::nullopt;
     }
     begin_round_of(request);
+    record_impairments(request);
     last_step = request.step();
     const LinkStats before = link->stats();
     const bool wall = link->mode() == config::LinkMode::kWallClock;
@@ -263,6 +313,7 @@ class SatelliteLinkNode::Impl::ControlService final : public control::SatelliteC
     const std::lock_guard lock(impl_.mutex);
     if (!impl_.link) return {grpc::StatusCode::FAILED_PRECONDITION, "not configured"};
     const config::SatelliteParams before = impl_.link->settings();
+    impl_.note_change();
     try {
       if (!request->profile().empty()) {
         try {
@@ -294,6 +345,7 @@ class SatelliteLinkNode::Impl::ControlService final : public control::SatelliteC
                                 control::ImpairmentsReply* reply) override {
     const std::lock_guard lock(impl_.mutex);
     if (!impl_.link) return {grpc::StatusCode::FAILED_PRECONDITION, "not configured"};
+    impl_.note_change();
     impl_.link->reset_impairments();
     reply->set_profile(config::to_string(impl_.link->settings().profile));
     fill_fields(impl_.link->list_impairments(), reply->mutable_current());
@@ -337,7 +389,8 @@ SatelliteLinkNode::Impl::Impl(NodeOptions o)
       options(std::move(o)),
       request_reader(participant(), tp::kLinkRequest, options.lockstep_profile),
       response_writer(participant(), tp::kLinkResponse, options.lockstep_profile),
-      metrics_writer(participant(), tp::kLinkMetrics, pr::kMetrics) {
+      metrics_writer(participant(), tp::kLinkMetrics, pr::kMetrics),
+      run_events(participant(), "satellite_link") {
   rejected_samples().track(request_reader);
   control_service = std::make_unique<ControlService>(*this);
   start_serving({control_service.get()});

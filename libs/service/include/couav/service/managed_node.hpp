@@ -77,6 +77,9 @@ class ManagedNode {
   /// counts), logged once per writer.
   [[nodiscard]] RejectedSamples& rejected_samples() { return rejected_; }
   [[nodiscard]] const RejectedSamples& rejected_samples() const { return rejected_; }
+  /// How the node is secured, for a run's provenance: "dds-security" or "dds-open", then
+  /// "+grpc-mtls" or "+grpc-plaintext" (NodeEndpoints::keystore, tls).
+  [[nodiscard]] const std::string& security_mode() const { return security_mode_; }
 
  protected:
   /// The lifecycle's hooks (docs/SERVICES.md); each may throw std::invalid_argument (the
@@ -121,6 +124,7 @@ class ManagedNode {
 
  private:
   std::string name_;
+  std::string security_mode_;
   RejectedSamples rejected_;
   Lifecycle lifecycle_;
   transport::Participant participant_;

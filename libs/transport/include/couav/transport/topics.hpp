@@ -37,6 +37,9 @@ inline constexpr std::string_view kTrainingMetrics = "couav/metrics/training";
 inline constexpr std::string_view kLinkMetrics = "couav/metrics/link";
 /// couav::msg::ParticipantInfo (key participant), every service -> fleet_sim; latest_state.
 inline constexpr std::string_view kParticipantInfo = "couav/participant_info";
+/// couav::msg::RunEvent, fleet_sim and satellite_link ->
+/// metrics_collector; metrics. A run's provenance (docs/SERVICES.md, "Provenance").
+inline constexpr std::string_view kRunEvents = "couav/run_events";
 
 /// The roles that have a per-station topic: stations 0-3, and the central agent (-1).
 inline constexpr std::array<int, 5> kStationRoles = {0, 1, 2, 3, -1};

@@ -61,6 +61,7 @@ class ControlClient {
   control::ImpairmentsReply set_impairments(const control::SetImpairmentsRequest& request) const;
   control::ImpairmentsReply reset_impairments() const;
   control::LinkStats link_stats() const;
+  control::RecordEventReply record_event(const control::RecordEventRequest& request) const;
 
   control::CheckpointReply checkpoint(const std::string& path) const;
   control::RestoreReply restore(const std::string& path) const;
@@ -69,6 +70,7 @@ class ControlClient {
 
   control::QueryReply query(const control::QueryRequest& request) const;
   control::ListRunsReply list_runs() const;
+  control::TimelineReply timeline(const std::string& run_id) const;
   control::CountReply count(const control::CountRequest& request) const;
   control::ExportCsvReply export_csv(const control::ExportCsvRequest& request) const;
 

@@ -17,10 +17,12 @@ inline constexpr std::string_view kCtlVerbsHelp =
   deactivate | cleanup | shutdown
   start --method M [--episodes N] [--eval-episodes N] [--seed N] [--run-id ID] [--scale T]
   stop [--run-id ID] | status | wait                                     (fleet_sim)
+  event DETAIL [--kind netem|fault|note] [--by WHO]   (recorded in the run's timeline)
   impairments | impair [--profile P] [--field NAME=VALUE]... | reset-impairments | link-stats
   checkpoint FILE | restore FILE | mode train|eval | station-status      (station_agent)
   query [--run-id ID] [--method M] [--metric NAME] [--phase train|eval] [--source S]
   runs | count [--run-id ID] [--phase P] | export FILE [--run-id ID] [--source S]
+  timeline --run-id ID                                         (metrics_collector)
 )";
 
 /// args[0] is "ctl" (or the program name); returns the exit code.

@@ -22,8 +22,9 @@ std::string number(double v);
 std::string safe_name(const std::string& id);
 
 struct UnitCsv {
-  std::string metrics;  // rows of metrics.csv (no header)
-  std::string curves;   // rows of training_curves.csv (no header)
+  std::string metrics;   // rows of metrics.csv (no header)
+  std::string curves;    // rows of training_curves.csv (no header)
+  std::string timeline;  // rows of timeline.csv (no header): the run's provenance events
 };
 
 /// Called from the unit's thread with each status of its run (may be empty).

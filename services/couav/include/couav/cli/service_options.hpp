@@ -41,13 +41,16 @@ struct ServiceOptions {
   // ctl
   std::string target;
   std::string verb;
-  std::string verb_argument;  // checkpoint FILE, restore FILE, mode train|eval, export FILE
+  // checkpoint FILE, restore FILE, mode train|eval, export FILE, event DETAIL
+  std::string verb_argument;
   std::string run_id;
   std::string profile;
   std::vector<std::string> fields;
   std::string metric;
   std::string phase;
   std::string source;
+  std::string event_kind = "note";  // event --kind
+  std::string event_by;             // event --by
   int scale = 0;
 };
 

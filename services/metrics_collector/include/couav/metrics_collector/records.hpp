@@ -5,6 +5,7 @@
 
 #include <cstdint>
 #include <string>
+#include <utility>
 #include <vector>
 
 namespace couav::metrics_collector {
@@ -60,6 +61,22 @@ struct LinkRecord {
   std::vector<double> latency_s;  // one-way latency of each delivered message, seconds
 
   friend bool operator==(const LinkRecord&, const LinkRecord&) = default;
+};
+
+/// Something that happened to a run while it ran, for its provenance (a RunEvent,
+/// docs/SERVICES.md "Provenance"). Key: (run_id, source, sequence).
+struct EventRecord {
+  std::string run_id;
+  std::string source;  // the participant that wrote it
+  std::uint32_t sequence = 0;
+  std::string phase;  // "train" or "eval": where it took effect
+  int episode = 0;
+  int step = 0;
+  std::string kind;  // one of service::kRunEventKinds
+  std::string detail;
+  std::vector<std::pair<std::string, std::string>> facts;  // names: letters, digits, . _ -
+
+  friend bool operator==(const EventRecord&, const EventRecord&) = default;
 };
 
 }  // namespace couav::metrics_collector

@@ -19,5 +19,7 @@ RoundRecord to_record(const msg::EpisodeMetrics& m);
 TrainingRecord to_record(const msg::TrainingMetrics& m);
 /// The satellite link's per-step totals, one record per direction (station 0: all stations).
 std::vector<LinkRecord> to_records(const msg::LinkMetrics& m);
+/// A run's provenance event, checked as service::run_event_problem says.
+EventRecord to_record(const msg::RunEvent& m);
 
 }  // namespace couav::metrics_collector

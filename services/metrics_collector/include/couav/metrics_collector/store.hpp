@@ -71,11 +71,12 @@ struct Counters {
   KindCounters rounds;
   KindCounters training;
   KindCounters links;
+  KindCounters events;
   std::uint64_t busy = 0;  // batches refused with StoreBusy (each changed nothing)
 
   /// Records of every kind that were already stored and changed nothing.
   std::uint64_t duplicates_ignored() const {
-    return rounds.duplicates + training.duplicates + links.duplicates;
+    return rounds.duplicates + training.duplicates + links.duplicates + events.duplicates;
   }
 };
 
@@ -149,6 +150,9 @@ struct RunInfo {
   std::uint64_t round_values = 0;
   std::uint64_t training_values = 0;
   std::uint64_t link_records = 0;
+  std::uint64_t events = 0;  // EventRecords of the run
+  /// The facts of fleet_sim's start event (the run's provenance); empty without one.
+  std::vector<std::pair<std::string, std::string>> provenance;
 
   friend bool operator==(const RunInfo&, const RunInfo&) = default;
 };
@@ -205,9 +209,11 @@ class MetricsStore {
   InsertResult insert(std::span<const RoundRecord> records);
   InsertResult insert(std::span<const TrainingRecord> records);
   InsertResult insert(std::span<const LinkRecord> records);
+  InsertResult insert(std::span<const EventRecord> records);
   InsertResult insert(const RoundRecord& record) { return insert(std::span(&record, 1)); }
   InsertResult insert(const TrainingRecord& record) { return insert(std::span(&record, 1)); }
   InsertResult insert(const LinkRecord& record) { return insert(std::span(&record, 1)); }
+  InsertResult insert(const EventRecord& record) { return insert(std::span(&record, 1)); }
 
   /// Round values ordered by run_id, method, scale, seed, phase, episode, metric.
   std::vector<RoundRow> rounds(const RoundQuery& query = {}) const;
@@ -218,6 +224,9 @@ class MetricsStore {
   std::vector<TrainingRow> training(const TrainingQuery& query = {}) const;
   /// Link records ordered by run_id, episode, step, direction, station.
   std::vector<LinkRecord> links(const LinkQuery& query = {}) const;
+  /// The timeline of `run_id`: its events ordered by phase (train first), episode, step, source
+  /// and sequence.
+  std::vector<EventRecord> events(const std::string& run_id) const;
   /// Every run with anything stored, ordered by run_id.
   std::vector<RunInfo> runs() const;
 

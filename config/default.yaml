@@ -11,6 +11,7 @@ world:                                      # area, stations, UAV fleet, tasks p
   z_max_m: 100.0                            # m, range [1, 1000], Table I. z_max, maximum UAV altitude
   dt_s: 10.0                                # s, range [0.01, 3600], design decision. length of one time step
   max_steps: 150                            # steps, range [1, 1e6], design decision. time steps per round (horizon)
+  wall_clock_speedup: 0.0                   # x, range [0, 1e6], design decision (docs/SERVICES.md, Live mode). 0: lockstep (deterministic); x > 0: live, a step lasts dt_s / x of wall time and a later answer is a missed decision
   density: varying                          # -, one of uniform|clustered|varying, design decision (paper §VI-A: varying densities). how task sites are spread in a round
   clustered_share: 0.5                      # probability, range [0, 1], design decision. with density varying, probability that a round is clustered
   clusters_min: 3                           # count, range [1, 100], design decision. fewest clusters in a clustered round

@@ -166,8 +166,10 @@ esac
 fleet_container=$(docker ps -q --filter "label=com.docker.compose.project=${project}" \
                                --filter "label=com.docker.compose.service=fleet_sim" | head -1)
 if [ -n "$what" ] && [ -n "$fleet_container" ]; then
-  if ! err=$(docker exec "$fleet_container" couav ctl --target 127.0.0.1:50051 event "$what" \
-               --kind netem --by deploy/netem.sh 2>&1 >/dev/null); then
+  # As fleet_sim's own identity (its enclave is the one mounted there; a node lets itself in).
+  if ! err=$(docker exec "$fleet_container" couav ctl --identity fleet_sim \
+               --target 127.0.0.1:50051 event "$what" --kind netem --by deploy/netem.sh \
+               2>&1 >/dev/null); then
     echo "netem.sh: not recorded in the run's timeline: ${err}" >&2
   fi
 fi

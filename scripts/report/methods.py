@@ -44,7 +44,8 @@ METRIC_LABEL = {
     "satellite_lost": "Satellite messages lost per round", "steps": "Steps per round",
     "decisions": "Decisions per round", "objective": "§IV objective",
     "total_reward": "Total reward (all stations)", "missed_steps": "Missed station-steps",
-    "missed_decisions": "Missed decisions", "contact_probability": "Contact probability p",
+    "missed_decisions": "Missed decisions", "late_decisions": "Late decisions (live clock)",
+    "overrun_steps": "Overrun steps (live clock)", "contact_probability": "Contact probability p",
     "decay_gap_measured": "Decay gap, measured", "decay_gap_expected": "Decay gap E(ΔV), expected",
 }
 CLAIM_LABEL = {"average_reward": "average reward", "collection_rate": "task collection rate",
@@ -54,7 +55,8 @@ CLAIM_LABEL = {"average_reward": "average reward", "collection_rate": "task coll
 METRIC_ORDER = [m for m, _, _ in CRITERIA] + [
     "tasks_collected", "tasks_completed", "duplicate_visits", "encounters", "satellite_messages",
     "satellite_bytes", "satellite_cost", "satellite_lost", "steps", "decisions", "objective",
-    "total_reward", "missed_steps", "missed_decisions", "contact_probability",
+    "total_reward", "missed_steps", "missed_decisions", "late_decisions", "overrun_steps",
+    "contact_probability",
     "decay_gap_measured", "decay_gap_expected"]
 COMM_METRICS = [("duplicate_visits", "Duplicate visits per round"),
                 ("satellite_messages", "Satellite messages per round"),

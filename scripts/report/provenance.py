@@ -51,6 +51,12 @@ def provenance_lines(timeline):
     if starts:
         out += md_table(["fact", "value at the start of every run"], rows)
         out.append("")
+    live = [r for r in starts if facts_of(r["facts"]).get("clock") == "wall"]
+    if live:
+        out += [f"**{len(live)} run(s) on the live clock** (world.wall_clock_speedup > 0): their "
+                "results depend on real timing, are not reproducible, and are not comparable "
+                "with lockstep runs as one kind (docs/EXPERIMENTS.md, \"Latency: simulated or "
+                "real\").", ""]
     changes = [r for r in timeline.rows if r["kind"] != "start"]
     if not changes:
         out += ["Nothing changed while the runs ran: no impairment change, netem setting, "

@@ -291,6 +291,55 @@ rows=$(values "${work}/compose.csv" | wc -l)
 [ "$rows" -gt 0 ] || { echo "e2e: FAIL: empty export"; exit 1; }
 log "same seed, same results: ${rows} episode metric values equal to the embedded run's"
 
+# Live mode (docs/SERVICES.md): the same seed on a wall-clock step of 20 ms
+# (world.wall_clock_speedup=500, every service reconfigured, as checked starts require) with
+# 50 ms of real delay on station_2's packets (deploy/netem.sh, or its NFQUEUE stand-in): its
+# answers come after their step, are missed and counted, and the run differs from the lockstep
+# one above. The netem setting is in the run's timeline.
+if [ "$(id -u)" -ne 0 ] && [ -z "$SUDO" ]; then
+  log "live mode: not checked (not root, no sudo: deploy/netem.sh's NFQUEUE way needs root)"
+else
+  t=$(date +%s.%N)
+  declare -A identity=([fleet_sim]=fleet_sim [satellite_link]=satellite_link
+                       [metrics_collector]=metrics_collector [station_0]=station_agent_0
+                       [station_1]=station_agent_1 [station_2]=station_agent_2
+                       [station_3]=station_agent_3)
+  for s in "${services[@]}"; do
+    docker exec "$(compose ps -q "$s")" couav ctl --identity "${identity[$s]}" \
+      --target 127.0.0.1:50051 configure --config /etc/couav/config.yaml \
+      --set "seed=${seed}" --set world.wall_clock_speedup=500 >/dev/null ||
+      { echo "e2e: FAIL: could not reconfigure ${s} for live mode"; exit 1; }
+  done
+  $SUDO "${root}/deploy/netem.sh" apply --project "$project" --service station_2 --delay 50ms \
+    >"${work}/netem.live" 2>&1 || { echo "e2e: FAIL:"; cat "${work}/netem.live"; exit 1; }
+  live_id="${run_id}-live"
+  ctl_tls --target "$fleet_target" start --method "$method" --episodes "$episodes" \
+    --eval-episodes "$eval_episodes" --seed "$seed" --run-id "$live_id" >/dev/null
+  live_status="$(ctl_tls --target "$fleet_target" wait --quiet)"
+  $SUDO "${root}/deploy/netem.sh" clear --project "$project" --service station_2 >/dev/null
+  grep -q "state: RUN_STATE_DONE" <<<"$live_status" ||
+    { echo "e2e: FAIL: live run not done: $live_status"; exit 1; }
+  live_missed="$(sed -n 's/^missed_decisions: //p' <<<"$live_status")"
+  for _ in $(seq 1 100); do
+    n="$(ctl_tls --target "$metrics_target" count --run-id "$live_id" | sed -n 's/^episode_samples: //p')"
+    [ "${n:-0}" -ge "$expected" ] && break
+    sleep 0.2
+  done
+  ctl_tls --target "$metrics_target" export "${live_id}.csv" --run-id "$live_id" >/dev/null
+  docker cp "${collector}:/var/lib/couav/${live_id}.csv" "${work}/live.csv"
+  late="$(awk -F, '$7 == "late_decisions" { n += $8 } END { print n + 0 }' "${work}/live.csv")"
+  timeline="$(ctl_tls --target "$metrics_target" timeline --run-id "$live_id")"
+  if [ "${live_missed:-0}" = 0 ]; then
+    echo "e2e: FAIL: live mode with 50 ms on station_2: no missed decision"; exit 1
+  fi
+  if diff -q <(values "${work}/compose.csv") <(values "${work}/live.csv") >/dev/null; then
+    echo "e2e: FAIL: the live run with 50 ms on station_2 equals the lockstep run"; exit 1
+  fi
+  grep -q 'value: "wall"' <<<"$timeline" || { echo "e2e: FAIL: no clock: wall in"; echo "$timeline"; exit 1; }
+  grep -q 'kind: "netem"' <<<"$timeline" || { echo "e2e: FAIL: no netem event in"; echo "$timeline"; exit 1; }
+  log "live mode, 50 ms on station_2: ${live_missed} missed decisions (${late:-0} came late), results differ from lockstep, netem in the timeline, in $(elapsed "$t") s"
+fi
+
 # Down, and nothing of the project left behind.
 t=$(date +%s.%N)
 compose down -v --remove-orphans --timeout 20

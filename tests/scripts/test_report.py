@@ -728,6 +728,11 @@ class ProvenanceTest(unittest.TestCase):
         self.assertIn("| greedy@20 | 1 | eval | 2 | 17 | satellite_link | impairment | "
                       "uplink_latency_s 0.25 -> 0.6 |", text)
 
+    def test_live_runs_are_labelled_not_reproducible(self):
+        live = self.START.replace("clock=lockstep", "clock=wall")
+        self.assertIn("1 run(s) on the live clock", self.report_of(self.HEADER + live))
+        self.assertNotIn("on the live clock", self.report_of(self.HEADER + self.START))
+
     def test_no_change_and_no_timeline_are_said(self):
         self.assertIn("Nothing changed while the runs ran", self.report_of(self.HEADER + self.START))
         self.assertIn("timeline.csv: not found", self.report_of(None))

@@ -196,6 +196,7 @@ Config non_default_config() {
   c.world.z_max_m = 117.75;
   c.world.dt_s = 2.5;
   c.world.max_steps = 321;
+  c.world.wall_clock_speedup = 250.0;
   c.world.density = Density::kClustered;
   c.world.clustered_share = 0.125;
   c.world.clusters_min = 2;

@@ -30,6 +30,10 @@ inline constexpr Field kScenarioFields[] = {
    "length of one time step"},
   {"world.max_steps", &in<&Config::world, &W::max_steps>, 1, 1e6, "steps", kDesign,
    "time steps per round (horizon)"},
+  {"world.wall_clock_speedup", &in<&Config::world, &W::wall_clock_speedup>, 0, 1e6, "x",
+   "design decision (docs/SERVICES.md, Live mode)",
+   "0: lockstep (deterministic); x > 0: live, a step lasts dt_s / x of wall time and a later "
+   "answer is a missed decision"},
   {"world.density", &in<&Config::world, &W::density>, 0, 0, "-",
    "design decision (paper §VI-A: varying densities)", "how task sites are spread in a round"},
   {"world.clustered_share", &in<&Config::world, &W::clustered_share>, 0, 1, "probability",

@@ -243,6 +243,8 @@ std::vector<std::pair<std::string, double>> FleetSim::episode_metrics() const {
   for (std::size_t i = 0; i < names.size(); ++i) out.emplace_back(names[i], values[i]);
   out.emplace_back("missed_steps", counters_.missed_steps);
   out.emplace_back("missed_decisions", counters_.missed_decisions);
+  out.emplace_back("late_decisions", counters_.late_decisions);
+  out.emplace_back("overrun_steps", counters_.overrun_steps);
   out.emplace_back("satellite_cost", counters_.link_cost);
   out.emplace_back("satellite_lost", counters_.link_lost);
   const double p = counters_.pair_steps > 0 ? static_cast<double>(counters_.pair_contacts) /

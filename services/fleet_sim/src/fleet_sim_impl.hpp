@@ -55,7 +55,11 @@ struct FleetSimNode::Impl final : service::ManagedNode {
   }
   transport::Writer<msg::LinkRequest> link_writer;
   transport::Reader<msg::LinkResponse> link_reader;
-  bool link_idle = false;    // the last LinkResponse's idle (run thread only)
+  bool link_idle = false;  // the last LinkResponse's idle (run thread only)
+  // Live mode (world.wall_clock_speedup > 0; run thread only): each step lasts `period` of
+  // wall time, its answers are waited for until then, later ones are counted late.
+  bool live = false;
+  Clock::duration period{};
   std::string previous_run;  // the run before this one: its late answers are not strays
   transport::Writer<msg::EpisodeMetrics> metrics_writer;
   // What every service announced (checked starts), by participant name; guarded by
@@ -201,13 +205,24 @@ struct FleetSimNode::Impl final : service::ManagedNode {
     double sum_compute_us = 0.0;
   };
 
-  Replies gather_actions(FleetSim& sim);
+  // The step's answers, waited for until every participant's is in or the deadline: the step
+  // deadline from now under lockstep (a silent participant is then no longer waited for in
+  // the episode) and at an episode's first step, else `step_began` + the period in live mode
+  // (every participant, every step).
+  Replies gather_actions(FleetSim& sim, Clock::time_point step_began);
+
+  // Live mode: waits for the end of the step that began at `step_began`, or counts it as an
+  // overrun when its work took more than a tenth of a period longer.
+  void pace(FleetSim& sim, Clock::time_point step_began);
 
   // One Actions sample taken at `taken` from the topic of `role`: submitted if it is this
   // step's, names the topic's station and is valid, else dropped (counted unless it is a late
   // answer); a participant's failure fails the run.
   void take_actions(FleetSim& sim, int role, const transport::FromWriter<msg::Actions>& in,
                     Clock::time_point taken, Replies& replies);
+
+  // One episode of the run: its steps in lockstep (or on the live clock), then its metrics.
+  void run_episode(FleetSim& sim, const config::Config& cfg, Clock::time_point run_start);
 
   void run(const config::Config& cfg, const RunSpec& run_spec, const std::string& last_run);
 };

@@ -115,20 +115,24 @@ void FleetSimNode::Impl::publish_observations(const FleetSim& sim) {
   }
 }
 
-FleetSimNode::Impl::Replies FleetSimNode::Impl::gather_actions(FleetSim& sim) {
+FleetSimNode::Impl::Replies FleetSimNode::Impl::gather_actions(FleetSim& sim,
+                                                               Clock::time_point step_began) {
   Replies replies;
-  const auto deadline = Clock::now() + options.step_deadline;
+  const bool first_step = sim.step() == 0;
+  // Live mode too waits for every answer at an episode's first step (the stations set the
+  // round up there): its clock runs from the step after.
+  const auto deadline =
+      live && !first_step ? step_began + period : Clock::now() + options.step_deadline;
   std::vector<transport::FromWriter<msg::Actions>> received;
   // A silent participant is not waited for within an episode (a dead station would cost a
   // deadline a step), but every one is waited for at an episode's first step: one that was
   // only slow (paused, a burst of load) answers it and is live again. Without this a central
   // agent that missed one deadline was never waited for again: fleet_sim raced through the
   // rest of the run with every decision missed.
-  const bool first_step = sim.step() == 0;
   auto waiting = [&] {
     const std::lock_guard lock(mutex);
     for (int p : sim.participants()) {
-      if (!sim.has_submitted(p) && (participants[p].live || first_step)) return true;
+      if (!sim.has_submitted(p) && (live || participants[p].live || first_step)) return true;
     }
     return false;
   };
@@ -156,7 +160,9 @@ FleetSimNode::Impl::Replies FleetSimNode::Impl::gather_actions(FleetSim& sim) {
     {
       const std::lock_guard lock(mutex);
       auto& state = participants[p];
-      if (state.live) {
+      // Live mode: a miss is what a late answer costs, counted in the round's metrics, not
+      // an event of the run.
+      if (state.live && !live) {
         std::cerr << "fleet_sim: station " << p << " silent at step " << sim.step()
                   << "; its deciding UAVs return and it is no longer waited for\n";
         fell_silent = run_point_locked();
@@ -188,7 +194,18 @@ void FleetSimNode::Impl::take_actions(FleetSim& sim, int role,
                                   " on the topic of station " + std::to_string(role));
     return;
   }
-  if (!is_for_this_step(in, "actions", topic, sim)) return;
+  const Arrival arrival = arrival_of("actions", a, sim, previous_run);
+  if (arrival.kind == Arrival::Kind::kStray) {
+    rejected_samples().reject(topic, in.writer, arrival.why);
+    return;
+  }
+  if (arrival.kind == Arrival::Kind::kLate) {
+    // Normal in lockstep after a deadline; in live mode an answer its step did not wait for.
+    if (live && a.run_id() == sim.spec().run_id) {
+      sim.note_late(static_cast<int>(a.actions().size()));
+    }
+    return;
+  }
   const auto& roles = sim.participants();
   const bool participant = std::find(roles.begin(), roles.end(), a.station()) != roles.end();
   std::string problem = compute_problem(a.compute_us());
@@ -225,15 +242,98 @@ void FleetSimNode::Impl::take_actions(FleetSim& sim, int role,
     p.live = true;
     p.last_step = sim.step();
   }
-  if (answers_again) {
+  if (answers_again && !live) {
     run_events.record(*answers_again, "participant",
                       tp::station_participant(a.station()) + " answers again");
   }
 }
 
+void FleetSimNode::Impl::pace(FleetSim& sim, Clock::time_point step_began) {
+  const auto end = step_began + period;
+  if (Clock::now() > end + period / 10) {
+    sim.note_overrun();
+    return;
+  }
+  // In slices, so that a Stop is not held up by a long period (speed-up 1: 10 s a step).
+  while (!stop_run && Clock::now() < end) {
+    std::this_thread::sleep_until(std::min(end, Clock::now() + std::chrono::milliseconds(100)));
+  }
+}
+
+void FleetSimNode::Impl::run_episode(FleetSim& sim, const config::Config& cfg,
+                                     Clock::time_point run_start) {
+  const auto begin = Clock::now();
+  sim.begin_episode();
+  const double begin_us = micros(Clock::now() - begin);
+  {
+    const std::lock_guard lock(mutex);
+    phase = sim.phase();
+    episode = sim.episode();
+    step = 0;
+    timings.world_s += begin_us * 1e-6;
+    record_event();  // a new episode
+  }
+  msg::Clock clock;
+  clock.run_id(sim.spec().run_id);
+  clock.episode(static_cast<std::uint32_t>(sim.episode()));
+  clock.phase(static_cast<std::uint8_t>(sim.phase()));
+  clock.step(0);
+  clock_writer.write(clock);
+  auto t0 = Clock::now();  // the step's LinkRequest is written now
+  exchange_with_link(sim);
+  auto linked = Clock::now();
+  while (!sim.episode_done()) {
+    auto step_began = Clock::now();
+    const bool first_step = sim.step() == 0;
+    publish_observations(sim);
+    const auto observed = Clock::now();
+    const Replies replies = gather_actions(sim, step_began);
+    const auto answered = Clock::now();
+    if (first_step) step_began = answered;  // live: the episode's clock starts here
+    sim.advance();
+    const auto advanced = Clock::now();
+    exchange_with_link(sim);
+    const auto next_linked = Clock::now();
+    std::unique_lock lock(mutex);
+    step = sim.step();
+    StepTimings& t = timings;
+    t.step.add(micros(std::max({observed, replies.ready}) - t0));
+    t.raw_step.add(micros(answered - t0));
+    t.compute.add(replies.max_compute_us);
+    t.link.add(micros(linked - t0));
+    t.observe.add(micros(observed - linked));
+    t.actions.add(micros(answered - observed));
+    t.advance.add(micros(advanced - answered));
+    t.world_s += micros(advanced - answered) * 1e-6;
+    t.compute_critical_s += replies.max_compute_us * 1e-6;
+    t.compute_reported_s += replies.sum_compute_us * 1e-6;
+    t.run_s = std::chrono::duration<double>(next_linked - run_start).count();
+    t0 = advanced;
+    linked = next_linked;
+    if (live) {
+      lock.unlock();
+      const auto before = Clock::now();
+      pace(sim, step_began);
+      const auto paused = Clock::now() - before;  // left out of the step timings
+      t0 += paused;
+      linked += paused;
+    }
+  }
+  const auto ending = Clock::now();
+  publish_observations(sim);  // done: the last step's rewards
+  metrics_writer.write(episode_metrics_msg(sim, cfg));
+  const auto ended = Clock::now();
+  const std::lock_guard lock(mutex);
+  timings.episode_end.add(micros(ended - ending));
+  timings.run_s = std::chrono::duration<double>(ended - run_start).count();
+}
+
 void FleetSimNode::Impl::run(const config::Config& cfg, const RunSpec& run_spec,
                              const std::string& last_run) {
   previous_run = last_run;
+  live = cfg.world.wall_clock_speedup > 0.0;
+  period = std::chrono::duration_cast<Clock::duration>(
+      std::chrono::duration<double>(live ? cfg.world.dt_s / cfg.world.wall_clock_speedup : 0.0));
   FleetSim sim(cfg, run_spec);
 
   {
@@ -247,61 +347,7 @@ void FleetSimNode::Impl::run(const config::Config& cfg, const RunSpec& run_spec,
     const std::lock_guard lock(mutex);
     timings.startup_s = std::chrono::duration<double>(run_start - started).count();
   }
-  while (!sim.finished() && !stop_run) {
-    const auto begin = Clock::now();
-    sim.begin_episode();
-    const double begin_us = micros(Clock::now() - begin);
-    {
-      const std::lock_guard lock(mutex);
-      phase = sim.phase();
-      episode = sim.episode();
-      step = 0;
-      timings.world_s += begin_us * 1e-6;
-      record_event();  // a new episode
-    }
-    msg::Clock clock;
-    clock.run_id(run_spec.run_id);
-    clock.episode(static_cast<std::uint32_t>(sim.episode()));
-    clock.phase(static_cast<std::uint8_t>(sim.phase()));
-    clock.step(0);
-    clock_writer.write(clock);
-    auto t0 = Clock::now();  // the step's LinkRequest is written now
-    exchange_with_link(sim);
-    auto linked = Clock::now();
-    while (!sim.episode_done()) {
-      publish_observations(sim);
-      const auto observed = Clock::now();
-      const Replies replies = gather_actions(sim);
-      const auto answered = Clock::now();
-      sim.advance();
-      const auto advanced = Clock::now();
-      exchange_with_link(sim);
-      const auto next_linked = Clock::now();
-      const std::lock_guard lock(mutex);
-      step = sim.step();
-      StepTimings& t = timings;
-      t.step.add(micros(std::max({observed, replies.ready}) - t0));
-      t.raw_step.add(micros(answered - t0));
-      t.compute.add(replies.max_compute_us);
-      t.link.add(micros(linked - t0));
-      t.observe.add(micros(observed - linked));
-      t.actions.add(micros(answered - observed));
-      t.advance.add(micros(advanced - answered));
-      t.world_s += micros(advanced - answered) * 1e-6;
-      t.compute_critical_s += replies.max_compute_us * 1e-6;
-      t.compute_reported_s += replies.sum_compute_us * 1e-6;
-      t.run_s = std::chrono::duration<double>(next_linked - run_start).count();
-      t0 = advanced;
-      linked = next_linked;
-    }
-    const auto ending = Clock::now();
-    publish_observations(sim);  // done: the last step's rewards
-    metrics_writer.write(episode_metrics_msg(sim, cfg));
-    const auto ended = Clock::now();
-    const std::lock_guard lock(mutex);
-    timings.episode_end.add(micros(ended - ending));
-    timings.run_s = std::chrono::duration<double>(ended - run_start).count();
-  }
+  while (!sim.finished() && !stop_run) run_episode(sim, cfg, run_start);
   clock_writer.write([&] {
     msg::Clock done;
     done.run_id(run_spec.run_id);

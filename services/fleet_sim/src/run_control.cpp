@@ -235,6 +235,8 @@ void FleetSimNode::Impl::record_start(const RunSpec& s, const config::Config& cf
                                       const std::vector<std::string>& checked) {
   std::ostringstream fingerprint;
   fingerprint << "fnv1a64:" << std::hex << util::fnv1a64(config::dump_yaml(cfg));
+  std::ostringstream speedup;
+  speedup << cfg.world.wall_clock_speedup;
   std::string names;
   for (const auto& name : checked) {
     if (!names.empty()) names += ' ';
@@ -245,7 +247,9 @@ void FleetSimNode::Impl::record_start(const RunSpec& s, const config::Config& cf
       {"version", service::kVersion},
       {"config_fingerprint", fingerprint.str()},
       {"security", security_mode()},
-      {"clock", "lockstep"},
+      {"clock", cfg.world.wall_clock_speedup > 0.0 ? "wall" : "lockstep"},
+      {"wall_clock_speedup", speedup.str()},
+      {"deterministic", cfg.world.wall_clock_speedup > 0.0 ? "no" : "yes"},
       {"method", s.method},
       {"seed", std::to_string(s.seed)},
       {"eval_seed", std::to_string(s.eval_seed != 0 ? s.eval_seed : s.seed)},

@@ -82,6 +82,10 @@ struct WorldParams {
   double z_max_m = 100.0;    // Table I
   double dt_s = 10.0;        // length of one time step
   int max_steps = 150;       // round horizon
+  // The clock fleet_sim runs (docs/SERVICES.md, "Live mode"): 0, lockstep (a step waits for
+  // every answer; deterministic); x > 0, live: a step lasts dt_s / x of wall time, and an
+  // answer later than that is a missed decision (real latency changes the allocation).
+  double wall_clock_speedup = 0.0;
   Density density = Density::kVarying;
   double clustered_share = 0.5;  // in kVarying mode, probability that a round is clustered
   int clusters_min = 3;

@@ -45,7 +45,11 @@ struct StationView {
 struct RunCounters {
   int missed_steps = 0;      // station-steps in which an expected participant did not answer
   int missed_decisions = 0;  // decisions taken for it (its deciding UAVs sent home)
-  int link_messages = 0;     // satellite messages (uplinks + downlinks) the link reported
+  // Live mode (world.wall_clock_speedup > 0): decisions that came after their step was over
+  // (dropped; the step had counted them missed), and steps whose work outlasted their period.
+  int late_decisions = 0;
+  int overrun_steps = 0;
+  int link_messages = 0;  // satellite messages (uplinks + downlinks) the link reported
   double link_bytes = 0.0;
   double link_cost = 0.0;
   int link_lost = 0;
@@ -107,6 +111,10 @@ class FleetSim {
   [[nodiscard]] bool has_submitted(int participant) const;
   /// The participant did not answer in time: its deciding UAVs return home, the miss is counted.
   void miss(int participant);
+  /// Live mode: an answer of `decisions` decisions came after its step (it was dropped).
+  void note_late(int decisions) { counters_.late_decisions += decisions; }
+  /// Live mode: the step's work outlasted its wall-clock period.
+  void note_overrun() { ++counters_.overrun_steps; }
   /// Applies every participant's actions (all must be in or missed) and advances one step.
   world::StepResult advance();
 

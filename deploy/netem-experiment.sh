@@ -9,6 +9,12 @@
 #   emulator_30s     the emulator with 30 s latency on each hop (uplink and downlink)
 #   netem_20ms       satellite_link's outgoing packets delayed 20 ms
 #   netem_50ms_loss  delayed 50 ms +- 10 ms, 5 % of them dropped
+# and the same latency both ways (docs/SERVICES.md, "Live mode"; a 10 s step in 20 ms):
+#   emulator_25s_down  lockstep, the emulator's downlink 25 s late (2.5 steps)
+#   live_baseline      live clock (world.wall_clock_speedup=500), ideal link, no packet delay
+#   live_netem_50ms    live clock, satellite_link's packets 50 ms late (2.5 steps, for real)
+# Live runs are not reproducible: compare live_netem_50ms with live_baseline, and
+# emulator_25s_down with baseline.
 #
 # Before every run each service is reconfigured (`couav ctl configure`: fresh learners, the
 # configured link), which equals a fresh stack: the baseline's repetitions must be identical.
@@ -22,7 +28,8 @@
 # COUAV_EVAL_EPISODES (1), COUAV_SEED (3), REPS (3), COUAV_SET (configuration overrides of every
 # service, default rl.warmup_transitions=32: with the default 500 the short run is all warm-up,
 # random actions, and nothing the link delivers could change a decision), COUAV_IMAGE (couav:latest), NETEM_METHOD
-# (auto|netem|nfqueue, see deploy/netem.sh). Needs root on the Docker host for the NFQUEUE way.
+# (auto|netem|nfqueue, see deploy/netem.sh), CONDITIONS (the names to run, default all).
+# Needs root on the Docker host for the NFQUEUE way.
 set -euo pipefail
 root="$(cd "$(dirname "$0")/.." && pwd)"
 cd "$root"
@@ -40,7 +47,12 @@ couav="${work}/couav"
 cp "$couav_source" "$couav"
 project="couav-netem-$$"
 services=(fleet_sim satellite_link metrics_collector station_0 station_1 station_2 station_3)
-reconfigured=(satellite_link station_0 station_1 station_2 station_3 fleet_sim)
+# Every service, the collector too: a Start checks that all are configured alike.
+reconfigured=(satellite_link metrics_collector station_0 station_1 station_2 station_3 fleet_sim)
+declare -A identity=([fleet_sim]=fleet_sim [satellite_link]=satellite_link
+                     [metrics_collector]=metrics_collector [station_0]=station_agent_0
+                     [station_1]=station_agent_1 [station_2]=station_agent_2
+                     [station_3]=station_agent_3)
 
 export COMPOSE_PROFILES=distributed COUAV_IMAGE="${COUAV_IMAGE:-couav:latest}"
 export COUAV_METHOD="$method" COUAV_SEED="$seed" COUAV_CONFIG="${root}/config/default.yaml"
@@ -74,13 +86,20 @@ declare -A container
 for s in "${services[@]}"; do container[$s]="$("${compose[@]}" ps -q "$s")"; done
 fleet="$("${compose[@]}" port fleet_sim 50051)"
 metrics="$("${compose[@]}" port metrics_collector 50051)"
-inside() { local s="$1"; shift; docker exec "${container[$s]}" couav ctl --target 127.0.0.1:50051 "$@"; }
+# In a service's container, as its own identity (the only enclave mounted there); from the host
+# as ctl, with the stack's keystore.
+inside() {
+  local s="$1"; shift
+  docker exec "${container[$s]}" couav ctl --identity "${identity[$s]}" --target 127.0.0.1:50051 "$@"
+}
+export COUAV_TLS_DIR="${COUAV_KEYSTORE:-${root}/keystore}"
 
 # One run: reconfigure, impair, run, collect. Prints the wall time; leaves NAME.values.
 run_once() {
-  local name="$1" fields="$2" netem="$3" run_id="$4"
+  local name="$1" fields="$2" netem="$3" run_id="$4" speedup="${5:-0}"
   for s in "${reconfigured[@]}"; do
-    inside "$s" configure --config /etc/couav/config.yaml "${overrides[@]}" >/dev/null
+    inside "$s" configure --config /etc/couav/config.yaml "${overrides[@]}" \
+      --set "world.wall_clock_speedup=${speedup}" >/dev/null
   done
   if [ -n "$fields" ]; then
     # shellcheck disable=SC2086
@@ -112,23 +131,28 @@ run_once() {
   tail -n +2 "${work}/${run_id}.csv" | cut -d, -f5-8 | sort >"${work}/${run_id}.values"
 }
 
-# condition name, emulator impairments ("" = ideal), netem options ("" = none)
+# condition name, emulator impairments ("" = ideal), netem options ("" = none), live clock's
+# speed-up (0 or none: lockstep)
 condition() {
-  local name="$1" fields="$2" netem="$3" walls=() r same=""
+  local name="$1" fields="$2" netem="$3" speedup="${4:-0}" walls=() r same=""
+  if [ -n "${CONDITIONS:-}" ] && ! grep -qw -- "$name" <<<"$CONDITIONS"; then return; fi
   for r in $(seq 1 "$reps"); do
-    walls+=("$(run_once "$name" "$fields" "$netem" "${name}-${r}")")
+    walls+=("$(run_once "$name" "$fields" "$netem" "${name}-${r}" "$speedup")")
     if [ "$r" -gt 1 ] && ! cmp -s "${work}/${name}-1.values" "${work}/${name}-${r}.values"; then
       same="repetitions DIFFER; "
     fi
   done
-  local values="${work}/${name}-1.values"
-  if [ "$name" = baseline ]; then
+  local values="${work}/${name}-1.values" ref=baseline
+  [[ "$name" == live_* ]] && ref=live_baseline  # live runs against the live clock's own
+  if [ "$name" = "$ref" ]; then
     same+="(reference)"
-  elif cmp -s "${work}/baseline-1.values" "$values"; then
+  elif [ ! -f "${work}/${ref}-1.values" ]; then
+    same+="(${ref} not run)"
+  elif cmp -s "${work}/${ref}-1.values" "$values"; then
     same+="identical"
   else
     local changed
-    changed="$(diff "${work}/baseline-1.values" "$values" | sed -n 's/^> [^,]*,[^,]*,\([^,]*\),.*/\1/p' |
+    changed="$(diff "${work}/${ref}-1.values" "$values" | sed -n 's/^> [^,]*,[^,]*,\([^,]*\),.*/\1/p' |
                sort -u | tr '\n' ' ' | sed 's/ $//' || true)"
     same+="differ: ${changed}"
   fi
@@ -155,10 +179,13 @@ echo "netem-experiment: ${method}, ${episodes} training + ${eval_episodes} evalu
      "($((episodes + eval_episodes)) rounds), seed ${seed}, ${overrides[*]}, ${reps} repetitions," \
      "image ${COUAV_IMAGE}"
 echo
-echo "| condition | emulator | real packets leaving satellite_link (eth0) | run wall time, s: median (range) | per lockstep step | emulator lost/messages (last run) | eval completion | eval satellite cost | episode metrics vs baseline |"
+echo "| condition | emulator | real packets leaving satellite_link (eth0) | run wall time, s: median (range) | per lockstep step | emulator lost/messages (last run) | eval completion | eval satellite cost | episode metrics vs baseline (live_*: vs live_baseline) |"
 echo "|---|---|---|---|---|---|---|---|---|"
 condition baseline "" ""
 condition emulator_geo "--profile geo" ""
 condition emulator_30s "--field uplink_latency_s=30 --field downlink_latency_s=30" ""
 condition netem_20ms "" "--delay 20ms"
 condition netem_50ms_loss "" "--delay 50ms --jitter 10ms --loss 5%"
+condition emulator_25s_down "--field downlink_latency_s=25" ""
+condition live_baseline "" "" 500
+condition live_netem_50ms "" "--delay 50ms" 500

@@ -45,7 +45,9 @@ METRIC_LABEL = {
     "decisions": "Decisions per round", "objective": "§IV objective",
     "total_reward": "Total reward (all stations)", "missed_steps": "Missed station-steps",
     "missed_decisions": "Missed decisions", "late_decisions": "Late decisions (live clock)",
-    "overrun_steps": "Overrun steps (live clock)", "contact_probability": "Contact probability p",
+    "overrun_steps": "Overrun steps (live clock)",
+    "late_link_responses": "Link answers after their episode (live clock)",
+    "contact_probability": "Contact probability p",
     "decay_gap_measured": "Decay gap, measured", "decay_gap_expected": "Decay gap E(ΔV), expected",
 }
 CLAIM_LABEL = {"average_reward": "average reward", "collection_rate": "task collection rate",
@@ -56,6 +58,7 @@ METRIC_ORDER = [m for m, _, _ in CRITERIA] + [
     "tasks_collected", "tasks_completed", "duplicate_visits", "encounters", "satellite_messages",
     "satellite_bytes", "satellite_cost", "satellite_lost", "steps", "decisions", "objective",
     "total_reward", "missed_steps", "missed_decisions", "late_decisions", "overrun_steps",
+    "late_link_responses",
     "contact_probability",
     "decay_gap_measured", "decay_gap_expected"]
 COMM_METRICS = [("duplicate_visits", "Duplicate visits per round"),

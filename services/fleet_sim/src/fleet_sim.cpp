@@ -245,6 +245,7 @@ std::vector<std::pair<std::string, double>> FleetSim::episode_metrics() const {
   out.emplace_back("missed_decisions", counters_.missed_decisions);
   out.emplace_back("late_decisions", counters_.late_decisions);
   out.emplace_back("overrun_steps", counters_.overrun_steps);
+  out.emplace_back("late_link_responses", counters_.late_link_responses);
   out.emplace_back("satellite_cost", counters_.link_cost);
   out.emplace_back("satellite_lost", counters_.link_lost);
   const double p = counters_.pair_steps > 0 ? static_cast<double>(counters_.pair_contacts) /

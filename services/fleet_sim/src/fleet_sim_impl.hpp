@@ -191,6 +191,12 @@ struct FleetSimNode::Impl final : service::ManagedNode {
   // step of a round always asks: it starts the round's random streams in the link.
   void exchange_with_link(FleetSim& sim);
 
+  // Live mode: the step's LinkRequest written, and the responses that have arrived by now
+  // merged at this step, whichever step of the episode they answer (real delay on the link's
+  // packets makes the news late by whole steps); one of an episode that is over is dropped
+  // and counted (late_link_responses). Never waits.
+  void exchange_with_link_live(FleetSim& sim);
+
   // Merges a LinkResponse of this step into the world; false if it is not of this step or is
   // malformed (dropped and counted, `rejected` says why): the step then waits for another.
   bool deliver_response(FleetSim& sim, const transport::FromWriter<msg::LinkResponse>& in,

@@ -53,7 +53,47 @@ bool FleetSimNode::Impl::is_for_this_step(const transport::FromWriter<T>& in,
   return arrival.kind == Arrival::Kind::kCurrent;
 }
 
+void FleetSimNode::Impl::exchange_with_link_live(FleetSim& sim) {
+  msg::LinkRequest request;
+  stamp(request, sim);
+  for (const auto& n : sim.uplinks()) request.uplinks().push_back(to_msg(n));
+  link_writer.write(request);
+  std::vector<transport::FromWriter<msg::LinkResponse>> responses;
+  link_reader.take_all_with_writers(responses);
+  for (const auto& r : responses) {
+    const msg::LinkResponse& response = r.sample;
+    const Arrival arrival = arrival_of("link_response", response, sim, previous_run);
+    if (arrival.kind == Arrival::Kind::kStray) {
+      rejected_samples().reject(link_reader.topic(), r.writer, arrival.why);
+      continue;
+    }
+    const bool this_episode = response.run_id() == sim.spec().run_id &&
+                              response.phase() == static_cast<std::uint8_t>(sim.phase()) &&
+                              static_cast<int>(response.episode()) == sim.episode();
+    if (!this_episode) {
+      if (response.run_id() == sim.spec().run_id) sim.note_late_link_response();
+      continue;
+    }
+    CheckedResponse checked = check_link_response(response, response.step());
+    if (checked.problem.empty()) {
+      try {
+        sim.deliver(checked.deliveries, checked.messages, checked.bytes, checked.cost,
+                    checked.lost);
+      } catch (const std::invalid_argument& e) {
+        checked.problem = std::string("link_response.deliveries: ") + e.what();
+      }
+    }
+    if (!checked.problem.empty()) {
+      rejected_samples().reject(link_reader.topic(), r.writer, checked.problem);
+    }
+  }
+}
+
 void FleetSimNode::Impl::exchange_with_link(FleetSim& sim) {
+  if (live) {
+    exchange_with_link_live(sim);
+    return;
+  }
   if (!sim.link_exchange_needed(link_idle)) {
     sim.deliver({}, 0, 0.0, 0.0, 0);
     return;

@@ -49,7 +49,8 @@ struct RunCounters {
   // (dropped; the step had counted them missed), and steps whose work outlasted their period.
   int late_decisions = 0;
   int overrun_steps = 0;
-  int link_messages = 0;  // satellite messages (uplinks + downlinks) the link reported
+  int late_link_responses = 0;  // the link's answers that came after their episode (dropped)
+  int link_messages = 0;        // satellite messages (uplinks + downlinks) the link reported
   double link_bytes = 0.0;
   double link_cost = 0.0;
   int link_lost = 0;
@@ -115,6 +116,8 @@ class FleetSim {
   void note_late(int decisions) { counters_.late_decisions += decisions; }
   /// Live mode: the step's work outlasted its wall-clock period.
   void note_overrun() { ++counters_.overrun_steps; }
+  /// Live mode: a LinkResponse of an episode that is over came (its news was dropped).
+  void note_late_link_response() { ++counters_.late_link_responses; }
   /// Applies every participant's actions (all must be in or missed) and advances one step.
   world::StepResult advance();
 

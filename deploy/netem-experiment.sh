@@ -168,19 +168,22 @@ condition() {
   fi
   lost="$(sed -n 's/^lost: //p' "${work}/link.stats" | head -1)"
   messages="$(sed -n 's/^messages: //p' "${work}/link.stats" | head -1)"
-  printf '| %s | %s | %s | %s (%s) | %s ms | %s/%s | %s | %s | %s |\n' "$name" "${fields:-ideal}" "$how" \
+  local sums
+  sums="$(awk -F, '$3 == "missed_decisions" {m += $4} $3 == "late_link_responses" {l += $4}
+                  END {printf "%d / %d", m, l}' "$values")"
+  printf '| %s | %s | %s | %s (%s) | %s ms | %s/%s | %s | %s | %s | %s |\n' "$name" "${fields:-ideal}" "$how" \
     "$median" "$range" "$(awk -v w="$median" -v s="$steps" 'BEGIN{printf "%.1f", 1000*w/s}')" \
     "${lost:-0}" "${messages:-0}" \
     "$(awk -F, '$2 == "eval" && $3 == "completion_rate" {printf "%.4f", $4}' "$values")" \
-    "$(awk -F, '$2 == "eval" && $3 == "satellite_cost" {printf "%.4f", $4}' "$values")" "$same"
+    "$(awk -F, '$2 == "eval" && $3 == "satellite_cost" {printf "%.4f", $4}' "$values")" "$sums" "$same"
 }
 
 echo "netem-experiment: ${method}, ${episodes} training + ${eval_episodes} evaluation episodes" \
      "($((episodes + eval_episodes)) rounds), seed ${seed}, ${overrides[*]}, ${reps} repetitions," \
      "image ${COUAV_IMAGE}"
 echo
-echo "| condition | emulator | real packets leaving satellite_link (eth0) | run wall time, s: median (range) | per lockstep step | emulator lost/messages (last run) | eval completion | eval satellite cost | episode metrics vs baseline (live_*: vs live_baseline) |"
-echo "|---|---|---|---|---|---|---|---|---|"
+echo "| condition | emulator | real packets leaving satellite_link (eth0) | run wall time, s: median (range) | per lockstep step | emulator lost/messages (last run) | eval completion | eval satellite cost | missed decisions / late link answers (all rounds) | episode metrics vs baseline (live_*: vs live_baseline) |"
+echo "|---|---|---|---|---|---|---|---|---|---|"
 condition baseline "" ""
 condition emulator_geo "--profile geo" ""
 condition emulator_30s "--field uplink_latency_s=30 --field downlink_latency_s=30" ""

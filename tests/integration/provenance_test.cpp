@@ -60,7 +60,8 @@ TEST(Provenance, TheTimelineHoldsTheStartTheChangesAtTheirStepsAndTheStop) {
   EmbeddedSystem system(cfg, options);
 
   // Refused, naming the field, and not kept for the run: the timeline below has one note.
-  EXPECT_NE(refusal(system, event_request("start", "x")).find("kind: 'start'"), std::string::npos);
+  EXPECT_NE(refusal(system, event_request("start", "x")).find("kind: not one of"),
+            std::string::npos);
   EXPECT_NE(refusal(system, event_request("note", "two\nlines")).find("detail: control"),
             std::string::npos);
   EXPECT_NE(refusal(system, event_request("note", "")).find("detail: empty"), std::string::npos);

@@ -733,6 +733,20 @@ TEST(ConfigOverride, EveryDumpedKeyCanBeOverridden) {
 // ---------------------------------------------------------------------------------------------
 // Cross-field validation
 
+// A speed-up so small that a live step lasts more than a day (its period would overflow the
+// clock's count at 1e-9) is refused; 0 (lockstep) and 1e-3 (10 s steps in 10 000 s) are not.
+TEST(ConfigValidate, ALiveStepLastsAtMostADay) {
+  Config c;
+  c.world.wall_clock_speedup = 1e-9;
+  EXPECT_NE(validate_error(c).find("world.wall_clock_speedup (1e-9) makes a live step last"),
+            std::string::npos)
+      << validate_error(c);
+  c.world.wall_clock_speedup = 1e-3;
+  EXPECT_NO_THROW(validate(c));
+  c.world.wall_clock_speedup = 0.0;
+  EXPECT_NO_THROW(validate(c));
+}
+
 TEST(ConfigValidate, AltitudesMustBeOrdered) {
   Config c;
   c.world.z_min_m = 100.0;

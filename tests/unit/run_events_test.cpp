@@ -64,6 +64,13 @@ TEST(RunEvents, EveryBadFieldIsRefusedNamingIt) {
   EXPECT_EQ(refusal([](auto&) {}), "");
   EXPECT_NE(refusal([](auto& e) { e.run_id(""); }).find("run_event.run_id"), std::string::npos);
   EXPECT_NE(refusal([](auto& e) { e.source("a b"); }).find("run_event.source"), std::string::npos);
+  EXPECT_NE(refusal([](auto& e) { e.source("station_agent/1"); }).find("run_event.source"),
+            std::string::npos);
+  // The link writes its impairment changes and nothing else; fleet_sim everything else.
+  EXPECT_NE(refusal([](auto& e) { e.kind("start"); }).find("not written by satellite_link"),
+            std::string::npos);
+  EXPECT_NE(refusal([](auto& e) { e.source("fleet_sim"); }).find("not written by fleet_sim"),
+            std::string::npos);
   EXPECT_NE(refusal([](auto& e) { e.phase(2); }).find("run_event.phase"), std::string::npos);
   EXPECT_NE(refusal([](auto& e) { e.step(-1); }).find("run_event.step"), std::string::npos);
   EXPECT_NE(refusal([](auto& e) { e.kind("reboot"); }).find("run_event.kind"), std::string::npos);

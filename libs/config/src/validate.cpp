@@ -125,6 +125,13 @@ void validate(const Config& config) {
             item("world.clusters_min", w.clusters_min) + " must not exceed " +
                 item("world.clusters_max", w.clusters_max));
   }
+  // A live step longer than a day is no live run, and its period must fit the clock's count.
+  if (w.wall_clock_speedup > 0.0 && w.dt_s / w.wall_clock_speedup > 86400.0) {
+    invalid({"world.wall_clock_speedup", "world.dt_s"},
+            item("world.wall_clock_speedup", w.wall_clock_speedup) +
+                " makes a live step last more than a day (" + item("world.dt_s", w.dt_s) +
+                "); give 0 (lockstep) or a larger speed-up");
+  }
   const ComputeParams& c = config.compute;
   if (c.capacity_min_cycles_per_s > c.capacity_max_cycles_per_s) {
     invalid({"compute.capacity_min_cycles_per_s", "compute.capacity_max_cycles_per_s"},

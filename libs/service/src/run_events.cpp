@@ -2,6 +2,7 @@
 #include "couav/service/run_events.hpp"
 
 #include <algorithm>
+#include <iostream>
 #include <string_view>
 
 #include "couav/transport/topics.hpp"
@@ -42,7 +43,16 @@ std::string run_event_problem(const msg::RunEvent& event) {
   if (!is_kind(event.kind())) {
     std::string kinds;
     for (const char* k : kRunEventKinds) kinds += std::string(kinds.empty() ? "" : "|") + k;
-    return "run_event.kind: '" + event.kind().substr(0, 32) + "' is not one of " + kinds;
+    return "run_event.kind: not one of " + kinds;
+  }
+  // Who writes what (the grants let fleet_sim and satellite_link publish the topic): the
+  // link its impairment changes, fleet_sim the rest.
+  const bool link = event.source() == "satellite_link";
+  if (!link && event.source() != "fleet_sim") {
+    return "run_event.source: neither fleet_sim nor satellite_link";
+  }
+  if (link != (event.kind() == "impairment")) {
+    return "run_event.kind " + event.kind() + " is not written by " + event.source();
   }
   if (auto p = event_text_problem(event.detail(), "run_event.detail"); !p.empty()) return p;
   for (std::size_t i = 0; i < event.facts().size(); ++i) {
@@ -59,7 +69,25 @@ RunEventWriter::RunEventWriter(transport::Participant& participant, std::string 
       writer_(participant, transport::topics::kRunEvents, transport::profiles::kMetrics) {}
 
 void RunEventWriter::record(const RunPoint& where, const std::string& kind, std::string detail,
-                            const RunFacts& facts) {
+                            const RunFacts& facts) noexcept {
+  try {
+    write(where, kind, std::move(detail), facts);
+  } catch (const std::exception& e) {
+    const std::lock_guard lock(mutex_);
+    if (failures_++ == 0) {
+      std::cerr << source_ << ": a run event (" << kind << ") was not written: " << e.what()
+                << " (further failures are only counted)\n";
+    }
+  }
+}
+
+std::uint64_t RunEventWriter::failures() const {
+  const std::lock_guard lock(mutex_);
+  return failures_;
+}
+
+void RunEventWriter::write(const RunPoint& where, const std::string& kind, std::string detail,
+                           const RunFacts& facts) {
   if (detail.size() > kMaxEventDetail) detail.resize(kMaxEventDetail);
   msg::RunEvent event;
   event.run_id(where.run_id);

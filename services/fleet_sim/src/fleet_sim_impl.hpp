@@ -60,7 +60,10 @@ struct FleetSimNode::Impl final : service::ManagedNode {
   // wall time, its answers are waited for until then, later ones are counted late.
   bool live = false;
   Clock::duration period{};
-  std::string previous_run;  // the run before this one: its late answers are not strays
+  std::map<int, int> last_late_step;  // per station, the last step a late answer was counted
+  int last_link_request = -1;         // the step of the episode's last LinkRequest
+  bool last_link_answered = false;    // whether its LinkResponse has been merged
+  std::string previous_run;           // the run before this one: its late answers are not strays
   transport::Writer<msg::EpisodeMetrics> metrics_writer;
   // What every service announced (checked starts), by participant name; guarded by
   // announced_mutex, as the takes of two Starts could interleave.
@@ -104,6 +107,7 @@ struct FleetSimNode::Impl final : service::ManagedNode {
   };
   static constexpr std::size_t kMaxPendingEvents = 16;
   std::vector<PendingEvent> pending_events;
+  bool start_recorded = false;  // the run in progress has its start event (under mutex)
   // Every run this node started, by run id: its request, serialised (an idempotent Start).
   std::map<std::string, std::string> started_requests;
   // The last status of every run that is over, by run id (a watch of it ends at once).
@@ -192,10 +196,19 @@ struct FleetSimNode::Impl final : service::ManagedNode {
   void exchange_with_link(FleetSim& sim);
 
   // Live mode: the step's LinkRequest written, and the responses that have arrived by now
-  // merged at this step, whichever step of the episode they answer (real delay on the link's
-  // packets makes the news late by whole steps); one of an episode that is over is dropped
-  // and counted (late_link_responses). Never waits.
+  // merged (merge_link_responses; the run loop merges again at the next step's start), so
+  // real delay on the link's packets makes the news late by whole steps. Never waits.
   void exchange_with_link_live(FleetSim& sim);
+  // Live mode: merges the LinkResponses of this episode that have arrived (a malformed one
+  // dropped and counted, one of another episode counted late); whether the answer to the
+  // episode's last request is in.
+  bool merge_link_responses(FleetSim& sim);
+  // Live mode, at an episode's end: merges responses until the last request's is in, or for
+  // at most a period.
+  void await_last_link_response(FleetSim& sim);
+  // Live mode: a late answer counted (late_decisions) once per station and step, if it is of
+  // this episode and of a station of the run.
+  void note_late_answer(FleetSim& sim, const msg::Actions& a);
 
   // Merges a LinkResponse of this step into the world; false if it is not of this step or is
   // malformed (dropped and counted, `rejected` says why): the step then waits for another.

@@ -58,6 +58,12 @@ void FleetSimNode::Impl::exchange_with_link_live(FleetSim& sim) {
   stamp(request, sim);
   for (const auto& n : sim.uplinks()) request.uplinks().push_back(to_msg(n));
   link_writer.write(request);
+  last_link_request = sim.step();
+  last_link_answered = false;
+  merge_link_responses(sim);
+}
+
+bool FleetSimNode::Impl::merge_link_responses(FleetSim& sim) {
   std::vector<transport::FromWriter<msg::LinkResponse>> responses;
   link_reader.take_all_with_writers(responses);
   for (const auto& r : responses) {
@@ -85,7 +91,17 @@ void FleetSimNode::Impl::exchange_with_link_live(FleetSim& sim) {
     }
     if (!checked.problem.empty()) {
       rejected_samples().reject(link_reader.topic(), r.writer, checked.problem);
+    } else if (response.step() == last_link_request) {
+      last_link_answered = true;
     }
+  }
+  return last_link_answered;
+}
+
+void FleetSimNode::Impl::await_last_link_response(FleetSim& sim) {
+  const auto until = Clock::now() + period;
+  while (!merge_link_responses(sim) && !stop_run && Clock::now() < until) {
+    link_reader.wait_for_data(std::chrono::milliseconds(1));
   }
 }
 
@@ -187,10 +203,11 @@ FleetSimNode::Impl::Replies FleetSimNode::Impl::gather_actions(FleetSim& sim,
     }
     if (!waiting()) break;
     if (stop_run) throw std::runtime_error("stopped");
-    const auto left =
-        std::chrono::duration_cast<std::chrono::milliseconds>(deadline - Clock::now());
-    if (left.count() <= 0) break;
-    actions_arrived.wait_since(mark, std::min(left, std::chrono::milliseconds(200)));
+    // To the deadline itself, not to the millisecond below it: a live step can be shorter.
+    const auto now = Clock::now();
+    if (now >= deadline) break;
+    actions_arrived.wait_since(
+        mark, std::min<std::chrono::nanoseconds>(deadline - now, std::chrono::milliseconds(200)));
   }
   for (int p : sim.participants()) {
     if (sim.has_submitted(p)) continue;
@@ -221,6 +238,18 @@ FleetSimNode::Impl::Replies FleetSimNode::Impl::gather_actions(FleetSim& sim,
   return replies;
 }
 
+void FleetSimNode::Impl::note_late_answer(FleetSim& sim, const msg::Actions& a) {
+  const auto& roles = sim.participants();
+  const bool this_episode = a.run_id() == sim.spec().run_id &&
+                            a.phase() == static_cast<std::uint8_t>(sim.phase()) &&
+                            static_cast<int>(a.episode()) == sim.episode();
+  if (!this_episode || std::find(roles.begin(), roles.end(), a.station()) == roles.end()) return;
+  int& counted = last_late_step[a.station()];
+  if (a.step() <= counted) return;  // a repeated or older answer
+  counted = a.step();
+  sim.note_late(static_cast<int>(a.actions().size()));
+}
+
 void FleetSimNode::Impl::take_actions(FleetSim& sim, int role,
                                       const transport::FromWriter<msg::Actions>& in,
                                       Clock::time_point taken, Replies& replies) {
@@ -240,10 +269,9 @@ void FleetSimNode::Impl::take_actions(FleetSim& sim, int role,
     return;
   }
   if (arrival.kind == Arrival::Kind::kLate) {
-    // Normal in lockstep after a deadline; in live mode an answer its step did not wait for.
-    if (live && a.run_id() == sim.spec().run_id) {
-      sim.note_late(static_cast<int>(a.actions().size()));
-    }
+    // Normal in lockstep after a deadline; in live mode an answer its step did not wait for,
+    // counted once per station and step of this episode, for a station of the run.
+    if (live) note_late_answer(sim, a);
     return;
   }
   const auto& roles = sim.participants();
@@ -305,6 +333,8 @@ void FleetSimNode::Impl::run_episode(FleetSim& sim, const config::Config& cfg,
   const auto begin = Clock::now();
   sim.begin_episode();
   const double begin_us = micros(Clock::now() - begin);
+  last_late_step.clear();
+  last_link_request = -1;
   {
     const std::lock_guard lock(mutex);
     phase = sim.phase();
@@ -325,6 +355,7 @@ void FleetSimNode::Impl::run_episode(FleetSim& sim, const config::Config& cfg,
   while (!sim.episode_done()) {
     auto step_began = Clock::now();
     const bool first_step = sim.step() == 0;
+    if (live) merge_link_responses(sim);  // what arrived while the last step was paced
     publish_observations(sim);
     const auto observed = Clock::now();
     const Replies replies = gather_actions(sim, step_began);
@@ -359,6 +390,9 @@ void FleetSimNode::Impl::run_episode(FleetSim& sim, const config::Config& cfg,
       linked += paused;
     }
   }
+  // Live: the answer to the episode's last request, waited for up to a period, so that its
+  // traffic is in the round (a later one is counted in the next round's late_link_responses).
+  if (live) await_last_link_response(sim);
   const auto ending = Clock::now();
   publish_observations(sim);  // done: the last step's rewards
   metrics_writer.write(episode_metrics_msg(sim, cfg));

@@ -195,9 +195,9 @@ std::string FleetSimNode::Impl::start(const control::StartRequest& request,
     missed_decisions = 0;
     participants.clear();
     timings = StepTimings{};
+    start_recorded = false;  // RecordEvent holds its events until the start is written
     record_event();
   }
-  record_start(s, cfg, checked);
   std::thread previous;
   {
     const std::lock_guard lock(thread_mutex);
@@ -210,6 +210,7 @@ std::string FleetSimNode::Impl::start(const control::StartRequest& request,
     throw std::logic_error("fleet_sim is shutting down: no run starts");
   }
   stop_run = false;
+  record_start(s, cfg, checked);  // the run will run: its start first in its timeline
   run_thread = std::thread([this, cfg, s, last_run] {
     try {
       run(cfg, s, last_run);
@@ -266,6 +267,7 @@ void FleetSimNode::Impl::record_start(const RunSpec& s, const config::Config& cf
   {
     const std::lock_guard lock(mutex);
     pending.swap(pending_events);
+    start_recorded = true;
   }
   for (const auto& e : pending) run_events.record(start, e.kind, e.detail, e.facts);
 }
@@ -276,8 +278,9 @@ void FleetSimNode::Impl::record_requested(const control::RecordEventRequest& req
       std::any_of(std::begin(service::kRecordableKinds), std::end(service::kRecordableKinds),
                   [&](const char* k) { return request.kind() == k; });
   if (!recordable) {
-    throw std::invalid_argument("kind: '" + request.kind().substr(0, 32) +
-                                "' is not one of netem|fault|note");
+    throw std::invalid_argument(
+        "kind: not one of netem|fault|note (the others are written by "
+        "the services)");
   }
   if (auto p = service::event_text_problem(request.detail(), "detail"); !p.empty()) {
     throw std::invalid_argument(p);
@@ -293,7 +296,7 @@ void FleetSimNode::Impl::record_requested(const control::RecordEventRequest& req
   service::RunPoint at;
   {
     const std::lock_guard lock(mutex);
-    if (!spec || run_state != control::RUN_STATE_RUNNING) {
+    if (!spec || run_state != control::RUN_STATE_RUNNING || !start_recorded) {
       if (pending_events.size() >= kMaxPendingEvents) {
         throw std::logic_error(std::to_string(kMaxPendingEvents) +
                                " events wait for a run already: start one");

@@ -51,16 +51,23 @@ class RunEventWriter {
   RunEventWriter(transport::Participant& participant, std::string source);
 
   /// Writes one event at `where` (its sequence: the next of its run). `detail` longer than
-  /// kMaxEventDetail is cut there. Thread-safe.
+  /// kMaxEventDetail is cut there. Thread-safe. Never throws: events are provenance, not the
+  /// run, so a write the middleware refuses is logged (the first of them) and counted.
   void record(const RunPoint& where, const std::string& kind, std::string detail,
-              const RunFacts& facts = {});
+              const RunFacts& facts = {}) noexcept;
+  /// Events not written (the middleware refused them).
+  [[nodiscard]] std::uint64_t failures() const;
 
   [[nodiscard]] int matched() const { return writer_.matched(); }
 
  private:
+  void write(const RunPoint& where, const std::string& kind, std::string detail,
+             const RunFacts& facts);
+
   std::string source_;
-  std::mutex mutex_;
+  mutable std::mutex mutex_;
   std::map<std::string, std::uint32_t> next_sequence_;  // by run id
+  std::uint64_t failures_ = 0;
   transport::Writer<msg::RunEvent> writer_;
 };
 

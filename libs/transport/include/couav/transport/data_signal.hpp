@@ -29,7 +29,7 @@ class DataSignal {
     changed_.notify_all();
   }
   /// Waits until raised after `mark` was read; false on timeout.
-  bool wait_since(Mark mark, std::chrono::milliseconds timeout) {
+  bool wait_since(Mark mark, std::chrono::nanoseconds timeout) {
     std::unique_lock lock(mutex_);
     return changed_.wait_for(lock, timeout, [&] { return raised_ != mark; });
   }

@@ -53,9 +53,9 @@ class Embedded final : public Deployment {
                       .station_agents = !trivial}) {
     if (trivial) {
       for (int g = 0; g < cfg.world.num_stations; ++g) {
-        trivial_.push_back(
-            std::make_unique<TrivialStation>(domain, g, tp::profiles::kInProcessKeepAll,
-                                             couav::cli::embedded_participant_profile()));
+        trivial_.push_back(std::make_unique<TrivialStation>(
+            domain, g, cfg, method, tp::profiles::kInProcessKeepAll,
+            couav::cli::embedded_participant_profile()));
       }
       for (const auto& t : trivial_) {
         if (!t->wait_for_peers(std::chrono::seconds(30))) {

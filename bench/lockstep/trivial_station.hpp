@@ -3,6 +3,8 @@
 #pragma once
 
 #include "common.hpp"
+#include "couav/methods/methods.hpp"
+#include "couav/service/managed_node.hpp"
 
 namespace lockstep_bench {
 
@@ -29,12 +31,15 @@ std::vector<couav::world::Action> trivial_actions(int num_tasks, const std::vect
   return actions;
 }
 
-// A station as a participant of its own: Observation in, Actions out, on a thread.
+// A station as a participant of its own: Observation in, Actions out, on a thread. It
+// announces itself as station g's agent, active with `method` and `cfg` (fleet_sim's checked
+// start refuses a run whose stations have not: docs/SERVICES.md, "Checked starts").
 class TrivialStation {
  public:
   // `lockstep_profile`: the deployment's (in_process_keep_all beside an EmbeddedSystem);
   // `participant_profile`: the deployment's (cli::embedded_participant_profile() beside one).
-  TrivialStation(std::uint32_t domain, int station,
+  TrivialStation(std::uint32_t domain, int station, const couav::config::Config& cfg,
+                 const std::string& method,
                  std::string_view lockstep_profile = tp::profiles::kReliableKeepAll,
                  const std::string& participant_profile = tp::default_participant_profile())
       : station_(station),
@@ -44,7 +49,12 @@ class TrivialStation {
                       lockstep_profile),
         actions_(participant_, tp::topics::station_topic(tp::topics::kActions, station),
                  lockstep_profile),
-        thread_([this] { serve(); }) {}
+        announcer_(participant_, tp::topics::kParticipantInfo, tp::profiles::kLatestState),
+        thread_([this] { serve(); }) {
+    announcer_.write(couav::service::announcement_of(
+        tp::topics::station_participant(station), "station_agent", couav::service::State::kActive,
+        couav::methods::method_info(method).name, cfg));
+  }
   ~TrivialStation() {
     stop_ = true;
     thread_.join();
@@ -93,6 +103,7 @@ class TrivialStation {
   tp::Participant participant_;
   tp::Reader<couav::msg::Observation> observations_;
   tp::Writer<couav::msg::Actions> actions_;
+  tp::Writer<couav::msg::ParticipantInfo> announcer_;
   std::atomic<bool> stop_{false};
   std::thread thread_;
 };
@@ -105,7 +116,8 @@ inline int trivial_station_process(int station, std::uint32_t domain) {
   sigaddset(&signals, SIGINT);
   pthread_sigmask(SIG_BLOCK, &signals, nullptr);  // before any thread: all inherit it
   {
-    const TrivialStation trivial(domain, station);
+    // The bench's configuration is the defaults: its --set overrides are not passed here.
+    const TrivialStation trivial(domain, station, couav::config::Config{}, "couav-pro");
     std::cout << "trivial_station/" << station << ": ready, DDS domain " << domain << std::endl;
     int received = 0;
     sigwait(&signals, &received);

@@ -56,6 +56,10 @@ couav_add_test(secured_run_test LABEL integration SOURCES integration/secured_ru
   integration/foreign_participant.cpp DEPS couav::cli couav::transport couav::security couav::service)
 target_compile_definitions(services_test PRIVATE COUAV_BINARY="$<TARGET_FILE:couav>")
 add_dependencies(services_test couav)
+couav_add_test(faults_test LABEL integration SOURCES integration/faults_test.cpp
+  DEPS couav::cli couav::transport)
+target_compile_definitions(faults_test PRIVATE COUAV_BINARY="$<TARGET_FILE:couav>")
+add_dependencies(faults_test couav)
 couav_add_test(live_mode_test LABEL integration SOURCES integration/live_mode_test.cpp
   DEPS couav::cli couav::transport)
 couav_add_test(provenance_test LABEL integration SOURCES integration/provenance_test.cpp

@@ -4,10 +4,12 @@
 #include <fcntl.h>
 #include <gtest/gtest.h>
 #include <signal.h>
+#include <sys/prctl.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
 #include <chrono>
+#include <cstdlib>
 #include <stdexcept>
 #include <thread>
 
@@ -18,11 +20,18 @@ ServiceProcess::ServiceProcess(const std::string& binary, std::vector<std::strin
   if (pipe(out) != 0) throw std::runtime_error("pipe");
   pid_ = fork();
   if (pid_ == 0) {
+    // Dies with the test: a test that crashes leaves no service behind in its DDS domain
+    // (where the next run's services would take its announcements for their own).
+    prctl(PR_SET_PDEATHSIG, SIGKILL);
     dup2(out[1], STDOUT_FILENO);
     close(out[0]);
     close(out[1]);
-    const int devnull = open("/dev/null", O_WRONLY);
-    dup2(devnull, STDERR_FILENO);
+    // $COUAV_TEST_SERVICE_LOG: every service's stderr appended to that file (to see why a
+    // test failed), else discarded.
+    const char* log = std::getenv("COUAV_TEST_SERVICE_LOG");
+    const int sink = log != nullptr ? open(log, O_WRONLY | O_CREAT | O_APPEND, 0600)
+                                    : open("/dev/null", O_WRONLY);
+    dup2(sink, STDERR_FILENO);
     std::vector<char*> argv;
     std::string program = binary;
     argv.push_back(program.data());

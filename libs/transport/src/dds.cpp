@@ -1,6 +1,7 @@
 #include "couav/transport/dds.hpp"
 
 #include <fastdds/rtps/attributes/ServerAttributes.h>
+#include <fastdds/rtps/common/InstanceHandle.h>
 #include <fastdds/rtps/common/Locator.h>
 #include <fastrtps/config.h>
 #include <fastrtps/utils/IPLocator.h>
@@ -406,6 +407,24 @@ WriterGuid writer_guid_of(const eprosima::fastrtps::rtps::GUID_t& guid) {
   return out;
 }
 
+// The remote endpoints a listener's matched statuses name, kept as they come and go: Fast DDS
+// 2.9's get_matched_subscriptions / get_matched_publications are not implemented.
+void note_match(std::set<WriterGuid>& remote, const eprosima::fastrtps::rtps::InstanceHandle_t& h,
+                int change) {
+  const WriterGuid guid = writer_guid_of(eprosima::fastrtps::rtps::iHandle2GUID(h));
+  if (change > 0) remote.insert(guid);
+  if (change < 0) remote.erase(guid);
+}
+
+// Whether one of `remote` belongs to the DDS participant of `of`: a GUID's first 12 bytes are
+// its participant's prefix.
+bool any_of_participant(const std::set<WriterGuid>& remote, const WriterGuid& of) {
+  constexpr std::size_t kPrefix = 12;
+  return std::any_of(remote.begin(), remote.end(), [&](const WriterGuid& g) {
+    return std::equal(g.bytes.begin(), g.bytes.begin() + kPrefix, of.bytes.begin());
+  });
+}
+
 }  // namespace
 
 std::string WriterGuid::to_string() const {
@@ -432,6 +451,7 @@ struct WriterCore::State final : dds::DataWriterListener {
     {
       const std::lock_guard lock(mutex);
       matched = status.current_count;
+      note_match(remote, status.last_subscription_handle, status.current_count_change);
     }
     cv.notify_all();
   }
@@ -448,6 +468,7 @@ struct WriterCore::State final : dds::DataWriterListener {
   mutable std::mutex mutex;
   std::condition_variable cv;
   int matched = 0;
+  std::set<WriterGuid> remote;  // the matched endpoints (note_match)
   int incompatible = 0;
 };
 
@@ -488,6 +509,11 @@ int WriterCore::matched() const {
   return state_->matched;
 }
 
+bool WriterCore::matches_participant_of(const WriterGuid& endpoint) const {
+  const std::lock_guard lock(state_->mutex);
+  return any_of_participant(state_->remote, endpoint);
+}
+
 bool WriterCore::wait_for_matched(int count, std::chrono::milliseconds timeout) {
   std::unique_lock lock(state_->mutex);
   return state_->cv.wait_for(lock, timeout, [&] { return state_->matched >= count; });
@@ -523,6 +549,7 @@ struct ReaderCore::State final : dds::DataReaderListener {
     {
       const std::lock_guard lock(mutex);
       matched = status.current_count;
+      note_match(remote, status.last_publication_handle, status.current_count_change);
     }
     cv.notify_all();
   }
@@ -550,6 +577,7 @@ struct ReaderCore::State final : dds::DataReaderListener {
   std::uint64_t data_events = 0;  // on_data_available calls so far
   std::uint64_t drained_at = 0;   // data_events before the last take that found nothing
   int matched = 0;
+  std::set<WriterGuid> remote;  // the matched endpoints (note_match)
   int incompatible = 0;
   std::uint64_t lost = 0;
   std::uint64_t rejected = 0;
@@ -624,6 +652,11 @@ bool ReaderCore::wait_for_data(std::chrono::milliseconds timeout) {
 int ReaderCore::matched() const {
   const std::lock_guard lock(state_->mutex);
   return state_->matched;
+}
+
+bool ReaderCore::matches_participant_of(const WriterGuid& endpoint) const {
+  const std::lock_guard lock(state_->mutex);
+  return any_of_participant(state_->remote, endpoint);
 }
 
 bool ReaderCore::wait_for_matched(int count, std::chrono::milliseconds timeout) {

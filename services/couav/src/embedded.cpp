@@ -87,6 +87,7 @@ std::unique_ptr<EmbeddedSystem::Impl> start_nodes(const config::Config& cfg,
                                    .keystore = options.keystore,
                                    .tls = options.tls,
                                    .checkpoint_path = {},
+                                   .keep_round_starts = false,  // no service is lost alone
                                    .data_dir = options.station_data_dir,
                                    .lockstep_profile = in_process}));
   }

@@ -68,6 +68,7 @@ int fleet_sim_command(const ServiceOptions& o, std::ostream& out, std::ostream& 
                                .grpc_address = grpc,
                                .step_deadline = std::chrono::milliseconds(o.step_deadline_ms),
                                .startup_timeout = std::chrono::milliseconds(o.startup_timeout_ms),
+                               .rejoin_timeout = std::chrono::milliseconds(o.rejoin_timeout_ms),
                                .participant_profile = o.dds_profile,
                                .keystore = o.security,
                                .tls = o.tls,
@@ -307,6 +308,9 @@ Command add_fleet_sim_command(CLI::App& couav) {
   add_number_option(*command.app, "--startup-timeout-ms", o->startup_timeout_ms, 1, 86'400'000,
                     "how long a run waits, after start, for every participant\n"
                     "(default 30000)");
+  add_number_option(*command.app, "--rejoin-timeout-ms", o->rejoin_timeout_ms, 1, 86'400'000,
+                    "how long a lost participant is waited for before its episode\n"
+                    "is played again without it (default 120000; docs/RELIABILITY.md)");
   return command;
 }
 

@@ -68,10 +68,21 @@ void FleetSim::begin_episode() {
   } else {
     ++episode_;
   }
+  attempt_ = 0;
   scenario_seed_ =
       phase_ == Phase::kTrain
           ? agents::training_seed(spec_.seed, episode_)
           : agents::evaluation_seed(spec_.eval_seed != 0 ? spec_.eval_seed : spec_.seed, episode_);
+  start_attempt();
+}
+
+void FleetSim::replay_episode() {
+  if (!started_) throw std::logic_error("FleetSim::replay_episode: no episode has begun");
+  ++attempt_;
+  start_attempt();
+}
+
+void FleetSim::start_attempt() {
   world_.reset(scenario_seed_);
   last_rewards_.assign(static_cast<std::size_t>(world_.scenario().num_uavs()), 0.0);
   for (auto& s : submitted_) s.reset();

@@ -14,6 +14,8 @@
 #include <memory>
 #include <mutex>
 #include <optional>
+#include <set>
+#include <stdexcept>
 #include <string>
 #include <string_view>
 #include <thread>
@@ -34,6 +36,18 @@ namespace couav::fleet_sim {
 namespace tp = transport::topics;
 namespace pr = transport::profiles;
 using Clock = std::chrono::steady_clock;
+
+// Where a participant stands among the roles: a station (0..3), the central agent (kCentral)
+// or the satellite link.
+inline constexpr int kLinkRole = -2;
+
+// A participant the run needs was lost mid-episode (docs/RELIABILITY.md): thrown from a wait
+// of the step, caught by run_episode, which abandons the episode and plays it again.
+struct ParticipantLost : std::runtime_error {
+  ParticipantLost(int lost_role, const std::string& why)
+      : std::runtime_error(why), role(lost_role) {}
+  int role;
+};
 
 struct ParticipantState {
   bool live = true;
@@ -70,6 +84,12 @@ struct FleetSimNode::Impl final : service::ManagedNode {
   transport::Reader<msg::ParticipantInfo> info_reader;
   std::mutex announced_mutex;
   std::map<std::string, msg::ParticipantInfo> announced;
+  std::map<std::string, transport::WriterGuid> announced_by;  // the writer of each announcement
+  // Faults (docs/RELIABILITY.md; run thread only): the writer of each participant's
+  // announcement as the run knows it (a new one is a new process), and the participants not
+  // back within the rejoin timeout (no longer waited for as lost).
+  std::map<std::string, transport::WriterGuid> run_writers;
+  std::set<int> given_up;
 
   // Run state, guarded by mutex.
   mutable std::mutex mutex;
@@ -242,6 +262,28 @@ struct FleetSimNode::Impl final : service::ManagedNode {
 
   // One episode of the run: its steps in lockstep (or on the live clock), then its metrics.
   void run_episode(FleetSim& sim, const config::Config& cfg, Clock::time_point run_start);
+  // One attempt of the episode begun, from its step 0; ParticipantLost when one is lost.
+  void play_attempt(FleetSim& sim, const config::Config& cfg, Clock::time_point run_start);
+
+  // --- Faults (faults.cpp, docs/RELIABILITY.md) ------------------------------------------------
+
+  // The participant names of the run (its stations and satellite_link) and the writers of
+  // their announcements, kept at the run's start.
+  void remember_run_writers(const FleetSim& sim);
+  // Whether the endpoints fleet_sim shares with `role` are matched (to the DDS participant of
+  // `of`, if given: a restarted service).
+  [[nodiscard]] bool endpoints_matched(const FleetSim& sim, int role,
+                                       const transport::WriterGuid* of) const;
+  // Why `role` is lost ("" if it is not): its endpoints unmatched (its participant left or
+  // its lease expired), or another process announced itself under its name. Checked only
+  // while a step waits for it.
+  [[nodiscard]] std::string lost_reason(const FleetSim& sim, int role);
+  // Waits until `role` is back (announced active with the run's configuration, its endpoints
+  // matched to it), at most options.rejoin_timeout; false if it is not.
+  bool await_return(const FleetSim& sim, int role, const config::Config& cfg);
+  // The episode abandoned at a loss: waits for the participant, records the fault, replays
+  // the episode (without it if it did not come back; a link that does not fails the run).
+  void replay_after(FleetSim& sim, const config::Config& cfg, const ParticipantLost& lost);
 
   void run(const config::Config& cfg, const RunSpec& run_spec, const std::string& last_run);
 };

@@ -75,7 +75,8 @@ bool FleetSimNode::Impl::merge_link_responses(FleetSim& sim) {
     }
     const bool this_episode = response.run_id() == sim.spec().run_id &&
                               response.phase() == static_cast<std::uint8_t>(sim.phase()) &&
-                              static_cast<int>(response.episode()) == sim.episode();
+                              static_cast<int>(response.episode()) == sim.episode() &&
+                              response.attempt() == sim.attempt();
     if (!this_episode) {
       if (response.run_id() == sim.spec().run_id) sim.note_late_link_response();
       continue;
@@ -121,6 +122,7 @@ void FleetSimNode::Impl::exchange_with_link(FleetSim& sim) {
   const auto deadline = Clock::now() + options.step_deadline;
   std::vector<transport::FromWriter<msg::LinkResponse>> responses;
   std::string rejected;  // why the last response of this step was dropped
+  bool waited = false;   // a lost link is looked for only once a step has waited for it
   for (;;) {
     responses.clear();
     link_reader.take_all_with_writers(responses);
@@ -130,6 +132,11 @@ void FleetSimNode::Impl::exchange_with_link(FleetSim& sim) {
     const auto left =
         std::chrono::duration_cast<std::chrono::milliseconds>(deadline - Clock::now());
     if (stop_run) throw std::runtime_error("stopped");
+    if (waited) {
+      if (std::string lost = lost_reason(sim, kLinkRole); !lost.empty()) {
+        throw ParticipantLost(kLinkRole, lost);
+      }
+    }
     if (left.count() <= 0) {
       throw std::runtime_error(
           "satellite_link did not answer step " + std::to_string(sim.step()) +
@@ -137,6 +144,7 @@ void FleetSimNode::Impl::exchange_with_link(FleetSim& sim) {
           (rejected.empty() ? std::string() : " (a response was rejected: " + rejected + ")"));
     }
     link_reader.wait_for_data(std::min(left, std::chrono::milliseconds(200)));
+    waited = true;
   }
 }
 
@@ -185,13 +193,17 @@ FleetSimNode::Impl::Replies FleetSimNode::Impl::gather_actions(FleetSim& sim,
   // only slow (paused, a burst of load) answers it and is live again. Without this a central
   // agent that missed one deadline was never waited for again: fleet_sim raced through the
   // rest of the run with every decision missed.
-  auto waiting = [&] {
+  auto waited_for = [&] {
+    std::vector<int> roles;
     const std::lock_guard lock(mutex);
     for (int p : sim.participants()) {
-      if (!sim.has_submitted(p) && (live || participants[p].live || first_step)) return true;
+      if (!sim.has_submitted(p) && (live || participants[p].live || first_step)) {
+        roles.push_back(p);
+      }
     }
-    return false;
+    return roles;
   };
+  bool waited = false;  // a lost participant is looked for only once the step has waited
   for (;;) {
     const transport::DataSignal::Mark mark = actions_arrived.mark();
     // Every topic, the run's participants' or not: a sample on another is drained and counted.
@@ -201,13 +213,18 @@ FleetSimNode::Impl::Replies FleetSimNode::Impl::gather_actions(FleetSim& sim,
       const auto taken = Clock::now();
       for (const auto& a : received) take_actions(sim, role, a, taken, replies);
     }
-    if (!waiting()) break;
+    const std::vector<int> missing = waited_for();
+    if (missing.empty()) break;
     if (stop_run) throw std::runtime_error("stopped");
+    for (int p : waited ? missing : std::vector<int>{}) {
+      if (std::string lost = lost_reason(sim, p); !lost.empty()) throw ParticipantLost(p, lost);
+    }
     // To the deadline itself, not to the millisecond below it: a live step can be shorter.
     const auto now = Clock::now();
     if (now >= deadline) break;
     actions_arrived.wait_since(
         mark, std::min<std::chrono::nanoseconds>(deadline - now, std::chrono::milliseconds(200)));
+    waited = true;
   }
   for (int p : sim.participants()) {
     if (sim.has_submitted(p)) continue;
@@ -240,9 +257,9 @@ FleetSimNode::Impl::Replies FleetSimNode::Impl::gather_actions(FleetSim& sim,
 
 void FleetSimNode::Impl::note_late_answer(FleetSim& sim, const msg::Actions& a) {
   const auto& roles = sim.participants();
-  const bool this_episode = a.run_id() == sim.spec().run_id &&
-                            a.phase() == static_cast<std::uint8_t>(sim.phase()) &&
-                            static_cast<int>(a.episode()) == sim.episode();
+  const bool this_episode =
+      a.run_id() == sim.spec().run_id && a.phase() == static_cast<std::uint8_t>(sim.phase()) &&
+      static_cast<int>(a.episode()) == sim.episode() && a.attempt() == sim.attempt();
   if (!this_episode || std::find(roles.begin(), roles.end(), a.station()) == roles.end()) return;
   int& counted = last_late_step[a.station()];
   if (a.step() <= counted) return;  // a repeated or older answer
@@ -333,8 +350,6 @@ void FleetSimNode::Impl::run_episode(FleetSim& sim, const config::Config& cfg,
   const auto begin = Clock::now();
   sim.begin_episode();
   const double begin_us = micros(Clock::now() - begin);
-  last_late_step.clear();
-  last_link_request = -1;
   {
     const std::lock_guard lock(mutex);
     phase = sim.phase();
@@ -343,9 +358,24 @@ void FleetSimNode::Impl::run_episode(FleetSim& sim, const config::Config& cfg,
     timings.world_s += begin_us * 1e-6;
     record_event();  // a new episode
   }
+  for (;;) {
+    try {
+      play_attempt(sim, cfg, run_start);
+      return;
+    } catch (const ParticipantLost& lost) {
+      replay_after(sim, cfg, lost);
+    }
+  }
+}
+
+void FleetSimNode::Impl::play_attempt(FleetSim& sim, const config::Config& cfg,
+                                      Clock::time_point run_start) {
+  last_late_step.clear();
+  last_link_request = -1;
   msg::Clock clock;
   clock.run_id(sim.spec().run_id);
   clock.episode(static_cast<std::uint32_t>(sim.episode()));
+  clock.attempt(sim.attempt());
   clock.phase(static_cast<std::uint8_t>(sim.phase()));
   clock.step(0);
   clock_writer.write(clock);
@@ -416,6 +446,7 @@ void FleetSimNode::Impl::run(const config::Config& cfg, const RunSpec& run_spec,
   }
   const auto started = Clock::now();
   wait_for_participants(sim);
+  remember_run_writers(sim);
   const auto run_start = Clock::now();
   {
     const std::lock_guard lock(mutex);

@@ -78,6 +78,7 @@ msg::EpisodeMetrics episode_metrics_msg(const FleetSim& sim, const config::Confi
   m.scale(cfg.world.num_tasks);
   m.seed(sim.spec().seed);
   m.episode(static_cast<std::uint32_t>(sim.episode()));
+  m.attempt(sim.attempt());
   m.phase(static_cast<std::uint8_t>(sim.phase()));
   for (const auto& [name, value] : sim.episode_metrics()) {
     msg::Metric metric;

@@ -86,6 +86,7 @@ std::size_t FleetSimNode::Impl::take_announcements() {
       rejected_samples().reject(info_reader.topic(), in.writer, problem);
       continue;
     }
+    announced_by[in.sample.participant()] = in.writer;
     announced[in.sample.participant()] = std::move(in.sample);
   }
   return taken;

@@ -16,16 +16,17 @@ namespace {
 // The longest compute time an answer may claim: an hour, far above any step deadline.
 constexpr double kMaxComputeUs = 3.6e9;
 
-std::string describe(int phase, std::int64_t episode, int step) {
+std::string describe(int phase, std::int64_t episode, std::uint32_t attempt, int step) {
   return "step " + std::to_string(step) + " of " + (phase == 0 ? "training" : "evaluation") +
-         " episode " + std::to_string(episode);
+         " episode " + std::to_string(episode) +
+         (attempt > 0 ? " (attempt " + std::to_string(attempt) + ")" : std::string());
 }
 
 }  // namespace
 
 Arrival arrival_of(std::string_view field, const std::string& run_id, std::uint8_t phase,
-                   std::uint32_t episode, std::int32_t step, const FleetSim& sim,
-                   const std::string& previous_run) {
+                   std::uint32_t episode, std::uint32_t attempt, std::int32_t step,
+                   const FleetSim& sim, const std::string& previous_run) {
   const std::string name(field);
   if (run_id != sim.spec().run_id) {
     if (!previous_run.empty() && run_id == previous_run) return {Arrival::Kind::kLate, {}};
@@ -37,15 +38,16 @@ Arrival arrival_of(std::string_view field, const std::string& run_id, std::uint8
   if (step < 0) {
     return {Arrival::Kind::kStray, name + ".step " + std::to_string(step) + " is negative"};
   }
-  // Training episodes come before evaluation ones, steps in order within an episode.
-  const std::tuple<int, std::int64_t, int> at{phase, episode, step};
-  const std::tuple<int, std::int64_t, int> now{static_cast<int>(sim.phase()), sim.episode(),
-                                               sim.step()};
+  // Training episodes come before evaluation ones, an episode's attempts in order (a replay
+  // after a fault), steps in order within an attempt.
+  using Point = std::tuple<int, std::int64_t, std::uint32_t, int>;
+  const Point at{phase, episode, attempt, step};
+  const Point now{static_cast<int>(sim.phase()), sim.episode(), sim.attempt(), sim.step()};
   if (at == now) return {};
   if (at < now) return {Arrival::Kind::kLate, {}};
   return {Arrival::Kind::kStray,
-          name + ": " + describe(phase, episode, step) + " is ahead of the run, at " +
-              describe(std::get<0>(now), std::get<1>(now), std::get<2>(now))};
+          name + ": " + describe(phase, episode, attempt, step) + " is ahead of the run, at " +
+              describe(std::get<0>(now), std::get<1>(now), std::get<2>(now), std::get<3>(now))};
 }
 
 std::vector<world::Action> actions_of(const msg::Actions& actions) {

@@ -55,6 +55,7 @@ msg::LinkResponse response_to(const msg::LinkRequest& request,
   msg::LinkResponse response;
   response.run_id(request.run_id());
   response.episode(request.episode());
+  response.attempt(request.attempt());
   response.phase(request.phase());
   response.step(request.step());
   for (const auto& d : deliveries) {
@@ -80,6 +81,7 @@ msg::LinkMetrics link_metrics_of(const msg::LinkRequest& request,
   msg::LinkMetrics m;
   m.run_id(request.run_id());
   m.episode(request.episode());
+  m.attempt(request.attempt());
   m.phase(request.phase());
   m.step(request.step());
   auto add = [&m](const char* name, double value) {
@@ -127,7 +129,10 @@ struct SatelliteLinkNode::Impl final : service::ManagedNode {
   std::mutex mutex;  // the core is not thread-safe: DDS worker and gRPC handlers share it
   config::Config cfg;
   std::unique_ptr<SatelliteLink> link;
-  std::tuple<std::string, int, std::uint32_t> round{"", -1, 0};  // (run, phase, episode)
+  // (run, phase, episode, attempt): an episode played again after a fault is a round of its
+  // own, with the same random streams (docs/RELIABILITY.md).
+  using RoundKey = std::tuple<std::string, int, std::uint32_t, std::uint32_t>;
+  RoundKey round{"", -1, 0, 0};
   int last_step = -1;
   // Provenance (docs/SERVICES.md): an impairment change is recorded in the run at the first
   // request it applies to, from the settings before the first change still pending; a run
@@ -156,7 +161,7 @@ struct SatelliteLinkNode::Impl final : service::ManagedNode {
     const std::lock_guard lock(mutex);
     cfg = c;
     link = std::move(fresh);
-    round = {"", -1, 0};
+    round = {"", -1, 0, 0};
     configured_impairments = link->list_impairments();
     pending_from.reset();
   }
@@ -224,8 +229,7 @@ struct SatelliteLinkNode::Impl final : service::ManagedNode {
   // `mutex`): fleet_sim asks at step 0 of every round, then at later steps in order. Another
   // run's round begins only at its step 0, so a stray request cannot end the round in progress.
   [[nodiscard]] std::string sequence_problem(const msg::LinkRequest& request) const {
-    const std::tuple<std::string, int, std::uint32_t> key{request.run_id(), request.phase(),
-                                                          request.episode()};
+    const RoundKey key{request.run_id(), request.phase(), request.episode(), request.attempt()};
     if (key == round) {
       if (request.step() > last_step) return {};
       return "link_request.step " + std::to_string(request.step()) + " does not follow step " +
@@ -239,8 +243,7 @@ struct SatelliteLinkNode::Impl final : service::ManagedNode {
   // Starts the link's round when the request is of another round than the last one (under
   // `mutex`).
   void begin_round_of(const msg::LinkRequest& request) {
-    const std::tuple<std::string, int, std::uint32_t> key{request.run_id(), request.phase(),
-                                                          request.episode()};
+    const RoundKey key{request.run_id(), request.phase(), request.episode(), request.attempt()};
     if (key == round) return;
     // Each round's random streams come from the run's seed and the round, so a round's
     // impairments do not depend on what the link carried before it.

@@ -34,6 +34,7 @@ ObservationData from_msg(const msg::Observation& m) {
   ObservationData o;
   o.run_id = m.run_id();
   o.episode = static_cast<int>(m.episode());
+  o.attempt = m.attempt();
   o.training = m.phase() == 0;
   o.step = m.step();
   o.time_s = m.time_s();
@@ -77,6 +78,7 @@ GlobalObservationData from_msg(const msg::GlobalObservation& m) {
   GlobalObservationData g;
   g.run_id = m.run_id();
   g.episode = static_cast<int>(m.episode());
+  g.attempt = m.attempt();
   g.training = m.phase() == 0;
   g.step = m.step();
   g.scenario_seed = m.scenario_seed();

@@ -47,7 +47,8 @@ std::string round_name(bool training, int episode) {
 
 }  // namespace
 
-bool StationAgent::check_round(std::string_view field, const RoundKey& key, int step) const {
+StationAgent::RoundStart StationAgent::check_round(std::string_view field, const RoundKey& key,
+                                                   int step) const {
   const std::string name(field);
   if (round_ && *round_ == key) {
     if (step != last_step_ + 1) {
@@ -55,12 +56,22 @@ bool StationAgent::check_round(std::string_view field, const RoundKey& key, int 
                                   " does not follow step " + std::to_string(last_step_) +
                                   " of its episode");
     }
-    return false;
+    return RoundStart::kContinues;
   }
   if (step != 0) {
     throw std::invalid_argument(name + ".step " + std::to_string(step) + " of " +
                                 round_name(key.training, key.episode) +
                                 ", which this agent has not seen begin at step 0");
+  }
+  // An episode played again after a fault: a later attempt of the last round begun (in
+  // progress, or ended while fleet_sim was lost before it could keep its end).
+  if (last_round_ && last_round_->same_episode(key) && key.attempt > last_round_->attempt) {
+    if (learner_ != nullptr && !round_start_) {
+      throw std::invalid_argument(name + ".attempt " + std::to_string(key.attempt) + ": " +
+                                  round_name(key.training, key.episode) +
+                                  " is played again, and this agent kept no state of its start");
+    }
+    return RoundStart::kReplays;
   }
   if (round_ && round_->run_id == key.run_id) {
     throw std::invalid_argument(name + ".episode: " + round_name(key.training, key.episode) +
@@ -69,7 +80,7 @@ bool StationAgent::check_round(std::string_view field, const RoundKey& key, int 
   }
   if (!last_round_ || last_round_->run_id != key.run_id) {
     // Its first round: a run begins at its episode 0 (training, or evaluation without it).
-    if (key.episode == 0) return true;
+    if (key.episode == 0) return RoundStart::kBegins;
     throw std::invalid_argument(name + ".episode: " + round_name(key.training, key.episode) +
                                 " of a run this agent has not seen begin (a run begins at "
                                 "episode 0)");
@@ -79,14 +90,36 @@ bool StationAgent::check_round(std::string_view field, const RoundKey& key, int 
         name + ".episode: " + round_name(key.training, key.episode) + " does not follow " +
         round_name(last_round_->training, last_round_->episode) + " of the run");
   }
-  return true;
+  return RoundStart::kBegins;
 }
 
-void StationAgent::enter_round(const RoundKey& key) {
+void StationAgent::enter_round(const RoundKey& key, RoundStart start) {
+  if (learner_ != nullptr && start == RoundStart::kReplays) {
+    learner_->restore(*round_start_, "the learner's state at the start of the episode");
+  } else if (learner_ != nullptr && keep_round_starts_) {
+    round_start_ = learner_->checkpoint();
+  }
+  if (start == RoundStart::kReplays && !round_) --episodes_seen_;  // it had ended
   round_ = key;
   last_round_ = key;
   last_step_ = -1;
   if (learner_ != nullptr) learner_->set_training(key.training && !evaluation_only_);
+}
+
+void StationAgent::keep_round_starts(bool on) {
+  keep_round_starts_ = on;
+  if (!on) round_start_.reset();
+}
+
+std::optional<StationAgent::Resume> StationAgent::last_round_ended() const {
+  if (!last_round_ || round_) return std::nullopt;
+  return Resume{last_round_->run_id, last_round_->training, last_round_->episode};
+}
+
+void StationAgent::resume_after(const Resume& last) {
+  round_.reset();
+  last_round_ = RoundKey{last.run_id, last.training, last.episode, 0};
+  last_step_ = -1;
 }
 
 namespace {
@@ -236,8 +269,9 @@ std::vector<world::Action> StationAgent::on_observation(const ObservationData& o
     throw std::invalid_argument("observation.station " + std::to_string(obs.station) +
                                 " is not this agent's station " + std::to_string(station_));
   }
-  const RoundKey key{obs.run_id, obs.training, obs.episode};
-  const bool begins = check_round("observation", key, obs.step);
+  const RoundKey key{obs.run_id, obs.training, obs.episode, obs.attempt};
+  const RoundStart start = check_round("observation", key, obs.step);
+  const bool begins = start != RoundStart::kContinues;
   // The first observation of a round is checked against the round's scenario before the agent
   // keeps anything of it: a malformed one must not end the round in progress.
   std::optional<world::Scenario> next;
@@ -248,7 +282,7 @@ std::vector<world::Action> StationAgent::on_observation(const ObservationData& o
   world::StationKnowledge known = obs.knowledge;
   known.uavs = heard_uavs(obs, checked, cfg_, station_);
   if (begins) {
-    enter_round(key);
+    enter_round(key, start);
     scenario_ = std::move(next);
     costs_ = std::make_unique<world::CostModel>(cfg_, *scenario_);
     learner_->begin_round(scenario_->num_uavs());
@@ -276,8 +310,9 @@ std::vector<world::Action> StationAgent::on_observation(const ObservationData& o
 
 std::vector<world::Action> StationAgent::on_global_observation(const GlobalObservationData& obs) {
   if (!replica_) throw std::logic_error("a station agent takes its own observations");
-  const RoundKey key{obs.run_id, obs.training, obs.episode};
-  const bool begins = check_round("global_observation", key, obs.step);
+  const RoundKey key{obs.run_id, obs.training, obs.episode, obs.attempt};
+  const RoundStart start = check_round("global_observation", key, obs.step);
+  const bool begins = start != RoundStart::kContinues;
   // A new round's world is made apart and becomes the replica once its state is loaded.
   std::unique_ptr<world::World> next;
   if (begins) {
@@ -307,7 +342,7 @@ std::vector<world::Action> StationAgent::on_global_observation(const GlobalObser
                                 std::to_string(obs.step));
   }
   if (begins) {
-    enter_round(key);
+    enter_round(key, start);
     *replica_ = std::move(*next);
     policy_->begin_round(*replica_, obs.scenario_seed);
   }

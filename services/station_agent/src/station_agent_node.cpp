@@ -13,6 +13,7 @@
 #include <thread>
 #include <type_traits>
 
+#include "couav/config/loader.hpp"
 #include "couav/methods/methods.hpp"
 #include "couav/service/managed_node.hpp"
 #include "couav/station_agent/observation_msgs.hpp"
@@ -20,6 +21,8 @@
 #include "couav/transport/dds.hpp"
 #include "couav/transport/grpc.hpp"
 #include "couav/util/files.hpp"
+#include "couav/util/wire.hpp"
+#include "resume_record.hpp"
 
 namespace couav::station_agent {
 namespace {
@@ -61,6 +64,8 @@ struct StationAgentNode::Impl final : service::ManagedNode {
   // later step is answered with this instead of actions, until the next configure.
   std::string failure;
   service::WorkerThread worker;
+  bool configured_once = false;  // a resume record is taken up at the first configure only
+  std::uint64_t config_fingerprint = 0;
 
   class ControlService;
   std::unique_ptr<ControlService> control_service;
@@ -92,9 +97,15 @@ struct StationAgentNode::Impl final : service::ManagedNode {
 
   void on_configure(const config::Config& cfg) override {
     auto fresh = std::make_unique<StationAgent>(cfg, options.method, options.station, cfg.seed);
+    if (!configured_once && !options.checkpoint_path.empty() && !take_up_run(*fresh, cfg)) {
+      fresh = std::make_unique<StationAgent>(cfg, options.method, options.station, cfg.seed);
+    }
+    fresh->keep_round_starts(options.keep_round_starts);
+    configured_once = true;
     ManagedNode::on_configure(cfg);
     const std::lock_guard lock(mutex);
     agent = std::move(fresh);
+    config_fingerprint = util::fnv1a64(config::dump_yaml(cfg));
     failure.clear();
   }
 
@@ -136,11 +147,13 @@ struct StationAgentNode::Impl final : service::ManagedNode {
     compute_us_sum += us;
     if (m.done() && failure.empty()) {
       publish_training_metrics(m);
+      keep_round_end(m);
       return;
     }
     msg::Actions out;
     out.run_id(m.run_id());
     out.episode(m.episode());
+    out.attempt(m.attempt());
     out.phase(m.phase());
     out.step(m.step());
     out.station(options.station);
@@ -168,6 +181,7 @@ struct StationAgentNode::Impl final : service::ManagedNode {
     // Training and evaluation episodes are numbered apart; evaluation ones are offset so the
     // key (run, station, episode) stays unique.
     t.episode(m.phase() == 0 ? m.episode() : (1U << 24U) + m.episode());
+    t.attempt(m.attempt());
     t.updates(stats.updates);
     auto add = [&t](const char* key, double value) {
       msg::Metric metric;
@@ -183,7 +197,54 @@ struct StationAgentNode::Impl final : service::ManagedNode {
         stats.updates > 0 ? stats.critic_loss_sum / static_cast<double>(stats.updates) : 0.0);
     add("alpha", stats.alpha);
     training_writer.write(t);
-    if (m.phase() == 0 && !options.checkpoint_path.empty()) learner->save(options.checkpoint_path);
+  }
+
+  [[nodiscard]] std::filesystem::path round_path() const {
+    return options.checkpoint_path + ".round";
+  }
+
+  // After a restart: the resume record of the same configuration and its checkpoint taken up
+  // (docs/RELIABILITY.md). One that does not fit (another configuration, corrupt, a checkpoint
+  // of another episode) is left, said on stderr: false, and the agent is made afresh.
+  bool take_up_run(StationAgent& fresh, const config::Config& cfg) {
+    const auto path = round_path();
+    if (!std::filesystem::exists(path)) return true;
+    try {
+      const ResumeRecord r = parse_resume_record(util::read_file(path), path.string());
+      if (r.config_fingerprint != util::fnv1a64(config::dump_yaml(cfg))) {
+        throw std::invalid_argument(path.string() + " is of another configuration");
+      }
+      if (agents::Learner* learner = fresh.learner(); learner != nullptr) {
+        learner->load(options.checkpoint_path);
+        if (learner->stats().episodes != r.episodes_trained) {
+          throw std::invalid_argument(
+              options.checkpoint_path + " holds " + std::to_string(learner->stats().episodes) +
+              " trained episodes, its record " + std::to_string(r.episodes_trained));
+        }
+      }
+      fresh.resume_after({r.run_id, r.training, r.episode});
+      std::cerr << name() << ": took up run " << r.run_id << " after its "
+                << (r.training ? "training" : "evaluation") << " episode " << r.episode << "\n";
+      return true;
+    } catch (const std::exception& e) {
+      std::cerr << name() << ": not resuming (" << e.what() << "): starting afresh\n";
+      return false;
+    }
+  }
+
+  // At a round's end: the checkpoint (after a training round), then where the run stands.
+  template <class T>
+  void keep_round_end(const T& m) {
+    if (options.checkpoint_path.empty()) return;
+    agents::Learner* learner = agent->learner();
+    if (m.phase() == 0 && learner != nullptr) learner->save(options.checkpoint_path);
+    ResumeRecord r;
+    r.run_id = m.run_id();
+    r.training = m.phase() == 0;
+    r.episode = static_cast<int>(m.episode());
+    r.episodes_trained = learner != nullptr ? learner->stats().episodes : 0;
+    r.config_fingerprint = config_fingerprint;
+    util::write_file_atomically(round_path(), to_text(r));
   }
 
   void serve() {

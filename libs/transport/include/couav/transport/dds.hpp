@@ -174,6 +174,7 @@ class WriterCore {
   void write(const void* sample);
   [[nodiscard]] WriterGuid guid() const;
   [[nodiscard]] int matched() const;
+  [[nodiscard]] bool matches_participant_of(const WriterGuid& endpoint) const;
   bool wait_for_matched(int count, std::chrono::milliseconds timeout);
   bool wait_for_acknowledgments(std::chrono::milliseconds timeout);
   [[nodiscard]] int incompatible_qos() const;
@@ -204,6 +205,7 @@ class ReaderCore {
   [[nodiscard]] std::uint64_t unread() const;
   bool wait_for_data(std::chrono::milliseconds timeout);
   [[nodiscard]] int matched() const;
+  [[nodiscard]] bool matches_participant_of(const WriterGuid& endpoint) const;
   bool wait_for_matched(int count, std::chrono::milliseconds timeout);
   [[nodiscard]] std::uint64_t lost() const;
   [[nodiscard]] std::uint64_t rejected() const;
@@ -235,6 +237,11 @@ class Writer {
 
   /// Number of matched readers now.
   [[nodiscard]] int matched() const { return core_.matched(); }
+  /// Whether a matched endpoint belongs to the DDS participant of `endpoint` (any entity of it,
+  /// say the writer of one of its samples): a restarted service has a new participant.
+  [[nodiscard]] bool matches_participant_of(const WriterGuid& endpoint) const {
+    return core_.matches_participant_of(endpoint);
+  }
   /// Waits until at least `count` readers are matched; false on timeout (a failure guard).
   bool wait_for_matched(int count, std::chrono::milliseconds timeout) {
     return core_.wait_for_matched(count, timeout);
@@ -315,6 +322,11 @@ class Reader {
   /// Waits until a sample is available to take; false on timeout.
   bool wait_for_data(std::chrono::milliseconds timeout) { return core_.wait_for_data(timeout); }
   [[nodiscard]] int matched() const { return core_.matched(); }
+  /// Whether a matched endpoint belongs to the DDS participant of `endpoint` (any entity of it,
+  /// say the writer of one of its samples): a restarted service has a new participant.
+  [[nodiscard]] bool matches_participant_of(const WriterGuid& endpoint) const {
+    return core_.matches_participant_of(endpoint);
+  }
   /// Waits until at least `count` writers are matched; false on timeout (a failure guard).
   bool wait_for_matched(int count, std::chrono::milliseconds timeout) {
     return core_.wait_for_matched(count, timeout);

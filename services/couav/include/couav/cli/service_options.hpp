@@ -38,6 +38,7 @@ struct ServiceOptions {
   std::string data_dir;  // station_agent, metrics_collector: the folder of files named over RPC
   int step_deadline_ms = 10000;
   int startup_timeout_ms = 30000;
+  int rejoin_timeout_ms = 120000;
   // ctl
   std::string target;
   std::string verb;

@@ -79,7 +79,13 @@ class FleetSim {
   [[nodiscard]] bool finished() const;
   /// Starts the next episode (training first, then evaluation) on its scenario.
   void begin_episode();
+  /// Abandons the episode in progress (a participant was lost, docs/RELIABILITY.md) and starts
+  /// it again from its first step, on the same scenario, as its next attempt: nothing of the
+  /// abandoned attempt stays (world, counters, submissions).
+  void replay_episode();
   [[nodiscard]] int episode() const { return episode_; }  // index within its phase
+  /// The episode's attempt: 0, one more at each replay_episode().
+  [[nodiscard]] std::uint32_t attempt() const { return attempt_; }
   [[nodiscard]] Phase phase() const { return phase_; }
   [[nodiscard]] std::uint64_t scenario_seed() const { return scenario_seed_; }
   [[nodiscard]] const world::World& world() const { return world_; }
@@ -128,6 +134,7 @@ class FleetSim {
  private:
   [[nodiscard]] std::vector<int> deciding_of(int participant) const;
   void count_contacts();
+  void start_attempt();  // the episode's world from its scenario, counters and submissions cleared
 
   config::Config cfg_;
   RunSpec spec_;
@@ -136,6 +143,7 @@ class FleetSim {
   world::World world_;
   Phase phase_ = Phase::kTrain;
   int episode_ = -1;
+  std::uint32_t attempt_ = 0;
   bool started_ = false;
   std::uint64_t scenario_seed_ = 0;
   std::vector<double> last_rewards_;                                  // per UAV

@@ -26,6 +26,9 @@ struct NodeOptions {
   std::string grpc_address = "127.0.0.1:0";  // port 0: pick one (grpc_port() tells)
   std::chrono::milliseconds step_deadline{10000};
   std::chrono::milliseconds startup_timeout{30000};  // for the participants to be matched
+  /// How long a lost participant is waited for before its episode is played again without it
+  /// (docs/RELIABILITY.md; satellite_link: the run fails).
+  std::chrono::milliseconds rejoin_timeout{120000};
   std::string participant_profile;  // empty: $COUAV_DDS_PROFILE or couav_participant
   std::string keystore;             // empty: no DDS Security; else `couav security init`'s folder
   std::string tls;        // empty: plaintext gRPC; else mutual TLS with that keystore's enclave

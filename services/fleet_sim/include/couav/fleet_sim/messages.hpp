@@ -20,6 +20,7 @@ template <class T>
 void stamp(T& m, const FleetSim& sim) {
   m.run_id(sim.spec().run_id);
   m.episode(static_cast<std::uint32_t>(sim.episode()));
+  m.attempt(sim.attempt());
   m.phase(static_cast<std::uint8_t>(sim.phase()));
   m.step(sim.step());
 }

@@ -16,7 +16,8 @@
 
 namespace couav::fleet_sim {
 
-/// Where a sample stamped (run_id, phase, episode, step) stands against the run's clock.
+/// Where a sample stamped (run_id, phase, episode, attempt, step) stands against the run's clock
+/// (an earlier attempt of the episode is late: docs/RELIABILITY.md).
 struct Arrival {
   enum class Kind {
     kCurrent,  // of the step in progress
@@ -30,13 +31,14 @@ struct Arrival {
 
 /// `field` is the sample's name in the messages ("actions", "link_response").
 Arrival arrival_of(std::string_view field, const std::string& run_id, std::uint8_t phase,
-                   std::uint32_t episode, std::int32_t step, const FleetSim& sim,
-                   const std::string& previous_run);
+                   std::uint32_t episode, std::uint32_t attempt, std::int32_t step,
+                   const FleetSim& sim, const std::string& previous_run);
 
 template <class Sample>
 Arrival arrival_of(std::string_view field, const Sample& m, const FleetSim& sim,
                    const std::string& previous_run) {
-  return arrival_of(field, m.run_id(), m.phase(), m.episode(), m.step(), sim, previous_run);
+  return arrival_of(field, m.run_id(), m.phase(), m.episode(), m.attempt(), m.step(), sim,
+                    previous_run);
 }
 
 /// What is wrong with an Actions sample's compute time (finite, 0 to an hour), "" if nothing.

@@ -26,6 +26,7 @@ inline constexpr int kCentral = -1;
 struct ObservationData {
   std::string run_id;
   int episode = 0;
+  std::uint32_t attempt = 0;  // the episode's, one more at each replay after a fault
   bool training = false;
   int step = 0;
   double time_s = 0.0;
@@ -45,6 +46,7 @@ struct ObservationData {
 struct GlobalObservationData {
   std::string run_id;
   int episode = 0;
+  std::uint32_t attempt = 0;
   bool training = false;
   int step = 0;
   std::uint64_t scenario_seed = 0;
@@ -86,19 +88,46 @@ class StationAgent {
   /// Episodes whose end this agent has seen (done observations).
   [[nodiscard]] int episodes_seen() const { return episodes_seen_; }
 
+  /// Replays (docs/RELIABILITY.md): with this on, the agent keeps its learner's state at the
+  /// start of each round (Learner::checkpoint, in memory), and a later attempt of the round in
+  /// progress or of the last one begun (an episode fleet_sim plays again after a fault) takes
+  /// it back before it begins. Off (the default, and the embedded system, where no service can
+  /// be lost alone), a later attempt is refused like any round out of order.
+  void keep_round_starts(bool on);
+  /// Where a run stands for this agent, to carry over a restart: the last round it saw end.
+  struct Resume {
+    std::string run_id;
+    bool training = false;
+    int episode = 0;
+  };
+  [[nodiscard]] std::optional<Resume> last_round_ended() const;
+  /// After a restart (its learner restored from the checkpoint written at the end of `last`):
+  /// the next round this agent takes is the one of `last`'s run that follows it.
+  void resume_after(const Resume& last);
+
  private:
   /// The episode an observation belongs to.
   struct RoundKey {
     std::string run_id;
     bool training = false;
     int episode = 0;
+    std::uint32_t attempt = 0;
     friend bool operator==(const RoundKey&, const RoundKey&) = default;
+    [[nodiscard]] bool same_episode(const RoundKey& o) const {
+      return run_id == o.run_id && training == o.training && episode == o.episode;
+    }
   };
-  /// Whether an observation of `key` at `step` begins a round (true) or continues the current
-  /// one (false); std::invalid_argument naming `field`.step / .episode if it does neither.
-  [[nodiscard]] bool check_round(std::string_view field, const RoundKey& key, int step) const;
-  /// Makes `key` the current round (after every check of its first observation passed).
-  void enter_round(const RoundKey& key);
+  enum class RoundStart : std::uint8_t {
+    kContinues,  // the round in progress
+    kBegins,     // the next round of the run, or a run's first
+    kReplays,    // a later attempt of the round in progress or of the last one begun
+  };
+  /// Where an observation of `key` at `step` stands; std::invalid_argument naming
+  /// `field`.step / .episode / .attempt if it is none of those.
+  [[nodiscard]] RoundStart check_round(std::string_view field, const RoundKey& key, int step) const;
+  /// Makes `key` the current round (after every check of its first observation passed); a
+  /// replay first takes the learner back to its state at the round's start.
+  void enter_round(const RoundKey& key, RoundStart start);
 
   config::Config cfg_;
   std::string method_;
@@ -109,6 +138,8 @@ class StationAgent {
   int episodes_seen_ = 0;
   std::optional<RoundKey> round_;       // the round in progress (none between rounds)
   std::optional<RoundKey> last_round_;  // the last round begun, for the order of a run's rounds
+  bool keep_round_starts_ = false;
+  std::optional<std::string> round_start_;  // the learner at the last round's start (replays)
   int last_step_ = -1;
   std::optional<world::Scenario> scenario_;
   std::unique_ptr<world::CostModel> costs_;

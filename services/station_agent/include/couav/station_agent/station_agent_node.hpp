@@ -25,7 +25,14 @@ struct NodeOptions {
   /// With DDS Security: restart when a handshake with a needed peer stalls this long (0: never;
   /// service::NodeEndpoints::handshake_stall).
   std::chrono::milliseconds handshake_stall{0};
-  std::string checkpoint_path;  // if set: saved atomically after every training episode
+  /// If set: the learner saved atomically to it after every training episode, and where the
+  /// run stands to FILE.round after every episode; at the first configure, a record of the same
+  /// configuration is taken up with its checkpoint (a restart rejoins its run:
+  /// docs/RELIABILITY.md).
+  std::string checkpoint_path;
+  /// Keep the learner's state at each episode's start, so that an episode fleet_sim plays again
+  /// after a fault starts from it (StationAgent::keep_round_starts). Off in the embedded system.
+  bool keep_round_starts = true;
   /// Where the Checkpoint and Restore RPCs' paths are resolved (util::file_inside: relative
   /// names inside it only); empty: those RPCs are refused (FAILED_PRECONDITION).
   std::string data_dir;

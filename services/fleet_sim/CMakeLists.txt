@@ -5,7 +5,7 @@ couav_add_library(fleet_sim_core
   PRIVATE_DEPS couav::methods couav::agents couav::knowledge)
 couav_add_library(fleet_sim_node
   SOURCES src/fleet_sim_node.cpp src/run_control.cpp src/messages.cpp src/participant_checks.cpp
-          src/faults.cpp
+          src/faults.cpp src/run_record.cpp
           src/run_request.cpp src/sample_checks.cpp
   PUBLIC_DEPS couav::fleet_sim_core couav::msgs
   PRIVATE_DEPS couav::service couav::transport couav::methods couav::util couav::uav_report)

@@ -13,6 +13,7 @@
 #include <random>
 #include <string>
 #include <thread>
+#include <vector>
 
 #include "couav/cli/control_client.hpp"
 #include "couav/cli/embedded.hpp"
@@ -94,64 +95,93 @@ std::vector<std::string> faults_of(const ControlClient& metrics, const std::stri
   return out;
 }
 
-}  // namespace
+// Which service the fault strikes.
+enum class Victim : std::uint8_t { kStation2, kLink, kFleet, kCollector };
 
-TEST(Faults, AStationKilledMidEpisodeAndStartedAgainGivesTheRoundsOfTheUndisturbedRun) {
-  const auto cfg = couav::test::small_run_config(7);
-  const Rounds expected = undisturbed(cfg, "masac");
+struct Survived {
+  Rounds rounds;
+  std::vector<std::string> faults;  // the run's fault events
+  control::StatusReply status;
+};
+
+// A training run of `method` with every service in its own process (station agents with a
+// checkpoint, fleet_sim with a run record, both in a folder of the test's), `victim` killed
+// at the fault point and started again with its command line, as a supervisor would.
+Survived run_with_fault(const std::string& method, std::uint64_t seed, Victim victim,
+                        const std::string& run_id) {
+  const auto cfg = couav::test::small_run_config(seed);
   const couav::test::TempDir tmp;
   couav::test::Deployment d(
       {.binary = COUAV_BINARY,
        .domain = couav::transport::reserve_free_domain(61),
-       .method = "masac",
+       .method = method,
        .stations = 4,
        .sets = sets_of(cfg),
        .step_deadline_ms = 60000,
-       .fleet_args = {},
+       .fleet_args = {"--data-dir", tmp.path().string()},
        .station_args = [&](int g) {
          return std::vector<std::string>{
              "--checkpoint", (tmp.path() / ("station_" + std::to_string(g) + ".ckpt")).string()};
        }});
+  ControlClient(d.fleet->target()).start(start_request(run_id, method, kTrain, kEval, cfg.seed));
+  const FaultPoint at = fault_point(run_id.c_str());
+  run_until(ControlClient(d.fleet->target()), at);
+  switch (victim) {
+    case Victim::kStation2: d.kill_and_restart(d.stations[2]); break;
+    case Victim::kLink: d.kill_and_restart(d.link); break;
+    case Victim::kFleet: d.kill_and_restart(d.fleet); break;
+    case Victim::kCollector: d.kill_and_restart(d.metrics); break;
+  }
   const ControlClient fleet(d.fleet->target());
-  fleet.start(start_request("station-kill", "masac", kTrain, kEval, cfg.seed));
-  const FaultPoint at = fault_point("station_agent/2 killed");
-  run_until(fleet, at);
-  d.kill_and_restart(d.stations[2]);
-  const auto status = couav::cli::wait_for_run(fleet, {});
-  ASSERT_EQ(status.state(), control::RUN_STATE_DONE) << status.message();
-  EXPECT_EQ(status.missed_decisions(), 0U);
+  // A restarted fleet_sim resumes the run it finds in its data directory.
+  for (int i = 0; i < 3000 && fleet.status().run_id() != run_id; ++i) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(10));  // polling an RPC
+  }
+  Survived out;
+  out.status = couav::cli::wait_for_run(fleet, {});
   const ControlClient metrics(d.metrics->target());
-  couav::test::wait_for_samples(metrics, "station-kill", kTrain + kEval);
-  EXPECT_EQ(couav::test::rounds_of(metrics, "station-kill"), expected);
-  const auto faults = faults_of(metrics, "station-kill");
-  ASSERT_EQ(faults.size(), 1U) << ::testing::PrintToString(faults);
-  EXPECT_NE(faults[0].find("station_agent/2 lost"), std::string::npos) << faults[0];
-  EXPECT_NE(faults[0].find("played again as attempt 1 once it was back"), std::string::npos)
-      << faults[0];
+  couav::test::wait_for_samples(metrics, run_id, kTrain + kEval);
+  out.rounds = couav::test::rounds_of(metrics, run_id);
+  out.faults = faults_of(metrics, run_id);
+  return out;
+}
+
+void expect_one_fault(const Survived& s, const std::string& says) {
+  ASSERT_EQ(s.faults.size(), 1U) << ::testing::PrintToString(s.faults);
+  EXPECT_NE(s.faults[0].find(says), std::string::npos) << s.faults[0];
+}
+
+}  // namespace
+
+TEST(Faults, AStationKilledMidEpisodeAndStartedAgainGivesTheRoundsOfTheUndisturbedRun) {
+  const Survived s = run_with_fault("masac", 7, Victim::kStation2, "station-kill");
+  ASSERT_EQ(s.status.state(), control::RUN_STATE_DONE) << s.status.message();
+  EXPECT_EQ(s.status.missed_decisions(), 0U);
+  EXPECT_EQ(s.rounds, undisturbed(couav::test::small_run_config(7), "masac"));
+  expect_one_fault(s, "station_agent/2 lost");
+  expect_one_fault(s, "played again as attempt 1 once it was back");
 }
 
 TEST(Faults, TheSatelliteLinkKilledMidEpisodeAndStartedAgainGivesTheRoundsOfTheUndisturbedRun) {
-  const auto cfg = couav::test::small_run_config(8);
-  const Rounds expected = undisturbed(cfg, "couav-pro");
-  couav::test::Deployment d({.binary = COUAV_BINARY,
-                             .domain = couav::transport::reserve_free_domain(62),
-                             .method = "couav-pro",
-                             .stations = 4,
-                             .sets = sets_of(cfg),
-                             .step_deadline_ms = 60000,
-                             .fleet_args = {},
-                             .station_args = {}});
-  const ControlClient fleet(d.fleet->target());
-  fleet.start(start_request("link-kill", "couav-pro", kTrain, kEval, cfg.seed));
-  const FaultPoint at = fault_point("satellite_link killed");
-  run_until(fleet, at);
-  d.kill_and_restart(d.link);
-  const auto status = couav::cli::wait_for_run(fleet, {});
-  ASSERT_EQ(status.state(), control::RUN_STATE_DONE) << status.message();
-  const ControlClient metrics(d.metrics->target());
-  couav::test::wait_for_samples(metrics, "link-kill", kTrain + kEval);
-  EXPECT_EQ(couav::test::rounds_of(metrics, "link-kill"), expected);
-  const auto faults = faults_of(metrics, "link-kill");
-  ASSERT_EQ(faults.size(), 1U) << ::testing::PrintToString(faults);
-  EXPECT_NE(faults[0].find("satellite_link lost"), std::string::npos) << faults[0];
+  const Survived s = run_with_fault("couav-pro", 8, Victim::kLink, "link-kill");
+  ASSERT_EQ(s.status.state(), control::RUN_STATE_DONE) << s.status.message();
+  EXPECT_EQ(s.rounds, undisturbed(couav::test::small_run_config(8), "couav-pro"));
+  expect_one_fault(s, "satellite_link lost");
+}
+
+TEST(Faults, FleetSimKilledMidEpisodeAndStartedAgainResumesItsRunWithTheUndisturbedRounds) {
+  const Survived s = run_with_fault("couav-pro", 9, Victim::kFleet, "fleet-kill");
+  ASSERT_EQ(s.status.state(), control::RUN_STATE_DONE) << s.status.message();
+  EXPECT_EQ(s.status.run_id(), "fleet-kill");
+  EXPECT_EQ(s.rounds, undisturbed(couav::test::small_run_config(9), "couav-pro"));
+  expect_one_fault(s, "fleet_sim started again");
+}
+
+// The collector needs no replay: the metrics topics are TRANSIENT_LOCAL, so a collector started
+// again (here with an empty in-memory database) receives every sample written before it.
+TEST(Faults, TheCollectorKilledMidRunAndStartedAgainHoldsEveryRoundOnce) {
+  const Survived s = run_with_fault("masac", 10, Victim::kCollector, "collector-kill");
+  ASSERT_EQ(s.status.state(), control::RUN_STATE_DONE) << s.status.message();
+  EXPECT_EQ(s.rounds, undisturbed(couav::test::small_run_config(10), "masac"));
+  EXPECT_TRUE(s.faults.empty()) << ::testing::PrintToString(s.faults);
 }

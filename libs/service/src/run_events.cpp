@@ -81,6 +81,18 @@ void RunEventWriter::record(const RunPoint& where, const std::string& kind, std:
   }
 }
 
+std::uint32_t RunEventWriter::next_ordinal(const std::string& run_id) const {
+  const std::lock_guard lock(mutex_);
+  const auto it = next_sequence_.find(run_id);
+  return it != next_sequence_.end() ? it->second : 0;
+}
+
+void RunEventWriter::continue_run(const std::string& run_id, std::uint32_t next) {
+  const std::lock_guard lock(mutex_);
+  auto& n = next_sequence_[run_id];
+  n = std::max(n, next);
+}
+
 std::uint64_t RunEventWriter::failures() const {
   const std::lock_guard lock(mutex_);
   return failures_;

@@ -69,6 +69,7 @@ int fleet_sim_command(const ServiceOptions& o, std::ostream& out, std::ostream& 
                                .step_deadline = std::chrono::milliseconds(o.step_deadline_ms),
                                .startup_timeout = std::chrono::milliseconds(o.startup_timeout_ms),
                                .rejoin_timeout = std::chrono::milliseconds(o.rejoin_timeout_ms),
+                               .data_dir = o.data_dir,
                                .participant_profile = o.dds_profile,
                                .keystore = o.security,
                                .tls = o.tls,
@@ -311,6 +312,9 @@ Command add_fleet_sim_command(CLI::App& couav) {
   add_number_option(*command.app, "--rejoin-timeout-ms", o->rejoin_timeout_ms, 1, 86'400'000,
                     "how long a lost participant is waited for before its episode\n"
                     "is played again without it (default 120000; docs/RELIABILITY.md)");
+  add_data_dir_option(*command.app, *o,
+                      "where the run record is kept: fleet_sim started again resumes\n"
+                      "the run it finds there (docs/RELIABILITY.md)");
   return command;
 }
 

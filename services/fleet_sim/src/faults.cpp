@@ -6,9 +6,14 @@
 // the lockstep's rule: its decisions are missed.
 #include <algorithm>
 #include <iostream>
+#include <thread>
 
+#include "couav/config/loader.hpp"
 #include "couav/fleet_sim/participant_checks.hpp"
+#include "couav/util/files.hpp"
+#include "couav/util/wire.hpp"
 #include "fleet_sim_impl.hpp"
+#include "run_request.hpp"
 
 namespace couav::fleet_sim {
 namespace {
@@ -126,9 +131,123 @@ void FleetSimNode::Impl::replay_after(FleetSim& sim, const config::Config& cfg,
   std::cerr << "fleet_sim: " << name_of(lost.role) << (back ? " is back" : " is not back") << ": "
             << episode_name(sim) << " is played again\n";
   sim.replay_episode();
+  keep_run_record(sim);
   const std::lock_guard lock(mutex);
   step = 0;
   record_event();
+}
+
+// --- fleet_sim itself lost: the run record ---------------------------------------------------
+
+namespace {
+
+// Events fleet_sim may have written after the last record it kept (a client's RecordEvents,
+// participants' events): a resumed run's ordinals start this far past the record's, so that
+// none is taken twice.
+constexpr std::uint32_t kEventsAfterRecord = 4096;
+
+}  // namespace
+
+std::filesystem::path FleetSimNode::Impl::run_record_path() const {
+  return std::filesystem::path(options.data_dir) / "run.record";
+}
+
+void FleetSimNode::Impl::keep_run_record(const FleetSim& sim) {
+  if (options.data_dir.empty()) return;
+  RunRecord r;
+  r.run_id = sim.spec().run_id;
+  r.request = run_request;
+  r.config_fingerprint = run_config_fingerprint;
+  r.phase = sim.phase();
+  r.episode = sim.episode();
+  r.attempt = sim.attempt();
+  r.next_event = run_events.next_ordinal(r.run_id);
+  util::write_file_atomically(run_record_path(), to_text(r));
+  last_record = r;
+}
+
+void FleetSimNode::Impl::finish_run_record() {
+  if (options.data_dir.empty() || !last_record) return;
+  try {
+    last_record->finished = true;
+    util::write_file_atomically(run_record_path(), to_text(*last_record));
+  } catch (const std::exception& e) {
+    std::cerr << "fleet_sim: the run record could not be marked finished: " << e.what() << "\n";
+  }
+}
+
+void FleetSimNode::Impl::on_activate() {
+  if (options.data_dir.empty() || resume_looked_for) return;
+  resume_looked_for = true;
+  resume_thread = std::thread([this] {
+    try {
+      resume_from_record();
+    } catch (const std::exception& e) {
+      std::cerr << "fleet_sim: the run record's run was not resumed: " << e.what() << "\n";
+      set_state(control::RUN_STATE_FAILED, std::string("resume: ") + e.what());
+    }
+  });
+}
+
+void FleetSimNode::Impl::resume_from_record() {
+  const auto path = run_record_path();
+  if (!std::filesystem::exists(path)) return;
+  const RunRecord r = parse_run_record(util::read_file(path), path.string());
+  if (r.finished) return;
+  // Activation is under way (this thread was started from it): wait for it to end.
+  const auto until = Clock::now() + options.startup_timeout;
+  while (lifecycle().state() != service::State::kActive) {
+    if (stop_run || Clock::now() > until) return;
+    std::this_thread::sleep_for(std::chrono::milliseconds(10));
+  }
+  config::Config cfg = lifecycle().config();
+  if (util::fnv1a64(config::dump_yaml(cfg)) != r.config_fingerprint) {
+    std::cerr << "fleet_sim: not resuming run " << r.run_id << " of " << path.string()
+              << ": fleet_sim's configuration is not the one it started the run with\n";
+    return;
+  }
+  control::StartRequest request;
+  if (!request.ParseFromString(r.request)) {
+    throw std::invalid_argument(path.string() + ": request is not a StartRequest");
+  }
+  RunSpec s = run_spec_of(request, cfg);
+  cfg.seed = s.seed;
+  s.run_id = r.run_id;
+  std::cerr << "fleet_sim: resuming run " << r.run_id << " at its " << to_string(r.phase)
+            << " episode " << r.episode << " (attempt " << r.attempt + 1 << ")\n";
+  const std::vector<std::string> checked = check_participants(
+      s.method, cfg, Clock::now() + options.rejoin_timeout, [this] { return stop_run.load(); });
+  {
+    const std::lock_guard lock(mutex);
+    if (run_state == control::RUN_STATE_RUNNING || run_state == control::RUN_STATE_STOPPING) {
+      throw std::logic_error("a run is in progress: " + spec->run_id);
+    }
+    started_requests[s.run_id] = r.request;
+    spec = s;
+    run_state = control::RUN_STATE_RUNNING;
+    phase = r.phase;
+    episode = r.episode;
+    step = 0;
+    failure.clear();
+    missed_decisions = 0;
+    participants.clear();
+    timings = StepTimings{};
+    start_recorded = true;
+    record_event();
+  }
+  run_request = r.request;
+  run_config_fingerprint = r.config_fingerprint;
+  const ResumePoint at{r.phase, r.episode, r.attempt + 1};
+  launch(cfg, s, "", at, [&] {
+    run_events.continue_run(s.run_id, r.next_event + kEventsAfterRecord);
+    run_events.record(
+        {s.run_id, static_cast<std::uint8_t>(r.phase), static_cast<std::uint32_t>(r.episode), 0},
+        "fault",
+        "fleet_sim started again: " + to_string(r.phase) + " episode " + std::to_string(r.episode) +
+            " (attempt " + std::to_string(r.attempt) + ") played again as attempt " +
+            std::to_string(at.attempt) +
+            " (participants checked: " + std::to_string(checked.size()) + ")");
+  });
 }
 
 }  // namespace couav::fleet_sim

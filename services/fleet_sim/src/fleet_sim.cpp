@@ -69,10 +69,20 @@ void FleetSim::begin_episode() {
     ++episode_;
   }
   attempt_ = 0;
-  scenario_seed_ =
-      phase_ == Phase::kTrain
-          ? agents::training_seed(spec_.seed, episode_)
-          : agents::evaluation_seed(spec_.eval_seed != 0 ? spec_.eval_seed : spec_.seed, episode_);
+  start_attempt();
+}
+
+void FleetSim::resume_at(Phase phase, int episode, std::uint32_t attempt) {
+  const int episodes = phase == Phase::kTrain ? spec_.train_episodes : spec_.eval_episodes;
+  if (episode < 0 || episode >= episodes) {
+    throw std::invalid_argument("resume: " + to_string(phase) + " episode " +
+                                std::to_string(episode) + " is not one of the run's " +
+                                std::to_string(episodes));
+  }
+  started_ = true;
+  phase_ = phase;
+  episode_ = episode;
+  attempt_ = attempt;
   start_attempt();
 }
 
@@ -83,6 +93,10 @@ void FleetSim::replay_episode() {
 }
 
 void FleetSim::start_attempt() {
+  scenario_seed_ =
+      phase_ == Phase::kTrain
+          ? agents::training_seed(spec_.seed, episode_)
+          : agents::evaluation_seed(spec_.eval_seed != 0 ? spec_.eval_seed : spec_.seed, episode_);
   world_.reset(scenario_seed_);
   last_rewards_.assign(static_cast<std::size_t>(world_.scenario().num_uavs()), 0.0);
   for (auto& s : submitted_) s.reset();

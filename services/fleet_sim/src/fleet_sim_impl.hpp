@@ -9,6 +9,7 @@
 #include <condition_variable>
 #include <cstdint>
 #include <deque>
+#include <filesystem>
 #include <functional>
 #include <map>
 #include <memory>
@@ -29,6 +30,7 @@
 #include "couav/transport/dds.hpp"
 #include "couav/transport/msgs.hpp"
 #include "couav/transport/topics.hpp"
+#include "run_record.hpp"
 #include "step_timings.hpp"
 
 namespace couav::fleet_sim {
@@ -90,6 +92,14 @@ struct FleetSimNode::Impl final : service::ManagedNode {
   // back within the rejoin timeout (no longer waited for as lost).
   std::map<std::string, transport::WriterGuid> run_writers;
   std::set<int> given_up;
+  // The run record (run_record.hpp; with options.data_dir): the run in progress's request,
+  // serialised, and the fingerprint of fleet_sim's configuration at its Start; the last record
+  // written (run thread); the thread that resumes a run found at activation.
+  std::string run_request;
+  std::uint64_t run_config_fingerprint = 0;
+  std::optional<RunRecord> last_record;
+  std::thread resume_thread;
+  bool resume_looked_for = false;
 
   // Run state, guarded by mutex.
   mutable std::mutex mutex;
@@ -139,6 +149,8 @@ struct FleetSimNode::Impl final : service::ManagedNode {
   explicit Impl(NodeOptions o);
   ~Impl() override;
 
+  // The first activation looks for a run record to resume (faults.cpp).
+  void on_activate() override;
   void on_deactivate() override { stop_run = true; }
   void on_shutdown() override { stop_run = true; }
 
@@ -261,7 +273,8 @@ struct FleetSimNode::Impl final : service::ManagedNode {
                     Clock::time_point taken, Replies& replies);
 
   // One episode of the run: its steps in lockstep (or on the live clock), then its metrics.
-  void run_episode(FleetSim& sim, const config::Config& cfg, Clock::time_point run_start);
+  void run_episode(FleetSim& sim, const config::Config& cfg, Clock::time_point run_start,
+                   bool begun);
   // One attempt of the episode begun, from its step 0; ParticipantLost when one is lost.
   void play_attempt(FleetSim& sim, const config::Config& cfg, Clock::time_point run_start);
 
@@ -285,7 +298,28 @@ struct FleetSimNode::Impl final : service::ManagedNode {
   // the episode (without it if it did not come back; a link that does not fails the run).
   void replay_after(FleetSim& sim, const config::Config& cfg, const ParticipantLost& lost);
 
-  void run(const config::Config& cfg, const RunSpec& run_spec, const std::string& last_run);
+  // The run record (run_record.hpp), written atomically when options.data_dir is set: at each
+  // episode's and attempt's start (run thread), and finished when the run ends.
+  [[nodiscard]] std::filesystem::path run_record_path() const;
+  void keep_run_record(const FleetSim& sim);
+  void finish_run_record();
+  // At the first activation: a run record of an unfinished run, made with this configuration,
+  // is taken up (its episode played again as its next attempt, once its participants pass the
+  // checked start); anything else in it is said on stderr and left.
+  void resume_from_record();
+
+  // Where a resumed run takes up (a run record's episode, its next attempt).
+  struct ResumePoint {
+    Phase phase = Phase::kTrain;
+    int episode = 0;
+    std::uint32_t attempt = 0;
+  };
+  // Starts the run thread (after the last one ended): `before` once no stop can intervene.
+  void launch(const config::Config& cfg, const RunSpec& s, const std::string& last_run,
+              std::optional<ResumePoint> resume, const std::function<void()>& before);
+
+  void run(const config::Config& cfg, const RunSpec& run_spec, const std::string& last_run,
+           std::optional<ResumePoint> resume);
 };
 
 }  // namespace couav::fleet_sim

@@ -346,10 +346,11 @@ void FleetSimNode::Impl::pace(FleetSim& sim, Clock::time_point step_began) {
 }
 
 void FleetSimNode::Impl::run_episode(FleetSim& sim, const config::Config& cfg,
-                                     Clock::time_point run_start) {
+                                     Clock::time_point run_start, bool begun) {
   const auto begin = Clock::now();
-  sim.begin_episode();
+  if (!begun) sim.begin_episode();
   const double begin_us = micros(Clock::now() - begin);
+  keep_run_record(sim);
   {
     const std::lock_guard lock(mutex);
     phase = sim.phase();
@@ -433,12 +434,13 @@ void FleetSimNode::Impl::play_attempt(FleetSim& sim, const config::Config& cfg,
 }
 
 void FleetSimNode::Impl::run(const config::Config& cfg, const RunSpec& run_spec,
-                             const std::string& last_run) {
+                             const std::string& last_run, std::optional<ResumePoint> resume) {
   previous_run = last_run;
   live = cfg.world.wall_clock_speedup > 0.0;
   period = std::chrono::duration_cast<Clock::duration>(
       std::chrono::duration<double>(live ? cfg.world.dt_s / cfg.world.wall_clock_speedup : 0.0));
   FleetSim sim(cfg, run_spec);
+  if (resume) sim.resume_at(resume->phase, resume->episode, resume->attempt);
 
   {
     const std::lock_guard lock(mutex);
@@ -452,7 +454,9 @@ void FleetSimNode::Impl::run(const config::Config& cfg, const RunSpec& run_spec,
     const std::lock_guard lock(mutex);
     timings.startup_s = std::chrono::duration<double>(run_start - started).count();
   }
-  while (!sim.finished() && !stop_run) run_episode(sim, cfg, run_start);
+  for (bool begun = resume.has_value(); !sim.finished() && !stop_run; begun = false) {
+    run_episode(sim, cfg, run_start, begun);
+  }
   clock_writer.write([&] {
     msg::Clock done;
     done.run_id(run_spec.run_id);

@@ -29,6 +29,8 @@ constexpr std::chrono::milliseconds kSettle{
 }  // namespace
 
 void FleetSimNode::Impl::on_stop() {
+  stop_run = true;  // a resume waiting for its participants gives up
+  if (resume_thread.joinable()) resume_thread.join();
   {
     std::thread last;
     {
@@ -199,6 +201,16 @@ std::string FleetSimNode::Impl::start(const control::StartRequest& request,
     start_recorded = false;  // RecordEvent holds its events until the start is written
     record_event();
   }
+  run_request = request.SerializeAsString();
+  run_config_fingerprint = util::fnv1a64(config::dump_yaml(lifecycle().config()));
+  // The run will run: its start first in its timeline.
+  launch(cfg, s, last_run, std::nullopt, [&] { record_start(s, cfg, checked); });
+  return s.run_id;
+}
+
+void FleetSimNode::Impl::launch(const config::Config& cfg, const RunSpec& s,
+                                const std::string& last_run, std::optional<ResumePoint> resume,
+                                const std::function<void()>& before) {
   std::thread previous;
   {
     const std::lock_guard lock(thread_mutex);
@@ -211,21 +223,22 @@ std::string FleetSimNode::Impl::start(const control::StartRequest& request,
     throw std::logic_error("fleet_sim is shutting down: no run starts");
   }
   stop_run = false;
-  record_start(s, cfg, checked);  // the run will run: its start first in its timeline
-  run_thread = std::thread([this, cfg, s, last_run] {
+  before();
+  run_thread = std::thread([this, cfg, s, last_run, resume] {
     try {
-      run(cfg, s, last_run);
+      run(cfg, s, last_run, resume);
       set_state(stop_run ? control::RUN_STATE_IDLE : control::RUN_STATE_DONE);
     } catch (const std::exception& e) {
       if (stop_run) {  // a Stop (or shutdown) in the middle of a step: not a failure
         set_state(control::RUN_STATE_IDLE, std::string("stopped: ") + e.what());
+        finish_run_record();
         return;
       }
       std::cerr << "fleet_sim: run " << s.run_id << " failed: " << e.what() << "\n";
       set_state(control::RUN_STATE_FAILED, e.what());
     }
+    finish_run_record();
   });
-  return s.run_id;
 }
 
 service::RunPoint FleetSimNode::Impl::run_point_locked() const {

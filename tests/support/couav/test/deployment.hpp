@@ -60,6 +60,8 @@ class Deployment {
     }
   }
 
+  [[nodiscard]] const std::string& method() const { return options_.method; }
+
   ServiceProcess* fleet = nullptr;
   ServiceProcess* metrics = nullptr;
   ServiceProcess* link = nullptr;

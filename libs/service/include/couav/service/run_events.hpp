@@ -55,6 +55,10 @@ class RunEventWriter {
   /// run, so a write the middleware refuses is logged (the first of them) and counted.
   void record(const RunPoint& where, const std::string& kind, std::string detail,
               const RunFacts& facts = {}) noexcept;
+  /// The ordinal the next event of `run_id` gets.
+  [[nodiscard]] std::uint32_t next_ordinal(const std::string& run_id) const;
+  /// A run taken up by a new process (docs/RELIABILITY.md): its events go on from `next`.
+  void continue_run(const std::string& run_id, std::uint32_t next);
   /// Events not written (the middleware refused them).
   [[nodiscard]] std::uint64_t failures() const;
 

@@ -83,6 +83,10 @@ class FleetSim {
   /// it again from its first step, on the same scenario, as its next attempt: nothing of the
   /// abandoned attempt stays (world, counters, submissions).
   void replay_episode();
+  /// A run taken up after fleet_sim itself was lost (docs/RELIABILITY.md): `episode` of `phase`
+  /// begun as `attempt`, as if the episodes before it had been played. Throws
+  /// std::invalid_argument for an episode the run does not have.
+  void resume_at(Phase phase, int episode, std::uint32_t attempt);
   [[nodiscard]] int episode() const { return episode_; }  // index within its phase
   /// The episode's attempt: 0, one more at each replay_episode().
   [[nodiscard]] std::uint32_t attempt() const { return attempt_; }
@@ -134,7 +138,7 @@ class FleetSim {
  private:
   [[nodiscard]] std::vector<int> deciding_of(int participant) const;
   void count_contacts();
-  void start_attempt();  // the episode's world from its scenario, counters and submissions cleared
+  void start_attempt();  // the episode's scenario and world, counters and submissions cleared
 
   config::Config cfg_;
   RunSpec spec_;

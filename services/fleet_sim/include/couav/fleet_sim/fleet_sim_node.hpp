@@ -29,6 +29,9 @@ struct NodeOptions {
   /// How long a lost participant is waited for before its episode is played again without it
   /// (docs/RELIABILITY.md; satellite_link: the run fails).
   std::chrono::milliseconds rejoin_timeout{120000};
+  /// If set: the run record (DIR/run.record, docs/RELIABILITY.md), so that fleet_sim started
+  /// again after a crash resumes its run.
+  std::string data_dir;
   std::string participant_profile;  // empty: $COUAV_DDS_PROFILE or couav_participant
   std::string keystore;             // empty: no DDS Security; else `couav security init`'s folder
   std::string tls;        // empty: plaintext gRPC; else mutual TLS with that keystore's enclave

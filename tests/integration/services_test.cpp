@@ -24,6 +24,7 @@
 #include "couav/methods/methods.hpp"
 #include "couav/service/managed_node.hpp"
 #include "couav/test/configs.hpp"
+#include "couav/test/deployment.hpp"
 #include "couav/test/run_rounds.hpp"
 #include "couav/test/service_process.hpp"
 #include "couav/test/temp_dir.hpp"
@@ -142,35 +143,21 @@ Rounds undisturbed_rounds(const couav::config::Config& cfg, const std::string& m
   return rounds_of(system.metrics(), "undisturbed");
 }
 
-// Every service of a distributed method in its own process.
-struct Deployment {
-  std::vector<std::unique_ptr<ServiceProcess>> processes;
-  ServiceProcess* fleet = nullptr;
-  ServiceProcess* metrics = nullptr;
-  std::vector<ServiceProcess*> stations;
-
-  Deployment(std::uint32_t domain, const std::string& method, int stations_count,
-             const std::vector<std::string>& sets, int step_deadline_ms = 10000) {
-    auto common = [&](std::vector<std::string> args) {
-      args.insert(args.end(), {"--domain", std::to_string(domain)});
-      for (const auto& s : sets) args.insert(args.end(), {"--set", s});
-      return args;
-    };
-    auto add = [&](std::vector<std::string> args) {
-      processes.push_back(std::make_unique<ServiceProcess>(COUAV_BINARY, common(std::move(args))));
-      return processes.back().get();
-    };
-    metrics = add({"metrics_collector", "--db", ":memory:", "--http", "127.0.0.1:0"});
-    add({"satellite_link"});
-    for (int g = 0; g < stations_count; ++g) {
-      stations.push_back(
-          add({"station_agent", "--method", method, "--station", std::to_string(g)}));
-    }
-    if (stations_count == 0)
-      stations.push_back(add({"station_agent", "--method", method, "--central"}));
-    fleet = add({"fleet_sim", "--step-deadline-ms", std::to_string(step_deadline_ms)});
-  }
-};
+// Every service of a method in its own process (stations 0: one central agent).
+couav::test::Deployment deployment(std::uint32_t domain, const std::string& method,
+                                   int stations_count, const std::vector<std::string>& sets,
+                                   int step_deadline_ms = 10000) {
+  return couav::test::Deployment({.binary = COUAV_BINARY,
+                                  .domain = domain,
+                                  .method = method,
+                                  .stations = stations_count,
+                                  .sets = sets,
+                                  .step_deadline_ms = step_deadline_ms,
+                                  // A station killed for good is given up soon (its episode
+                                  // played again without it, docs/RELIABILITY.md).
+                                  .fleet_args = {"--rejoin-timeout-ms", "5000"},
+                                  .station_args = {}});
+}
 
 // Whether a service's gRPC health says SERVING (and its lifecycle is in `state`, if given).
 bool serving(const ControlClient& service, couav::control::State state = {}) {
@@ -233,7 +220,7 @@ TEST(Services, EmbeddedRunReproducesTheInProcessLoopAndStoresEveryRoundOnce) {
 // Every service in its own process on loopback gives the same rounds as the embedded run.
 TEST(Services, SeparateProcessesGiveTheSameRoundsAsTheEmbeddedRun) {
   const auto cfg = small_config();
-  Deployment d(domain_for(10), "masac", 4, sets_of(cfg));
+  auto d = deployment(domain_for(10), "masac", 4, sets_of(cfg));
   const ControlClient fleet(d.fleet->target());
   const ControlClient metrics(d.metrics->target());
   fleet.start(start_request("mp", "masac", 2, 1, cfg.seed));
@@ -256,7 +243,7 @@ TEST(Services, SeparateProcessesGiveTheSameRoundsAsTheEmbeddedRun) {
 // the metrics that reach the collector.
 TEST(Services, AStationKilledMidRunIsCountedAndTheRunCompletes) {
   const auto cfg = small_config();
-  Deployment d(domain_for(20), "masac", 4, sets_of(cfg), /*step_deadline_ms=*/1500);
+  auto d = deployment(domain_for(20), "masac", 4, sets_of(cfg), /*step_deadline_ms=*/1500);
   const ControlClient fleet(d.fleet->target());
   const ControlClient metrics(d.metrics->target());
   fleet.start(start_request("kill", "masac", 3, 1, cfg.seed));
@@ -291,7 +278,7 @@ TEST(Services, ACentralAgentPausedPastTheDeadlineRejoinsAtTheNextEpisode) {
   const auto cfg = small_config();
   // A 3 s deadline and a 4.5 s pause: under TSan a step across processes once took more than
   // the former 1 s without any pause (a sample recovered by a retransmission).
-  Deployment d(domain_for(21), "greedy", 0, sets_of(cfg), /*step_deadline_ms=*/3000);
+  auto d = deployment(domain_for(21), "greedy", 0, sets_of(cfg), /*step_deadline_ms=*/3000);
   const ControlClient fleet(d.fleet->target());
   const ControlClient metrics(d.metrics->target());
   fleet.start(start_request("pause", "greedy", 0, 4, cfg.seed));

@@ -28,6 +28,9 @@ bool same_participant(const transport::WriterGuid& a, const transport::WriterGui
   return std::equal(a.bytes.begin(), a.bytes.begin() + kPrefix, b.bytes.begin());
 }
 
+// Attempts of one episode before a participant lost in each is played without.
+constexpr std::uint32_t kMaxAttempts = 5;
+
 std::string episode_name(const FleetSim& sim) {
   return (sim.phase() == Phase::kTrain ? "training episode " : "evaluation episode ") +
          std::to_string(sim.episode()) + " (attempt " + std::to_string(sim.attempt()) + ")";
@@ -72,8 +75,10 @@ std::string FleetSimNode::Impl::lost_reason(const FleetSim& sim, int role) {
   take_announcements();
   const auto now = announced_by.find(name);
   const auto then = run_writers.find(name);
+  // The new process must hold the role's endpoints too (DDS Security grants them to the role's
+  // identity alone): another participant's announcement under the name is not a loss.
   if (now != announced_by.end() && then != run_writers.end() &&
-      !same_participant(now->second, then->second)) {
+      !same_participant(now->second, then->second) && endpoints_matched(sim, role, &now->second)) {
     return name + " lost (a new process announced itself under its name)";
   }
   return {};
@@ -112,10 +117,15 @@ void FleetSimNode::Impl::replay_after(FleetSim& sim, const config::Config& cfg,
   const std::string where = episode_name(sim) + " abandoned at step " + std::to_string(sim.step());
   std::cerr << "fleet_sim: " << lost.what() << ": " << where
             << "; it is played again once the participant is back\n";
-  const bool back = await_return(sim, lost.role, cfg);
-  const std::string waited = std::to_string(options.rejoin_timeout.count()) + " ms";
+  // A participant that fails at the same point of every attempt (a crash the episode itself
+  // causes) is not waited for forever.
+  const bool exhausted = sim.attempt() + 1 >= kMaxAttempts;
+  const bool back = !exhausted && await_return(sim, lost.role, cfg);
+  const std::string waited =
+      exhausted ? "lost in " + std::to_string(kMaxAttempts) + " attempts of the episode"
+                : "not back within " + std::to_string(options.rejoin_timeout.count()) + " ms";
   if (!back && lost.role == kLinkRole) {
-    throw std::runtime_error(std::string(lost.what()) + " and not back within " + waited);
+    throw std::runtime_error(std::string(lost.what()) + " and " + waited);
   }
   if (!back) {
     given_up.insert(lost.role);
@@ -126,8 +136,7 @@ void FleetSimNode::Impl::replay_after(FleetSim& sim, const config::Config& cfg,
       at, "fault",
       std::string(lost.what()) + ": " + where + ", played again as attempt " +
           std::to_string(sim.attempt() + 1) +
-          (back ? " once it was back"
-                : " without it (not back within " + waited + ": its decisions are missed)"));
+          (back ? " once it was back" : " without it (" + waited + ": its decisions are missed)"));
   std::cerr << "fleet_sim: " << name_of(lost.role) << (back ? " is back" : " is not back") << ": "
             << episode_name(sim) << " is played again\n";
   sim.replay_episode();
@@ -145,6 +154,7 @@ namespace {
 // participants' events): a resumed run's ordinals start this far past the record's, so that
 // none is taken twice.
 constexpr std::uint32_t kEventsAfterRecord = 4096;
+constexpr std::uintmax_t kMaxRunRecordBytes = 65536;
 
 }  // namespace
 
@@ -192,6 +202,10 @@ void FleetSimNode::Impl::on_activate() {
 void FleetSimNode::Impl::resume_from_record() {
   const auto path = run_record_path();
   if (!std::filesystem::exists(path)) return;
+  if (!std::filesystem::is_regular_file(path) ||
+      std::filesystem::file_size(path) > kMaxRunRecordBytes) {
+    throw std::invalid_argument(path.string() + " is not a run record (a small file)");
+  }
   const RunRecord r = parse_run_record(util::read_file(path), path.string());
   if (r.finished) return;
   // Activation is under way (this thread was started from it): wait for it to end.

@@ -25,12 +25,12 @@
 #include "couav/control/control.grpc.pb.h"
 #include "couav/fleet_sim/fleet_sim.hpp"
 #include "couav/fleet_sim/fleet_sim_node.hpp"
+#include "couav/fleet_sim/run_record.hpp"
 #include "couav/service/managed_node.hpp"
 #include "couav/service/run_events.hpp"
 #include "couav/transport/dds.hpp"
 #include "couav/transport/msgs.hpp"
 #include "couav/transport/topics.hpp"
-#include "run_record.hpp"
 #include "step_timings.hpp"
 
 namespace couav::fleet_sim {

@@ -16,6 +16,7 @@ station_agent::ObservationData observation_of(const FleetSim& sim, int station) 
   station_agent::ObservationData o;
   o.run_id = sim.spec().run_id;
   o.episode = sim.episode();
+  o.attempt = sim.attempt();
   o.training = sim.phase() == Phase::kTrain;
   o.step = view.observation->step;
   o.time_s = view.observation->time_s;
@@ -40,6 +41,7 @@ station_agent::GlobalObservationData global_observation_of(const FleetSim& sim) 
   station_agent::GlobalObservationData g;
   g.run_id = sim.spec().run_id;
   g.episode = sim.episode();
+  g.attempt = sim.attempt();
   g.training = sim.phase() == Phase::kTrain;
   g.step = sim.step();
   g.scenario_seed = sim.scenario_seed();

@@ -1,4 +1,4 @@
-#include "run_record.hpp"
+#include "couav/fleet_sim/run_record.hpp"
 
 #include <limits>
 #include <stdexcept>

@@ -1,4 +1,4 @@
-#include "resume_record.hpp"
+#include "couav/station_agent/resume_record.hpp"
 
 #include <limits>
 #include <stdexcept>

@@ -85,6 +85,11 @@ StationAgent::RoundStart StationAgent::check_round(std::string_view field, const
                                 " of a run this agent has not seen begin (a run begins at "
                                 "episode 0)");
   }
+  // After a restart, any later round of the run (the record may be older than the run, say if
+  // the agent was lost between a round's end and its record): the agent takes part again.
+  const bool later = std::pair{key.training ? 0 : 1, key.episode} >
+                     std::pair{last_round_->training ? 0 : 1, last_round_->episode};
+  if (resumed_ && later) return RoundStart::kBegins;
   if (!follows(last_round_->training, last_round_->episode, key.training, key.episode)) {
     throw std::invalid_argument(
         name + ".episode: " + round_name(key.training, key.episode) + " does not follow " +
@@ -94,9 +99,13 @@ StationAgent::RoundStart StationAgent::check_round(std::string_view field, const
 }
 
 void StationAgent::enter_round(const RoundKey& key, RoundStart start) {
+  resumed_ = false;
   if (learner_ != nullptr && start == RoundStart::kReplays) {
     learner_->restore(*round_start_, "the learner's state at the start of the episode");
   } else if (learner_ != nullptr && keep_round_starts_) {
+    // A round cut off (a Stop, a failed run) leaves decisions pending: dropped here, as the
+    // round's begin_round would, so that the learner is between rounds for its checkpoint.
+    learner_->begin_round(0);
     round_start_ = learner_->checkpoint();
   }
   if (start == RoundStart::kReplays && !round_) --episodes_seen_;  // it had ended
@@ -120,6 +129,7 @@ void StationAgent::resume_after(const Resume& last) {
   round_.reset();
   last_round_ = RoundKey{last.run_id, last.training, last.episode, 0};
   last_step_ = -1;
+  resumed_ = true;
 }
 
 namespace {

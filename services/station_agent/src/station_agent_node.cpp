@@ -17,12 +17,12 @@
 #include "couav/methods/methods.hpp"
 #include "couav/service/managed_node.hpp"
 #include "couav/station_agent/observation_msgs.hpp"
+#include "couav/station_agent/resume_record.hpp"
 #include "couav/station_agent/station_agent.hpp"
 #include "couav/transport/dds.hpp"
 #include "couav/transport/grpc.hpp"
 #include "couav/util/files.hpp"
 #include "couav/util/wire.hpp"
-#include "resume_record.hpp"
 
 namespace couav::station_agent {
 namespace {
@@ -32,6 +32,7 @@ namespace tp = transport::topics;
 // Larger than any learner's checkpoint with a full replay buffer (about 0.5 GB at the largest
 // configured capacity), smaller than what a device or a runaway file would feed a Restore.
 constexpr std::uintmax_t kMaxCheckpointBytes = std::uintmax_t{4} << 30;
+constexpr std::uintmax_t kMaxResumeRecordBytes = 4096;
 namespace pr = transport::profiles;
 
 // A method's canonical name ("couav-pro" for "couav_pro"); an unknown one as given, which the
@@ -64,8 +65,12 @@ struct StationAgentNode::Impl final : service::ManagedNode {
   // later step is answered with this instead of actions, until the next configure.
   std::string failure;
   service::WorkerThread worker;
-  bool configured_once = false;  // a resume record is taken up at the first configure only
+  bool configured_once = false;  // a resume record is read at the first configure only
   std::uint64_t config_fingerprint = 0;
+  config::Config configured;  // the configuration the agent was made with
+  // A resume record read at start, taken up at the first observation if it is of the run the
+  // record is of, after the record's round; dropped (a fresh agent) otherwise.
+  std::optional<ResumeRecord> take_up;
 
   class ControlService;
   std::unique_ptr<ControlService> control_service;
@@ -97,15 +102,25 @@ struct StationAgentNode::Impl final : service::ManagedNode {
 
   void on_configure(const config::Config& cfg) override {
     auto fresh = std::make_unique<StationAgent>(cfg, options.method, options.station, cfg.seed);
-    if (!configured_once && !options.checkpoint_path.empty() && !take_up_run(*fresh, cfg)) {
-      fresh = std::make_unique<StationAgent>(cfg, options.method, options.station, cfg.seed);
-    }
     fresh->keep_round_starts(options.keep_round_starts);
+    std::optional<ResumeRecord> record;
+    if (!options.checkpoint_path.empty()) {
+      // At start, the record is read; a later configure makes a fresh agent, which the files of
+      // the one before no longer describe.
+      if (!configured_once) {
+        record = read_resume_record(cfg);
+      } else {
+        std::error_code ignored;
+        std::filesystem::remove(round_path(), ignored);
+      }
+    }
     configured_once = true;
     ManagedNode::on_configure(cfg);
     const std::lock_guard lock(mutex);
     agent = std::move(fresh);
+    configured = cfg;
     config_fingerprint = util::fnv1a64(config::dump_yaml(cfg));
+    take_up = std::move(record);
     failure.clear();
   }
 
@@ -123,6 +138,7 @@ struct StationAgentNode::Impl final : service::ManagedNode {
               const std::function<std::vector<world::Action>(StationAgent&)>& act) {
     const T& m = in.sample;
     const std::lock_guard lock(mutex);
+    if (take_up) take_up_run(m);
     const auto start = std::chrono::steady_clock::now();
     std::vector<world::Action> actions;
     if (failure.empty()) {
@@ -203,18 +219,47 @@ struct StationAgentNode::Impl final : service::ManagedNode {
     return options.checkpoint_path + ".round";
   }
 
-  // After a restart: the resume record of the same configuration and its checkpoint taken up
-  // (docs/RELIABILITY.md). One that does not fit (another configuration, corrupt, a checkpoint
-  // of another episode) is left, said on stderr: false, and the agent is made afresh.
-  bool take_up_run(StationAgent& fresh, const config::Config& cfg) {
+  // After a restart (docs/RELIABILITY.md): the resume record beside the checkpoint, if it is of
+  // this configuration; one that is not, or does not read, is said on stderr and left.
+  std::optional<ResumeRecord> read_resume_record(const config::Config& cfg) const {
     const auto path = round_path();
-    if (!std::filesystem::exists(path)) return true;
+    std::error_code error;
+    if (!std::filesystem::exists(path, error)) return std::nullopt;
     try {
-      const ResumeRecord r = parse_resume_record(util::read_file(path), path.string());
+      if (!std::filesystem::is_regular_file(path) ||
+          std::filesystem::file_size(path) > kMaxResumeRecordBytes) {
+        throw std::invalid_argument(path.string() + " is not a resume record (a small file)");
+      }
+      ResumeRecord r = parse_resume_record(util::read_file(path), path.string());
       if (r.config_fingerprint != util::fnv1a64(config::dump_yaml(cfg))) {
         throw std::invalid_argument(path.string() + " is of another configuration");
       }
-      if (agents::Learner* learner = fresh.learner(); learner != nullptr) {
+      return r;
+    } catch (const std::exception& e) {
+      std::cerr << name() << ": not resuming (" << e.what() << "): starting afresh\n";
+      return std::nullopt;
+    }
+  }
+
+  // The first observation after a restart: the record's run taken up (its checkpoint loaded)
+  // when the observation begins a round of that run later than the record's; else the agent
+  // stays fresh, as it started (another run, or a run begun anew under the same id). Under
+  // `mutex`.
+  template <class T>
+  void take_up_run(const T& m) {
+    const ResumeRecord r = *take_up;
+    take_up.reset();
+    const bool training = m.phase() == 0;
+    const bool later = std::pair{training ? 0 : 1, static_cast<std::int64_t>(m.episode())} >
+                       std::pair{r.training ? 0 : 1, static_cast<std::int64_t>(r.episode)};
+    if (m.run_id() != r.run_id || m.step() != 0 || !later) {
+      std::cerr << name() << ": not resuming run " << r.run_id << " (the first observation is of "
+                << (training ? "training" : "evaluation") << " episode " << m.episode() << ", step "
+                << m.step() << " of another run or before the record's end)\n";
+      return;
+    }
+    try {
+      if (agents::Learner* learner = agent->learner(); learner != nullptr) {
         learner->load(options.checkpoint_path);
         if (learner->stats().episodes != r.episodes_trained) {
           throw std::invalid_argument(
@@ -222,22 +267,24 @@ struct StationAgentNode::Impl final : service::ManagedNode {
               " trained episodes, its record " + std::to_string(r.episodes_trained));
         }
       }
-      fresh.resume_after({r.run_id, r.training, r.episode});
+      agent->resume_after({r.run_id, r.training, r.episode});
       std::cerr << name() << ": took up run " << r.run_id << " after its "
                 << (r.training ? "training" : "evaluation") << " episode " << r.episode << "\n";
-      return true;
     } catch (const std::exception& e) {
       std::cerr << name() << ": not resuming (" << e.what() << "): starting afresh\n";
-      return false;
+      agent = std::make_unique<StationAgent>(configured, options.method, options.station,
+                                             configured.seed);
+      agent->keep_round_starts(options.keep_round_starts);
     }
   }
 
-  // At a round's end: the checkpoint (after a training round), then where the run stands.
+  // At a round's end: the checkpoint (after an evaluation round too: its decisions count),
+  // then where the run stands.
   template <class T>
   void keep_round_end(const T& m) {
     if (options.checkpoint_path.empty()) return;
     agents::Learner* learner = agent->learner();
-    if (m.phase() == 0 && learner != nullptr) learner->save(options.checkpoint_path);
+    if (learner != nullptr) learner->save(options.checkpoint_path);
     ResumeRecord r;
     r.run_id = m.run_id();
     r.training = m.phase() == 0;

@@ -102,7 +102,7 @@ class StationAgent {
   };
   [[nodiscard]] std::optional<Resume> last_round_ended() const;
   /// After a restart (its learner restored from the checkpoint written at the end of `last`):
-  /// the next round this agent takes is the one of `last`'s run that follows it.
+  /// the next round this agent takes is any later round of `last`'s run, at its step 0.
   void resume_after(const Resume& last);
 
  private:
@@ -139,6 +139,7 @@ class StationAgent {
   std::optional<RoundKey> round_;       // the round in progress (none between rounds)
   std::optional<RoundKey> last_round_;  // the last round begun, for the order of a run's rounds
   bool keep_round_starts_ = false;
+  bool resumed_ = false;  // resume_after: the next round may be any later one of the run
   std::optional<std::string> round_start_;  // the learner at the last round's start (replays)
   int last_step_ = -1;
   std::optional<world::Scenario> scenario_;

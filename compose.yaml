@@ -16,6 +16,8 @@
 #                        silently loses data across containers)
 #   COUAV_CONFIG         the configuration file every service is given (config/default.yaml)
 #   COUAV_IMAGE          the image (couav:latest)
+#   COUAV_STEP_DEADLINE_MS  how long a step waits for a station (30000: a killed one is started
+#                        again and its episode played again, docs/RELIABILITY.md)
 #   COUAV_PUBLISH        host address the fleet_sim and collector ports are published on
 #                        (127.0.0.1); COUAV_FLEET_PORT, COUAV_METRICS_GRPC_PORT,
 #                        COUAV_METRICS_HTTP_PORT the host ports (50051, 50052, 9464; empty:
@@ -44,7 +46,8 @@
 # Hardening (docs/SECURITY.md, "Containers"; figures in docs/DEPLOYMENT.md): every service runs
 # as the image's unprivileged user 10001, with no capability at all, no-new-privileges, a
 # read-only root filesystem (writable: the tmpfs /tmp for the healthcheck's mark, the results
-# volume for the collector's database and exports, Docker's own /dev/shm), and memory and pids
+# volume for the collector's database and exports, the stations' checkpoints and fleet_sim's
+# run record, Docker's own /dev/shm), and memory and pids
 # limits from measured use (COUAV_MEM_LIMIT, COUAV_STATION_MEM_LIMIT and
 # COUAV_PROMETHEUS_MEM_LIMIT override the memory ones).
 
@@ -91,6 +94,10 @@ x-couav: &couav
     retries: 30
     start_period: 5s
   stop_grace_period: 20s
+  # A service that dies is started again (docs/RELIABILITY.md): a station takes its run up from
+  # its checkpoint on the results volume, fleet_sim resumes its run from its run record there,
+  # and the run goes on with the rounds of an undisturbed one. `docker compose stop` still stops.
+  restart: unless-stopped
   networks: [couav]
 
 # A station agent (or the central one) holds its learner and replay buffer: 240-259 MiB
@@ -104,11 +111,15 @@ x-station: &station
 services:
   fleet_sim:
     <<: *couav
+    # A step waits 30 s for a station: long enough for a killed one to be started again and
+    # take its run up, so that the episode is played again rather than its decisions missed.
     command: [fleet_sim, --grpc, "0.0.0.0:50051", --config, /etc/couav/config.yaml,
-              --set, "seed=${COUAV_SEED:-1}"]
+              --set, "seed=${COUAV_SEED:-1}", --data-dir, /var/lib/couav,
+              --step-deadline-ms, "${COUAV_STEP_DEADLINE_MS:-30000}"]
     volumes:
       - ${COUAV_CONFIG:-./config/default.yaml}:/etc/couav/config.yaml:ro
       - ${COUAV_KEYSTORE:-./keystore}/enclaves/fleet_sim:/keys/enclaves/fleet_sim:ro
+      - results:/var/lib/couav
     ports:
       - "${COUAV_PUBLISH:-127.0.0.1}:${COUAV_FLEET_PORT-50051}:50051"
 
@@ -137,44 +148,49 @@ services:
     <<: *station
     command: [station_agent, --station, "0", --method, "${COUAV_METHOD:-couav-pro}",
               --grpc, "0.0.0.0:50051", --config, /etc/couav/config.yaml,
-              --set, "seed=${COUAV_SEED:-1}"]
+              --set, "seed=${COUAV_SEED:-1}", --checkpoint, /var/lib/couav/station_0.ckpt]
     volumes:
       - ${COUAV_CONFIG:-./config/default.yaml}:/etc/couav/config.yaml:ro
       - ${COUAV_KEYSTORE:-./keystore}/enclaves/station_agent_0:/keys/enclaves/station_agent_0:ro
+      - results:/var/lib/couav
   station_1:
     <<: *station
     command: [station_agent, --station, "1", --method, "${COUAV_METHOD:-couav-pro}",
               --grpc, "0.0.0.0:50051", --config, /etc/couav/config.yaml,
-              --set, "seed=${COUAV_SEED:-1}"]
+              --set, "seed=${COUAV_SEED:-1}", --checkpoint, /var/lib/couav/station_1.ckpt]
     volumes:
       - ${COUAV_CONFIG:-./config/default.yaml}:/etc/couav/config.yaml:ro
       - ${COUAV_KEYSTORE:-./keystore}/enclaves/station_agent_1:/keys/enclaves/station_agent_1:ro
+      - results:/var/lib/couav
   station_2:
     <<: *station
     command: [station_agent, --station, "2", --method, "${COUAV_METHOD:-couav-pro}",
               --grpc, "0.0.0.0:50051", --config, /etc/couav/config.yaml,
-              --set, "seed=${COUAV_SEED:-1}"]
+              --set, "seed=${COUAV_SEED:-1}", --checkpoint, /var/lib/couav/station_2.ckpt]
     volumes:
       - ${COUAV_CONFIG:-./config/default.yaml}:/etc/couav/config.yaml:ro
       - ${COUAV_KEYSTORE:-./keystore}/enclaves/station_agent_2:/keys/enclaves/station_agent_2:ro
+      - results:/var/lib/couav
   station_3:
     <<: *station
     command: [station_agent, --station, "3", --method, "${COUAV_METHOD:-couav-pro}",
               --grpc, "0.0.0.0:50051", --config, /etc/couav/config.yaml,
-              --set, "seed=${COUAV_SEED:-1}"]
+              --set, "seed=${COUAV_SEED:-1}", --checkpoint, /var/lib/couav/station_3.ckpt]
     volumes:
       - ${COUAV_CONFIG:-./config/default.yaml}:/etc/couav/config.yaml:ro
       - ${COUAV_KEYSTORE:-./keystore}/enclaves/station_agent_3:/keys/enclaves/station_agent_3:ro
+      - results:/var/lib/couav
 
   station_central:
     <<: *station
     profiles: [central]
     command: [station_agent, --central, --method, "${COUAV_METHOD:-sac}",
               --grpc, "0.0.0.0:50051", --config, /etc/couav/config.yaml,
-              --set, "seed=${COUAV_SEED:-1}"]
+              --set, "seed=${COUAV_SEED:-1}", --checkpoint, /var/lib/couav/station_central.ckpt]
     volumes:
       - ${COUAV_CONFIG:-./config/default.yaml}:/etc/couav/config.yaml:ro
       - ${COUAV_KEYSTORE:-./keystore}/enclaves/station_agent_central:/keys/enclaves/station_agent_central:ro
+      - results:/var/lib/couav
 
   # One experiment through the control APIs, then the collector's count and a CSV export on
   # the results volume (/var/lib/couav/<run id>.csv, next to metrics.sqlite). The fleet

@@ -25,6 +25,11 @@ export COUAV_GRPC_TIMEOUT_MS=60000
 jobs="$(nproc)"
 excluded=()
 secured='^(DdsSecurity|SecuredRun)\.'
+# Not in this stage: the fault tests (faults_test: seven sanitized processes per test, killed
+# and started again, minutes each; the CI budget). The replays' core runs here (replay_test);
+# the services' part by hand: scripts/sanitize.sh tsan -R '^Faults\.' (docs/CONTRIBUTING.md).
+faults='|Faults'
+if [ "$*" != "" ]; then faults=''; fi  # a caller's own selection decides
 if [ "${preset}" = tsan ]; then
   jobs=1  # one at a time: TSan's shadow memory is 5-10x
   # Not under TSan: the DDS Security tests and the gRPC TLS tests. Fast DDS 2.9.1's security
@@ -32,9 +37,9 @@ if [ "${preset}" = tsan ]; then
   # them), and gRPC 1.51's TLS channel copies a string between its threads, both in frames with
   # no symbol, so no suppression can name them without hiding every race under a Fast DDS or
   # gRPC callback, ours included (docs/CONTRIBUTING.md, "Sanitizers"). They run under ASan.
-  excluded=(-E '^(DdsSecurity|SecuredRun|GrpcTls|ControlTls)\.')
+  excluded=(-E "^(DdsSecurity|SecuredRun|GrpcTls|ControlTls${faults})\\.")
 else
-  excluded=(-E "${secured}")  # run below, with the slow unwinder
+  excluded=(-E "^(DdsSecurity|SecuredRun${faults})\\.")  # the first two run below
 fi
 # The canaries (label canary) pass only when the sanitizer reports their deliberate bug.
 ctest --preset "${preset}" -L 'unit|integration|canary' -j "${jobs}" "${excluded[@]}" "$@"

@@ -16,7 +16,9 @@
 # every service runs with DDS Security as its own identity and mutual TLS; a container on the
 # stack's network without the keystore can neither call a control API (plaintext, or with a
 # certificate of another CA) nor join the DDS domain (a fleet_sim of its own never sees the
-# stack's station agents).
+# stack's station agents). And that a service that dies is survived (docs/RELIABILITY.md):
+# station_2's process killed mid-run, compose starts it again and the run ends with the
+# embedded run's results.
 #
 #   tests/e2e/compose_test.sh [COUAV_BINARY]     (root, or sudo for apt-get and docker)
 #
@@ -291,6 +293,64 @@ rows=$(values "${work}/compose.csv" | wc -l)
 [ "$rows" -gt 0 ] || { echo "e2e: FAIL: empty export"; exit 1; }
 log "same seed, same results: ${rows} episode metric values equal to the embedded run's"
 
+# reconfigure [--set K=V ...]: every service configured again with the seed (and the given
+# keys), through its own identity inside its container: fresh agents, as checked starts need.
+declare -A identity=([fleet_sim]=fleet_sim [satellite_link]=satellite_link
+                     [metrics_collector]=metrics_collector [station_0]=station_agent_0
+                     [station_1]=station_agent_1 [station_2]=station_agent_2
+                     [station_3]=station_agent_3)
+reconfigure() {
+  local s
+  for s in "${services[@]}"; do
+    docker exec "$(compose ps -q "$s")" couav ctl --identity "${identity[$s]}" \
+      --target 127.0.0.1:50051 configure --config /etc/couav/config.yaml \
+      --set "seed=${seed}" "$@" >/dev/null ||
+      { echo "e2e: FAIL: could not reconfigure ${s}"; exit 1; }
+  done
+}
+
+# Faults survived (docs/RELIABILITY.md): the same run from fresh agents, station_2's process
+# killed with SIGKILL from the host (as the kernel's OOM killer would) once the run is in its
+# second episode. Compose starts it again (restart: unless-stopped), it takes its run up from
+# its checkpoint on the results volume, fleet_sim plays the episode again, and the run ends
+# with the embedded run's results and the fault in its timeline.
+if [ "$(id -u)" -ne 0 ] && [ -z "$SUDO" ]; then
+  log "a killed station: not checked (not root, no sudo: the kill is of a host pid)"
+else
+  t=$(date +%s.%N)
+  reconfigure
+  fault_id="${run_id}-fault"
+  ctl_tls --target "$fleet_target" start --method "$method" --episodes "$episodes" \
+    --eval-episodes "$eval_episodes" --seed "$seed" --run-id "$fault_id" >/dev/null
+  for _ in $(seq 1 600); do
+    st="$(ctl_tls --target "$fleet_target" status)"
+    [ -n "$(sed -n 's/^episode: //p' <<<"$st")" ] && break  # episode 1 or later
+    grep -q "RUN_STATE_DONE" <<<"$st" && break
+    sleep 0.1
+  done
+  victim="$(compose ps -q station_2)"
+  $SUDO kill -9 "$(docker inspect -f '{{.State.Pid}}' "$victim")"
+  fault_status="$(ctl_tls --target "$fleet_target" wait --quiet)"
+  grep -q "state: RUN_STATE_DONE" <<<"$fault_status" ||
+    { echo "e2e: FAIL: the run with a killed station is not done: $fault_status"; exit 1; }
+  restarts="$(docker inspect -f '{{.RestartCount}}' "$victim")"
+  [ "${restarts:-0}" -ge 1 ] || { echo "e2e: FAIL: compose did not start station_2 again"; exit 1; }
+  for _ in $(seq 1 100); do
+    n="$(ctl_tls --target "$metrics_target" count --run-id "$fault_id" | sed -n 's/^episode_samples: //p')"
+    [ "${n:-0}" -ge "$expected" ] && break
+    sleep 0.2
+  done
+  ctl_tls --target "$metrics_target" export "${fault_id}.csv" --run-id "$fault_id" >/dev/null
+  docker cp "${collector}:/var/lib/couav/${fault_id}.csv" "${work}/fault.csv"
+  if ! diff <(values "${work}/embedded.csv") <(values "${work}/fault.csv") >"${work}/diff"; then
+    echo "e2e: FAIL: the run with station_2 killed differs from the embedded run:"
+    head -40 "${work}/diff"; echo "$fault_status"; exit 1
+  fi
+  ctl_tls --target "$metrics_target" timeline --run-id "$fault_id" | grep -q 'kind: "fault"' ||
+    { echo "e2e: FAIL: no fault event in the timeline of ${fault_id}"; exit 1; }
+  log "station_2 killed mid-run: started again by compose (${restarts} restart), the episode played again, results equal to the embedded run's, in $(elapsed "$t") s"
+fi
+
 # Live mode (docs/SERVICES.md): the same seed on a wall-clock step of 20 ms
 # (world.wall_clock_speedup=500, every service reconfigured, as checked starts require) with
 # 50 ms of real delay on station_2's packets (deploy/netem.sh, or its NFQUEUE stand-in): its
@@ -300,16 +360,7 @@ if [ "$(id -u)" -ne 0 ] && [ -z "$SUDO" ]; then
   log "live mode: not checked (not root, no sudo: deploy/netem.sh's NFQUEUE way needs root)"
 else
   t=$(date +%s.%N)
-  declare -A identity=([fleet_sim]=fleet_sim [satellite_link]=satellite_link
-                       [metrics_collector]=metrics_collector [station_0]=station_agent_0
-                       [station_1]=station_agent_1 [station_2]=station_agent_2
-                       [station_3]=station_agent_3)
-  for s in "${services[@]}"; do
-    docker exec "$(compose ps -q "$s")" couav ctl --identity "${identity[$s]}" \
-      --target 127.0.0.1:50051 configure --config /etc/couav/config.yaml \
-      --set "seed=${seed}" --set world.wall_clock_speedup=500 >/dev/null ||
-      { echo "e2e: FAIL: could not reconfigure ${s} for live mode"; exit 1; }
-  done
+  reconfigure --set world.wall_clock_speedup=500
   $SUDO "${root}/deploy/netem.sh" apply --project "$project" --service station_2 --delay 50ms \
     >"${work}/netem.live" 2>&1 || { echo "e2e: FAIL:"; cat "${work}/netem.live"; exit 1; }
   live_id="${run_id}-live"

@@ -72,9 +72,11 @@ FaultPoint fault_point(const char* what) {
   return p;
 }
 
-// Polls the run's status (over gRPC) until it reaches `at` or ends.
+// Polls the run's status (over gRPC) until it reaches `at` or ends (a failure guard of 300 s:
+// a sanitized build is slow).
 void run_until(const ControlClient& fleet, const FaultPoint& at) {
-  for (int i = 0; i < 6000; ++i) {
+  const auto guard = std::chrono::steady_clock::now() + std::chrono::seconds(300);
+  while (std::chrono::steady_clock::now() < guard) {
     const auto s = fleet.status();
     if (s.state() == control::RUN_STATE_DONE || s.state() == control::RUN_STATE_FAILED) return;
     if (s.phase() == control::PHASE_EVAL || static_cast<int>(s.episode()) > at.episode ||

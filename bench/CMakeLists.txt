@@ -17,6 +17,8 @@ target_link_libraries(planners_gaps PRIVATE couav::planners couav::command_line 
 
 # The lockstep step of the services: the cores, the embedded default and one process
 # per service on loopback, side by side; a plain program that times whole runs.
+add_executable(snapshot_bench snapshot_bench.cpp)
+target_link_libraries(snapshot_bench PRIVATE couav::agents couav::command_line couav::warnings)
 add_executable(lockstep_bench lockstep_bench.cpp)
 target_link_libraries(lockstep_bench PRIVATE couav::cli couav::command_line couav::fleet_sim_core
   couav::station_agent_core couav::satellite_link_core couav::fleet_sim_lockstep

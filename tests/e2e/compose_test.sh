@@ -123,7 +123,13 @@ t=$(date +%s.%N)
 "$binary" run --method "$method" --episodes "$episodes" --eval-episodes "$eval_episodes" \
   --seed "$seed" --config "$COUAV_CONFIG" --run-id "$run_id" --csv "${work}/embedded.csv" \
   --quiet >"${work}/embedded.log" 2>&1 || { cat "${work}/embedded.log"; exit 1; }
-log "embedded run in $(elapsed "$t") s"
+# And a longer one for the killed station below (long enough to kill a station in).
+fault_episodes=8
+"$binary" run --method "$method" --episodes "$fault_episodes" --eval-episodes "$eval_episodes" \
+  --seed "$seed" --config "$COUAV_CONFIG" --run-id "${run_id}-fault" \
+  --csv "${work}/embedded-fault.csv" --quiet >"${work}/embedded.log" 2>&1 ||
+  { cat "${work}/embedded.log"; exit 1; }
+log "embedded runs in $(elapsed "$t") s"
 
 services=(fleet_sim satellite_link metrics_collector station_0 station_1 station_2 station_3)
 t=$(date +%s.%N)
@@ -309,9 +315,9 @@ reconfigure() {
   done
 }
 
-# Faults survived (docs/RELIABILITY.md): the same run from fresh agents, station_2's process
-# killed with SIGKILL from the host (as the kernel's OOM killer would) once the run is in its
-# second episode. Compose starts it again (restart: unless-stopped), it takes its run up from
+# Faults survived (docs/RELIABILITY.md): a run of $fault_episodes training episodes from fresh
+# agents, station_2's process killed with SIGKILL from the host (as the kernel's OOM killer
+# would) once the run is in its third episode. Compose starts it again (restart: unless-stopped), it takes its run up from
 # its checkpoint on the results volume, fleet_sim plays the episode again, and the run ends
 # with the embedded run's results and the fault in its timeline.
 if [ "$(id -u)" -ne 0 ] && [ -z "$SUDO" ]; then
@@ -320,14 +326,15 @@ else
   t=$(date +%s.%N)
   reconfigure
   fault_id="${run_id}-fault"
-  ctl_tls --target "$fleet_target" start --method "$method" --episodes "$episodes" \
+  ctl_tls --target "$fleet_target" start --method "$method" --episodes "$fault_episodes" \
     --eval-episodes "$eval_episodes" --seed "$seed" --run-id "$fault_id" >/dev/null
   for _ in $(seq 1 600); do
     st="$(ctl_tls --target "$fleet_target" status)"
-    [ -n "$(sed -n 's/^episode: //p' <<<"$st")" ] && break  # episode 1 or later
+    [ "$(sed -n 's/^episode: //p' <<<"$st" | head -1)" -ge 2 ] 2>/dev/null && break
     grep -q "RUN_STATE_DONE" <<<"$st" && break
-    sleep 0.1
+    sleep 0.05
   done
+  grep -q "RUN_STATE_DONE" <<<"$st" && { echo "e2e: FAIL: the run ended before the kill"; exit 1; }
   victim="$(compose ps -q station_2)"
   $SUDO kill -9 "$(docker inspect -f '{{.State.Pid}}' "$victim")"
   fault_status="$(ctl_tls --target "$fleet_target" wait --quiet)"
@@ -337,12 +344,12 @@ else
   [ "${restarts:-0}" -ge 1 ] || { echo "e2e: FAIL: compose did not start station_2 again"; exit 1; }
   for _ in $(seq 1 100); do
     n="$(ctl_tls --target "$metrics_target" count --run-id "$fault_id" | sed -n 's/^episode_samples: //p')"
-    [ "${n:-0}" -ge "$expected" ] && break
+    [ "${n:-0}" -ge $((fault_episodes + eval_episodes)) ] && break
     sleep 0.2
   done
   ctl_tls --target "$metrics_target" export "${fault_id}.csv" --run-id "$fault_id" >/dev/null
   docker cp "${collector}:/var/lib/couav/${fault_id}.csv" "${work}/fault.csv"
-  if ! diff <(values "${work}/embedded.csv") <(values "${work}/fault.csv") >"${work}/diff"; then
+  if ! diff <(values "${work}/embedded-fault.csv") <(values "${work}/fault.csv") >"${work}/diff"; then
     echo "e2e: FAIL: the run with station_2 killed differs from the embedded run:"
     head -40 "${work}/diff"; echo "$fault_status"; exit 1
   fi

@@ -1,8 +1,11 @@
 // What keeping an episode's start costs (docs/RELIABILITY.md): a station agent in separate
 // processes takes its learner's checkpoint (Learner::checkpoint, replay buffer included) at
-// every episode's start, so that an episode played again after a fault starts from it. Paired
-// against one training episode of the same learner: the ratio of the two kernels is that
-// overhead per episode. The learner is CoUAV-Pro at the default configuration, trained
+// every episode's start (Learner::round_start: the checkpoint with the replay buffers as fill
+// levels while they have room for a round), so that an episode played again after a fault
+// starts from it; the whole checkpoint (Learner::checkpoint) is what `--checkpoint` writes after
+// every episode. Each paired against the reference, beside one training episode of the same
+// learner: the ratio of two kernels' times is the overhead per episode. The learner is CoUAV-Pro at
+// the default configuration, trained
 // --episodes (default 60) rounds first, so that its buffer holds what it holds then (it grows
 // by about the same each episode; the paper preset's reaches about 12,000 transitions a station
 // at episode 400, five times episode 60's).
@@ -41,6 +44,12 @@ Kernel checkpoint(const std::shared_ptr<Trained>& t) {
           couav::bench::whole([t] { (void)t->learner->checkpoint(); })};
 }
 
+Kernel round_start(const std::shared_ptr<Trained>& t) {
+  return {"Snapshot/round_start",
+          "Learner::round_start(): what a station keeps (buffers as fill levels while they fit)",
+          couav::bench::whole([t] { (void)t->learner->round_start(); })};
+}
+
 Kernel episode(const std::shared_ptr<Trained>& t) {
   // A copy trains on, so that the checkpoint kernel's learner keeps its size.
   auto copy = std::make_shared<couav::agents::Learner>(couav::agents::Method::kCoUavPro, t->cfg, 1);
@@ -68,6 +77,6 @@ int main(int argc, char** argv) {
     rest.push_back(argv[i]);
   }
   const auto t = trained(episodes);
-  return couav::bench::main(static_cast<int>(rest.size()), rest.data(), {checkpoint(t), episode(t)},
-                            21);
+  return couav::bench::main(static_cast<int>(rest.size()), rest.data(),
+                            {checkpoint(t), round_start(t), episode(t)}, 21);
 }

@@ -142,7 +142,15 @@ Survived run_with_fault(const std::string& method, std::uint64_t seed, Victim vi
   Survived out;
   out.status = couav::cli::wait_for_run(fleet, {});
   const ControlClient metrics(d.metrics->target());
-  couav::test::wait_for_samples(metrics, run_id, kTrain + kEval);
+  // A collector started again gets the run's samples once the writers match it (their
+  // TRANSIENT_LOCAL histories): a failure guard of 60 s, not the helper's 5.
+  control::CountRequest count;
+  count.set_run_id(run_id);
+  const auto guard = std::chrono::steady_clock::now() + std::chrono::seconds(60);
+  while (metrics.count(count).episode_samples() < kTrain + kEval &&
+         std::chrono::steady_clock::now() < guard) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(25));  // polling an RPC
+  }
   out.rounds = couav::test::rounds_of(metrics, run_id);
   out.faults = faults_of(metrics, run_id);
   return out;

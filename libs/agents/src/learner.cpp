@@ -52,6 +52,8 @@ namespace {
 // 3: tensors as the project's own records (libs/rl tensor_archive.hpp), no longer libtorch's
 // archive; a file of format 2 is refused by its magic.
 constexpr std::string_view kCheckpointMagic = "CUAVCKP3";
+// A round start (Learner::round_start) whose buffers are fill levels of this learner's own.
+constexpr std::string_view kRoundStartMagic = "CUAVRND1";
 
 bool distributed(Method m) { return m == Method::kCoUavPro || m == Method::kMasac; }
 
@@ -272,7 +274,17 @@ struct Learner::Impl {
     }
   }
 
-  [[nodiscard]] std::string checkpoint() const {
+  // Whether every buffer has room for a whole round (every UAV deciding at every step).
+  [[nodiscard]] bool rounds_fit() const {
+    const auto round =
+        static_cast<std::size_t>(cfg.world.max_steps) *
+        static_cast<std::size_t>(cfg.world.num_stations * cfg.world.uavs_per_station);
+    return std::all_of(buffers.begin(), buffers.end(),
+                       [&](const rl::ReplayBuffer& b) { return b.capacity() - b.size() > round; });
+  }
+
+  // `fill_only`: the buffers' fill levels in place of their rows (a round start).
+  [[nodiscard]] std::string checkpoint(bool fill_only = false) const {
     if (std::any_of(pending.begin(), pending.end(), [](const Pending& p) { return p.active; })) {
       throw std::logic_error("Learner::checkpoint: only between rounds");
     }
@@ -291,7 +303,11 @@ struct Learner::Impl {
       }
       write_blob(out, net.str());
       std::ostringstream buffer(std::ios::binary);
-      buffers[a].save(buffer);
+      if (fill_only) {
+        buffer << buffers[a].size();
+      } else {
+        buffers[a].save(buffer);
+      }
       write_blob(out, buffer.str());
     }
     for (const util::Rng& r : rngs) {
@@ -308,11 +324,13 @@ struct Learner::Impl {
                                 stats.model_sync_bytes,
                                 static_cast<double>(last_model_sync_step)};
     out.write(reinterpret_cast<const char*>(counters), sizeof counters);
-    return util::seal(kCheckpointMagic, out.str());
+    return util::seal(fill_only ? kRoundStartMagic : kCheckpointMagic, out.str());
   }
 
-  void restore(std::string_view sealed, std::string_view what) {
-    const std::string payload = util::unseal(kCheckpointMagic, sealed, what);
+  // `fill_only`: a round start of this learner (its buffers truncated to their fill levels).
+  void restore(std::string_view sealed, std::string_view what, bool fill_only = false) {
+    const std::string payload =
+        util::unseal(fill_only ? kRoundStartMagic : kCheckpointMagic, sealed, what);
     std::istringstream in(payload, std::ios::binary);
     std::uint64_t header[5] = {};
     in.read(reinterpret_cast<char*>(header), sizeof header);
@@ -335,7 +353,14 @@ struct Learner::Impl {
           fresh.sac[a].load(net);
         }
         std::istringstream buffer(read_blob(in), std::ios::binary);
-        fresh.buffers[a].load(buffer);
+        if (fill_only) {
+          std::size_t fill = 0;
+          buffer >> fill;
+          fresh.buffers[a] = buffers[a];
+          fresh.buffers[a].truncate(fill);
+        } else {
+          fresh.buffers[a].load(buffer);
+        }
       }
       for (util::Rng& r : fresh.rngs) {
         std::istringstream engine(read_blob(in));
@@ -423,6 +448,19 @@ const LearnerStats& Learner::stats() const {
 }
 
 std::string Learner::checkpoint() const { return impl_->checkpoint(); }
+
+std::string Learner::round_start() const {
+  const bool fits = impl_->rounds_fit();
+  std::string out = impl_->checkpoint(fits);
+  out.insert(out.begin(), fits ? 'F' : 'C');
+  return out;
+}
+
+void Learner::rewind(std::string_view round_start) {
+  if (round_start.empty()) throw std::invalid_argument("Learner::rewind: no round start");
+  const bool fill_only = round_start.front() == 'F';
+  impl_->restore(round_start.substr(1), "the learner at the round's start", fill_only);
+}
 
 std::uint64_t Learner::fingerprint() const {
   std::ostringstream state(std::ios::binary);

@@ -113,6 +113,17 @@ void ReplayBuffer::sample(int batch_size, util::Rng& rng, Batch& out) const {
   }
 }
 
+void ReplayBuffer::truncate(std::size_t fill) {
+  // Until the buffer is first full, rows are appended: next_ == size_.
+  if (fill > size_ || next_ != size_ % capacity_ || size_ == capacity_) {
+    throw std::logic_error("ReplayBuffer::truncate: " + std::to_string(fill) + " of " +
+                           std::to_string(size_) + " rows, with the buffer " +
+                           (size_ == capacity_ ? "full" : "not appended to since"));
+  }
+  size_ = fill;
+  next_ = fill;
+}
+
 void ReplayBuffer::save(std::ostream& out) const {
   const std::uint64_t header[6] = {0x43554156'52504C31ULL,  // "CUAVRPL1"
                                    capacity_,

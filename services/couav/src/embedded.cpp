@@ -96,6 +96,8 @@ std::unique_ptr<EmbeddedSystem::Impl> start_nodes(const config::Config& cfg,
                              .grpc_address = "127.0.0.1:0",
                              .step_deadline = options.step_deadline,
                              .startup_timeout = std::chrono::milliseconds(30000),
+                             .rejoin_timeout = std::chrono::milliseconds(120000),
+                             .data_dir = {},  // no service is lost alone: no run record
                              .participant_profile = profile,
                              .keystore = options.keystore,
                              .tls = options.tls,

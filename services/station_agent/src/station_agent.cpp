@@ -101,12 +101,12 @@ StationAgent::RoundStart StationAgent::check_round(std::string_view field, const
 void StationAgent::enter_round(const RoundKey& key, RoundStart start) {
   resumed_ = false;
   if (learner_ != nullptr && start == RoundStart::kReplays) {
-    learner_->restore(*round_start_, "the learner's state at the start of the episode");
+    learner_->rewind(*round_start_);
   } else if (learner_ != nullptr && keep_round_starts_) {
     // A round cut off (a Stop, a failed run) leaves decisions pending: dropped here, as the
     // round's begin_round would, so that the learner is between rounds for its checkpoint.
     learner_->begin_round(0);
-    round_start_ = learner_->checkpoint();
+    round_start_ = learner_->round_start();
   }
   if (start == RoundStart::kReplays && !round_) --episodes_seen_;  // it had ended
   round_ = key;

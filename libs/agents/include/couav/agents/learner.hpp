@@ -78,6 +78,13 @@ class Learner final : public world::Policy {
   /// Restores a checkpoint() of the same method and configuration; `what` names the source in
   /// errors (a truncated, corrupt or mismatched checkpoint throws and changes nothing).
   void restore(std::string_view checkpoint, std::string_view what);
+  /// The learner at a round's start, kept in memory so that a round played again after a fault
+  /// starts from it (StationAgent::keep_round_starts): a checkpoint() whose replay buffers hold
+  /// only their fill level while each has room for a whole round (nothing is overwritten before
+  /// the rewind), the whole checkpoint once one has not. Only between rounds.
+  [[nodiscard]] std::string round_start() const;
+  /// Back to a round_start() of this learner, taken since no buffer was overwritten.
+  void rewind(std::string_view round_start);
   /// Hash of the state that determines future behaviour (all network parameters, replay
   /// buffers, RNG, counters): equal fingerprints mean identical learners.
   [[nodiscard]] std::uint64_t fingerprint() const;

@@ -49,6 +49,11 @@ class ReplayBuffer {
   [[nodiscard]] int extra_dim() const { return extra_dim_; }
   [[nodiscard]] int num_actions() const { return num_actions_; }
 
+  /// Drops the transitions added since the buffer held `fill` of them (a replayed round's
+  /// learner going back to its start: Learner::rewind). std::logic_error if it holds fewer, or
+  /// has overwritten a row since (it was full): those rows are gone.
+  void truncate(std::size_t fill);
+
   /// Binary (de)serialisation of the contents, for checkpoints.
   void save(std::ostream& out) const;
   void load(std::istream& in);

@@ -34,7 +34,7 @@ couav_add_test(services_core_test LABEL unit SOURCES unit/services_core_test.cpp
   couav::station_agent_core couav::fleet_sim_lockstep couav::methods couav::agents couav::msgs)
 couav_add_test(replay_test LABEL unit SOURCES unit/replay_test.cpp DEPS couav::fleet_sim_core
   couav::fleet_sim_node couav::station_agent_core couav::station_agent_node couav::fleet_sim_lockstep
-  couav::util)
+  couav::agents couav::util)
 couav_add_test(participant_checks_test LABEL unit SOURCES unit/participant_checks_test.cpp
   DEPS couav::fleet_sim_node couav::service couav::config)
 couav_add_test(interface_compat_test LABEL unit SOURCES unit/interface_compat_test.cpp

@@ -10,6 +10,8 @@
 #include <string>
 #include <vector>
 
+#include "couav/agents/learner.hpp"
+#include "couav/agents/training.hpp"
 #include "couav/fleet_sim/fleet_sim.hpp"
 #include "couav/fleet_sim/lockstep_cores.hpp"
 #include "couav/fleet_sim/run_record.hpp"
@@ -167,4 +169,22 @@ TEST(Records, RunAndResumeRecordsRoundTripAndRefuseBadFieldsByName) {
   EXPECT_NE(spoil("finished 0", "extra 1").find("no finished"), std::string::npos);
   EXPECT_NE(refusal(text + "more 1\n").find("fields"), std::string::npos);
   EXPECT_NE(refusal(std::string(70000, 'x')).find("bytes"), std::string::npos);
+}
+
+// Both forms of a round start (the buffers as fill levels while a round fits in them, the whole
+// checkpoint once it does not) take the learner back to exactly what it was.
+TEST(Replays, ALearnerRewoundToItsRoundStartIsTheLearnerItWas) {
+  for (const int capacity : {100000, 2000}) {
+    auto cfg = small_config();
+    cfg.rl.replay_capacity = capacity;
+    couav::agents::Learner learner(couav::agents::Method::kMasac, cfg, 3);
+    couav::agents::train(learner, cfg, 0, 2);
+    const std::uint64_t before = learner.fingerprint();
+    const std::string start = learner.round_start();
+    EXPECT_EQ(start.front(), capacity == 100000 ? 'F' : 'C') << capacity;
+    couav::agents::train(learner, cfg, 2, 1);
+    ASSERT_NE(learner.fingerprint(), before);
+    learner.rewind(start);
+    EXPECT_EQ(learner.fingerprint(), before) << capacity;
+  }
 }

@@ -10,7 +10,12 @@ std::string record_text(std::string_view header,
                         const std::vector<std::pair<std::string, std::string>>& fields) {
   std::string out(header);
   out += '\n';
-  for (const auto& [name, value] : fields) out += name + ' ' + value + '\n';
+  for (const auto& [name, value] : fields) {
+    out += name;
+    out += ' ';
+    out += value;
+    out += '\n';
+  }
   return out;
 }
 

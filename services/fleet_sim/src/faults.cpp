@@ -51,6 +51,22 @@ void FleetSimNode::Impl::remember_run_writers(const FleetSim& sim) {
   }
 }
 
+void FleetSimNode::Impl::await_announced_collector() {
+  if (options.data_dir.empty()) return;
+  bool announced_collector = false;
+  {
+    const std::lock_guard lock(announced_mutex);
+    take_announcements();
+    for (const auto& [name, info] : announced) {
+      announced_collector = announced_collector || info.role() == "metrics_collector";
+    }
+  }
+  if (announced_collector && !metrics_writer.wait_for_matched(1, options.startup_timeout)) {
+    std::cerr << "fleet_sim: the metrics collector announced itself but is not matched on "
+                 "the episode metrics: the run goes on without waiting for it\n";
+  }
+}
+
 bool FleetSimNode::Impl::endpoints_matched(const FleetSim& sim, int role,
                                            const transport::WriterGuid* of) const {
   auto has = [of](const auto& endpoint) {

@@ -283,6 +283,10 @@ struct FleetSimNode::Impl final : service::ManagedNode {
   // The participant names of the run (its stations and satellite_link) and the writers of
   // their announcements, kept at the run's start.
   void remember_run_writers(const FleetSim& sim);
+  // With a run record: a metrics collector that announced itself is waited for (its readers
+  // matched, up to the startup timeout), so that every episode's metrics reach it before the
+  // record moves past the episode.
+  void await_announced_collector();
   // Whether the endpoints fleet_sim shares with `role` are matched (to the DDS participant of
   // `of`, if given: a restarted service).
   [[nodiscard]] bool endpoints_matched(const FleetSim& sim, int role,

@@ -180,8 +180,8 @@ TEST(Faults, TheSatelliteLinkKilledMidEpisodeAndStartedAgainGivesTheRoundsOfTheU
 }
 
 // By hand (--gtest_also_run_disabled_tests), not in CI: it failed 3 times in about 15 runs here,
-// in two ways not yet understood (the resumed run's collector lacking the rounds it had stored
-// before the kill; no resume within 30 s). docs/RELIABILITY.md, "Not yet survived".
+// in two ways not yet understood (the collector holding only the resumed fleet_sim's rounds; no
+// resume within 30 s). docs/RELIABILITY.md, "Not yet survived".
 TEST(Faults,
      DISABLED_FleetSimKilledMidEpisodeAndStartedAgainResumesItsRunWithTheUndisturbedRounds) {
   const Survived s = run_with_fault("couav-pro", 9, Victim::kFleet, "fleet-kill");

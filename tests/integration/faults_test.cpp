@@ -33,16 +33,6 @@ namespace {
 constexpr int kTrain = 4;
 constexpr int kEval = 1;
 
-std::vector<std::string> sets_of(const couav::config::Config& cfg) {
-  return {"seed=" + std::to_string(cfg.seed),
-          "world.num_tasks=" + std::to_string(cfg.world.num_tasks),
-          "rl.hidden_units=32",
-          "rl.batch_size=16",
-          "rl.warmup_transitions=32",
-          "rl.replay_capacity=4000",
-          "sharing.sync_interval_steps=5"};
-}
-
 // The rounds of the undisturbed run: the embedded system gives the rounds of separate
 // processes (Services.SeparateProcessesGiveTheSameRoundsAsTheEmbeddedRun).
 Rounds undisturbed(const couav::config::Config& cfg, const std::string& method) {
@@ -118,7 +108,7 @@ Survived run_with_fault(const std::string& method, std::uint64_t seed, Victim vi
        .domain = couav::transport::reserve_free_domain(61),
        .method = method,
        .stations = 4,
-       .sets = sets_of(cfg),
+       .sets = couav::test::small_run_sets(cfg),
        .step_deadline_ms = 60000,
        .fleet_args = {"--data-dir", tmp.path().string()},
        .station_args = [&](int g) {

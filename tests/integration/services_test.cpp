@@ -174,16 +174,6 @@ std::uint64_t count_on(const google::protobuf::Map<std::string, std::uint64_t>& 
   return counts.count(topic) != 0 ? counts.at(topic) : 0;
 }
 
-std::vector<std::string> sets_of(const couav::config::Config& cfg) {
-  return {"seed=" + std::to_string(cfg.seed),
-          "world.num_tasks=" + std::to_string(cfg.world.num_tasks),
-          "rl.hidden_units=32",
-          "rl.batch_size=16",
-          "rl.warmup_transitions=32",
-          "rl.replay_capacity=4000",
-          "sharing.sync_interval_steps=5"};
-}
-
 }  // namespace
 
 // The embedded default reproduces the in-process loop exactly: same seed and configuration,
@@ -220,7 +210,7 @@ TEST(Services, EmbeddedRunReproducesTheInProcessLoopAndStoresEveryRoundOnce) {
 // Every service in its own process on loopback gives the same rounds as the embedded run.
 TEST(Services, SeparateProcessesGiveTheSameRoundsAsTheEmbeddedRun) {
   const auto cfg = small_config();
-  auto d = deployment(domain_for(10), "masac", 4, sets_of(cfg));
+  auto d = deployment(domain_for(10), "masac", 4, couav::test::small_run_sets(cfg));
   const ControlClient fleet(d.fleet->target());
   const ControlClient metrics(d.metrics->target());
   fleet.start(start_request("mp", "masac", 2, 1, cfg.seed));
@@ -243,7 +233,8 @@ TEST(Services, SeparateProcessesGiveTheSameRoundsAsTheEmbeddedRun) {
 // the metrics that reach the collector.
 TEST(Services, AStationKilledMidRunIsCountedAndTheRunCompletes) {
   const auto cfg = small_config();
-  auto d = deployment(domain_for(20), "masac", 4, sets_of(cfg), /*step_deadline_ms=*/1500);
+  auto d = deployment(domain_for(20), "masac", 4, couav::test::small_run_sets(cfg),
+                      /*step_deadline_ms=*/1500);
   const ControlClient fleet(d.fleet->target());
   const ControlClient metrics(d.metrics->target());
   fleet.start(start_request("kill", "masac", 3, 1, cfg.seed));
@@ -278,7 +269,8 @@ TEST(Services, ACentralAgentPausedPastTheDeadlineRejoinsAtTheNextEpisode) {
   const auto cfg = small_config();
   // A 3 s deadline and a 4.5 s pause: under TSan a step across processes once took more than
   // the former 1 s without any pause (a sample recovered by a retransmission).
-  auto d = deployment(domain_for(21), "greedy", 0, sets_of(cfg), /*step_deadline_ms=*/3000);
+  auto d = deployment(domain_for(21), "greedy", 0, couav::test::small_run_sets(cfg),
+                      /*step_deadline_ms=*/3000);
   const ControlClient fleet(d.fleet->target());
   const ControlClient metrics(d.metrics->target());
   fleet.start(start_request("pause", "greedy", 0, 4, cfg.seed));

@@ -2,6 +2,9 @@
 // after 32 transitions, so a few episodes exercise every code path of training.
 #pragma once
 
+#include <string>
+#include <vector>
+
 #include "couav/config/config.hpp"
 
 namespace couav::test {
@@ -24,6 +27,18 @@ inline config::Config small_run_config(std::uint64_t seed) {
   cfg.world.num_tasks = 40;
   cfg.sharing.sync_interval_steps = 5;
   return cfg;
+}
+
+/// small_run_config(cfg.seed) as the --set options of a service's command line (the tests that
+/// start every service in its own process).
+inline std::vector<std::string> small_run_sets(const config::Config& cfg) {
+  return {"seed=" + std::to_string(cfg.seed),
+          "world.num_tasks=" + std::to_string(cfg.world.num_tasks),
+          "rl.hidden_units=32",
+          "rl.batch_size=16",
+          "rl.warmup_transitions=32",
+          "rl.replay_capacity=4000",
+          "sharing.sync_interval_steps=5"};
 }
 
 }  // namespace couav::test

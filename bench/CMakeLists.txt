@@ -23,6 +23,11 @@ add_executable(lockstep_bench lockstep_bench.cpp)
 target_link_libraries(lockstep_bench PRIVATE couav::cli couav::command_line couav::fleet_sim_core
   couav::station_agent_core couav::satellite_link_core couav::fleet_sim_lockstep
   couav::transport couav::service couav::methods couav::util couav::warnings)
+# The control plane (gRPC clients, /metrics scrapes, idle connections) under load in a run.
+add_executable(control_load_bench control_load_bench.cpp)
+target_link_libraries(control_load_bench PRIVATE couav::cli couav::command_line couav::fleet_sim_core
+  couav::station_agent_core couav::satellite_link_core couav::fleet_sim_lockstep
+  couav::transport couav::service couav::methods couav::util couav::warnings)
 foreach(program world_bench rl_bench planners_bench)
   target_include_directories(${program} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 endforeach()

@@ -1,9 +1,16 @@
 # Every test binary is GoogleTest; ctest labels select a subset (ctest -L unit).
+# SERIAL: the binary's tests run alone (ctest RUN_SERIAL), for tests that kill and restart
+# services and must not share the 2 cores with others.
 function(couav_add_test name)
-  cmake_parse_arguments(ARG "" "LABEL" "SOURCES;DEPS" ${ARGN})
+  cmake_parse_arguments(ARG "SERIAL" "LABEL" "SOURCES;DEPS" ${ARGN})
   add_executable(${name} ${ARG_SOURCES})
   target_link_libraries(${name} PRIVATE ${ARG_DEPS} couav_test_support GTest::gtest_main GTest::gmock couav::warnings)
-  gtest_discover_tests(${name} PROPERTIES LABELS ${ARG_LABEL} DISCOVERY_TIMEOUT 60)
+  set(serial FALSE)
+  if(ARG_SERIAL)
+    set(serial TRUE)
+  endif()
+  gtest_discover_tests(${name} PROPERTIES LABELS ${ARG_LABEL} RUN_SERIAL ${serial}
+    DISCOVERY_TIMEOUT 60)
 endfunction()
 
 # The collector's tests hold its database's lock from a second connection.
@@ -59,7 +66,7 @@ couav_add_test(secured_run_test LABEL integration SOURCES integration/secured_ru
   integration/foreign_participant.cpp DEPS couav::cli couav::transport couav::security couav::service)
 target_compile_definitions(services_test PRIVATE COUAV_BINARY="$<TARGET_FILE:couav>")
 add_dependencies(services_test couav)
-couav_add_test(faults_test LABEL integration SOURCES integration/faults_test.cpp
+couav_add_test(faults_test LABEL integration SERIAL SOURCES integration/faults_test.cpp
   DEPS couav::cli couav::transport)
 target_compile_definitions(faults_test PRIVATE COUAV_BINARY="$<TARGET_FILE:couav>")
 add_dependencies(faults_test couav)

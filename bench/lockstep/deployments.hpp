@@ -98,7 +98,7 @@ class Processes final : public Deployment {
     metrics_.emplace(*spawn(couav,
                             with({"metrics_collector", "--db", db_, "--http", "127.0.0.1:0"}),
                             "metrics_collector", tag));
-    spawn(couav, with({"satellite_link"}), "satellite_link", tag);
+    link_ = spawn(couav, with({"satellite_link"}), "satellite_link", tag);
     std::vector<int> ids;
     if (couav::methods::method_info(method).distributed) {
       for (int g = 0; g < stations; ++g) ids.push_back(g);
@@ -148,8 +148,17 @@ class Processes final : public Deployment {
   [[nodiscard]] const ControlClient& fleet() const override { return *fleet_; }
   [[nodiscard]] const ControlClient& metrics() const override { return *metrics_; }
   [[nodiscard]] const std::vector<ControlClient>& stations() const override { return stations_; }
+  [[nodiscard]] const ControlClient& link() const { return *link_; }
+  /// The collector's /metrics port.
+  [[nodiscard]] int metrics_http_port() const { return metrics_http_port_; }
   [[nodiscard]] double cpu_s() const override {
     double total = 0.0;
+    for (const auto& [name, s] : cpu_by_service()) total += s;
+    return total;
+  }
+  /// CPU seconds (user + system) used so far by each service, by its name (station_0, ...).
+  [[nodiscard]] std::map<std::string, double> cpu_by_service() const {
+    std::map<std::string, double> out;
     const auto ticks = static_cast<double>(sysconf(_SC_CLK_TCK));
     for (const auto& c : children_) {
       std::ifstream in("/proc/" + std::to_string(c.pid) + "/stat");
@@ -165,13 +174,14 @@ class Processes final : public Deployment {
         if (i == 14) utime = std::stod(field);
         if (i == 15) stime = std::stod(field);
       }
-      total += (utime + stime) / ticks;
+      out[c.name] = (utime + stime) / ticks;
     }
-    return total;
+    return out;
   }
 
  private:
   struct Child {
+    std::string name;
     pid_t pid = -1;
     int out = -1;
     std::string log;
@@ -186,6 +196,7 @@ class Processes final : public Deployment {
     int fds[2];
     if (pipe2(fds, O_CLOEXEC) != 0) throw std::runtime_error("pipe2 failed");
     Child child;
+    child.name = name;
     child.log =
         (std::filesystem::temp_directory_path() / ("couav-lockstep-" + tag + "-" + name + ".log"))
             .string();
@@ -232,6 +243,9 @@ class Processes final : public Deployment {
         continue;
       }
       if (line.find(": ready") != std::string::npos) return std::nullopt;
+      if (const auto http = line.find("/metrics on port "); http != std::string::npos) {
+        metrics_http_port_ = std::stoi(line.substr(http + std::strlen("/metrics on port ")));
+      }
       const auto at = line.find("gRPC on port ");
       if (at != std::string::npos) {
         const int port = std::stoi(line.substr(at + std::strlen("gRPC on port ")));
@@ -245,7 +259,8 @@ class Processes final : public Deployment {
 
   std::string db_;
   std::vector<Child> children_;
-  std::optional<ControlClient> fleet_, metrics_;
+  std::optional<ControlClient> fleet_, metrics_, link_;
+  int metrics_http_port_ = 0;
   std::vector<ControlClient> stations_;
 };
 

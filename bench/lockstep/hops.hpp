@@ -129,11 +129,10 @@ inline void hops(const std::string& self, const couav::config::Config& cfg, std:
     std::cout << "| " << what << " | " << fixed(h[0].rtt_us, 1) << " | " << fixed(h[1].rtt_us, 1)
               << " | " << fixed(h[1].write_us, 1) << " |\n";
   };
-  const std::string pairs = std::string(tp::profiles::kParticipant);
   std::vector<std::pair<std::string, std::string>> transports = {
-      {pairs, "two processes, shared memory + UDP (couav_participant)"},
-      {std::string(tp::profiles::kParticipantUdp),
-       "two processes, UDPv4 only (couav_participant_udp)"}};
+      {std::string(tp::profiles::kParticipantShm),
+       "two processes, shared memory + UDP (couav_participant_shm)"},
+      {std::string(tp::profiles::kParticipant), "two processes, UDPv4 only (couav_participant)"}};
   for (const auto& [profile, what] : transports) {
     const pid_t pid = fork();
     if (pid < 0) throw std::runtime_error("fork failed");
@@ -149,6 +148,7 @@ inline void hops(const std::string& self, const couav::config::Config& cfg, std:
     row(what, h);
   }
   {
+    const std::string pairs(tp::profiles::kParticipant);
     std::thread echo_thread([&] { echo(domain, pairs); });
     const auto h = ping_pong(domain, pairs, samples);
     echo_thread.join();

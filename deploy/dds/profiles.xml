@@ -7,13 +7,21 @@
   $COUAV_DDS_PROFILE (default couav_participant).
 
   Participant profiles
-    couav_participant         default transports: shared memory + UDPv4 (one host, one process
-                              or several); simple multicast discovery.
+    couav_participant         UDPv4 only, builtin transports off; simple multicast discovery.
+                              The default of separate processes (one host or several). Not
+                              shared memory: with Fast DDS 2.9, a process killed with SIGKILL and
+                              started again takes the dead one's shared-memory port anew, while
+                              its peers go on writing into the segment they had mapped, so it
+                              never hears them (docs/RELIABILITY.md); over loopback UDP the step
+                              costs the same (docs/PERFORMANCE.md).
+    couav_participant_shm     shared memory + UDPv4 (Fast DDS's default transports), the former
+                              default: for processes that are never killed, never restarted.
     couav_participant_local   shared memory only, builtin transports off: no socket, so nothing
                               off this host can reach it. The embedded default (every service
                               in one process: couav run, couav experiment).
-    couav_participant_udp     UDPv4 only, builtin transports off: for containers, where shared
-                              memory silently drops data across container boundaries.
+    couav_participant_udp     UDPv4 only, builtin transports off (as couav_participant): the
+                              name compose uses for containers, where shared memory silently
+                              drops data across container boundaries.
     couav_participant_client  UDPv4 only, Discovery Server CLIENT of the server with GUID prefix
                               44.53.00.5f.45.50.52.4f.53.49.4d.41 (server id 0 of `fastdds
                               discovery`), at 127.0.0.1:11811 unless
@@ -67,6 +75,16 @@
     </transport_descriptors>
 
     <participant profile_name="couav_participant" is_default_profile="true">
+      <rtps>
+        <name>couav</name>
+        <userTransports>
+          <transport_id>couav_udpv4</transport_id>
+        </userTransports>
+        <useBuiltinTransports>false</useBuiltinTransports>
+      </rtps>
+    </participant>
+
+    <participant profile_name="couav_participant_shm">
       <rtps>
         <name>couav</name>
       </rtps>

@@ -6,9 +6,15 @@
 // $COUAV_FAULT_SEED (default 1) and logged, so that a failure can be replayed. Each test has a
 // DDS domain of its own; the waits are on the run's status and the collector's data.
 #include <gtest/gtest.h>
+#include <sys/mount.h>
+#include <unistd.h>
 
+#include <cerrno>
 #include <chrono>
 #include <cstdlib>
+#include <cstring>
+#include <filesystem>
+#include <fstream>
 #include <iostream>
 #include <random>
 #include <string>
@@ -22,6 +28,7 @@
 #include "couav/test/run_rounds.hpp"
 #include "couav/test/temp_dir.hpp"
 #include "couav/transport/dds.hpp"
+#include "couav/util/files.hpp"
 
 using couav::cli::ControlClient;
 using couav::cli::start_request;
@@ -125,8 +132,9 @@ Survived run_with_fault(const std::string& method, std::uint64_t seed, Victim vi
     case Victim::kCollector: d.kill_and_restart(d.metrics); break;
   }
   const ControlClient fleet(d.fleet->target());
-  // A restarted fleet_sim resumes the run it finds in its data directory.
-  for (int i = 0; i < 3000 && fleet.status().run_id() != run_id; ++i) {
+  // A restarted fleet_sim resumes the run it finds in its data directory (a failure guard of
+  // 150 s: its checked start waits up to the rejoin timeout, 120 s, for the participants).
+  for (int i = 0; i < 15000 && fleet.status().run_id() != run_id; ++i) {
     std::this_thread::sleep_for(std::chrono::milliseconds(10));  // polling an RPC
   }
   Survived out;
@@ -169,11 +177,10 @@ TEST(Faults, TheSatelliteLinkKilledMidEpisodeAndStartedAgainGivesTheRoundsOfTheU
   expect_one_fault(s, "satellite_link lost");
 }
 
-// By hand (--gtest_also_run_disabled_tests), not in CI: it failed 3 times in about 15 runs here,
-// in two ways not yet understood (the collector holding only the resumed fleet_sim's rounds; no
-// resume within 30 s). docs/RELIABILITY.md, "Not yet survived".
-TEST(Faults,
-     DISABLED_FleetSimKilledMidEpisodeAndStartedAgainResumesItsRunWithTheUndisturbedRounds) {
+// The episodes the killed fleet_sim played are in the collector because it waited at each
+// episode's end for the collector to acknowledge them (matched first: right after a start the
+// collector may not be discovered yet).
+TEST(Faults, FleetSimKilledMidEpisodeAndStartedAgainResumesItsRunWithTheUndisturbedRounds) {
   const Survived s = run_with_fault("couav-pro", 9, Victim::kFleet, "fleet-kill");
   ASSERT_EQ(s.status.state(), control::RUN_STATE_DONE) << s.status.message();
   EXPECT_EQ(s.status.run_id(), "fleet-kill");
@@ -188,4 +195,90 @@ TEST(Faults, TheCollectorKilledMidRunAndStartedAgainHoldsEveryRoundOnce) {
   ASSERT_EQ(s.status.state(), control::RUN_STATE_DONE) << s.status.message();
   EXPECT_EQ(s.rounds, undisturbed(couav::test::small_run_config(10), "masac"));
   EXPECT_TRUE(s.faults.empty()) << ::testing::PrintToString(s.faults);
+}
+
+namespace {
+
+// A small disk: a tmpfs mounted on `at` (root only) for as long as the object lives.
+class SmallDisk {
+ public:
+  explicit SmallDisk(const std::filesystem::path& at) : at_(at) {
+    std::filesystem::create_directories(at_);
+    if (::mount("tmpfs", at_.c_str(), "tmpfs", MS_NOSUID | MS_NODEV, "size=64m,mode=0700") != 0) {
+      throw std::runtime_error("mount tmpfs on " + at_.string() + ": " + std::strerror(errno));
+    }
+  }
+  ~SmallDisk() { ::umount2(at_.c_str(), MNT_DETACH); }
+  SmallDisk(const SmallDisk&) = delete;
+  SmallDisk& operator=(const SmallDisk&) = delete;
+
+  // Writes a file until the disk is full.
+  void fill() const {
+    std::ofstream out(at_ / "filler", std::ios::binary);
+    const std::string block(1 << 20, 'x');
+    while (out.write(block.data(), static_cast<std::streamsize>(block.size()))) out.flush();
+  }
+
+ private:
+  std::filesystem::path at_;
+};
+
+}  // namespace
+
+// Disk full in a station's data directory: the checkpoint at each later round's end fails,
+// which the station says in its Status and goes on deciding; the checkpoint and record it kept
+// before stay whole (written atomically), and nothing is left half-written beside them.
+TEST(Faults, AFullDiskInAStationsDataDirectoryIsReportedAndCorruptsNothing) {
+  if (::geteuid() != 0) GTEST_SKIP() << "mounting a small disk (tmpfs) needs root";
+  const auto cfg = couav::test::small_run_config(11);
+  const couav::test::TempDir tmp;
+  const SmallDisk disk(tmp.path() / "disk");
+  const auto checkpoint = tmp.path() / "disk" / "station_2.ckpt";
+  const auto record = tmp.path() / "disk" / "station_2.ckpt.round";
+  couav::test::Deployment d({.binary = COUAV_BINARY,
+                             .domain = couav::transport::reserve_free_domain(62),
+                             .method = "masac",
+                             .stations = 4,
+                             .sets = couav::test::small_run_sets(cfg),
+                             .step_deadline_ms = 60000,
+                             .fleet_args = {},
+                             .station_args = [&](int g) {
+                               return g == 2 ? std::vector<std::string>{"--checkpoint",
+                                                                        checkpoint.string()}
+                                             : std::vector<std::string>{};
+                             }});
+  const ControlClient fleet(d.fleet->target());
+  fleet.start(start_request("disk-full", "masac", kTrain, kEval, cfg.seed));
+  // The first round's checkpoint kept, then the disk filled.
+  for (int i = 0; i < 30000 && !std::filesystem::exists(record); ++i) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(10));  // polling a file
+  }
+  ASSERT_TRUE(std::filesystem::exists(record)) << "no round was kept";
+  disk.fill();
+  const ControlClient station(d.stations[2]->target());
+  const auto guard = std::chrono::steady_clock::now() + std::chrono::seconds(300);
+  while (station.station_status().checkpoint_problem().empty() &&
+         std::chrono::steady_clock::now() < guard) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(10));  // polling an RPC
+  }
+  // Every save after this one fails: the files now are what the station kept last.
+  const std::string kept_checkpoint = couav::util::read_file(checkpoint);
+  const std::string kept_record = couav::util::read_file(record);
+  const auto status = couav::cli::wait_for_run(fleet, {});
+  ASSERT_EQ(status.state(), control::RUN_STATE_DONE) << status.message();
+  EXPECT_EQ(status.missed_decisions(), 0U);
+  const std::string problem = station.station_status().checkpoint_problem();
+  EXPECT_NE(problem.find("No space left on device"), std::string::npos) << problem;
+  EXPECT_NE(problem.find("evaluation episode 0 was not kept"), std::string::npos) << problem;
+  EXPECT_EQ(couav::util::read_file(checkpoint), kept_checkpoint);
+  EXPECT_EQ(couav::util::read_file(record), kept_record);
+  for (const auto& entry : std::filesystem::directory_iterator(tmp.path() / "disk")) {
+    const std::string name = entry.path().filename().string();
+    EXPECT_TRUE(name == "station_2.ckpt" || name == "station_2.ckpt.round" || name == "filler")
+        << "left on the disk: " << name;
+  }
+  // The station decided as if nothing had happened.
+  couav::test::wait_for_samples(ControlClient(d.metrics->target()), "disk-full", kTrain + kEval);
+  EXPECT_EQ(couav::test::rounds_of(ControlClient(d.metrics->target()), "disk-full"),
+            undisturbed(cfg, "masac"));
 }

@@ -17,6 +17,7 @@ namespace couav::test {
 
 ServiceProcess::ServiceProcess(const std::string& binary, std::vector<std::string> args) {
   int out[2];
+  name_ = args.empty() ? binary : args.front();
   if (pipe(out) != 0) throw std::runtime_error("pipe");
   pid_ = fork();
   if (pid_ == 0) {
@@ -66,11 +67,12 @@ ServiceProcess::~ServiceProcess() {
       if (!ended) std::this_thread::sleep_for(std::chrono::milliseconds(50));
     }
     if (!ended) {
-      ADD_FAILURE() << "a service did not end within 10 s of SIGTERM";
+      ADD_FAILURE() << name_ << " did not end within 10 s of SIGTERM";
       kill(pid_, SIGKILL);
       waitpid(pid_, &status, 0);
     } else {
-      EXPECT_TRUE(WIFEXITED(status) && WEXITSTATUS(status) == 0) << "exit status " << status;
+      EXPECT_TRUE(WIFEXITED(status) && WEXITSTATUS(status) == 0)
+          << name_ << ": exit status " << status;
     }
   }
   if (stdout_ != nullptr) fclose(stdout_);

@@ -9,6 +9,7 @@
 #include <unistd.h>
 
 #include <atomic>
+#include <cerrno>
 #include <chrono>
 #include <cmath>
 #include <filesystem>
@@ -628,6 +629,40 @@ TEST(MetricsHttpServer, StopsPromptlyWithAnIdleClientConnected) {
   const auto took = std::chrono::steady_clock::now() - begin;
   EXPECT_LT(took, std::chrono::seconds(2));
   ::close(fd);
+}
+
+// A client that connects and sends nothing (or half a request) holds one worker, not the
+// server: a scrape meanwhile is answered while the silent connection is still open (before,
+// one connection at a time: the scrape waited for the silent one's io_timeout, which closed it).
+TEST(MetricsHttpServer, SilentConnectionsDoNotHoldBackAScrape) {
+  mc::HttpServerOptions options;
+  options.io_timeout_ms = 60000;
+  mc::HttpServer server(options, [] { return std::string("x 1\n"); });
+  server.start();
+  std::vector<int> silent;
+  for (int i = 0; i < options.workers - 1; ++i) {
+    const int fd = ::socket(AF_INET, SOCK_STREAM | SOCK_CLOEXEC, 0);
+    ASSERT_GE(fd, 0);
+    sockaddr_in addr{};
+    addr.sin_family = AF_INET;
+    addr.sin_port = htons(server.port());
+    ::inet_pton(AF_INET, "127.0.0.1", &addr.sin_addr);
+    ASSERT_EQ(::connect(fd, reinterpret_cast<const sockaddr*>(&addr), sizeof addr), 0);
+    if (i % 2 == 0) ::send(fd, "GET /met", 8, MSG_NOSIGNAL);  // half a request, then silence
+    silent.push_back(fd);
+  }
+  for (int scrape = 0; scrape < 3; ++scrape) {
+    const auto reply = couav::test::http_exchange(server.port(), "GET /metrics HTTP/1.1\r\n\r\n");
+    EXPECT_EQ(reply.status, 200);
+    EXPECT_EQ(reply.body, "x 1\n");
+  }
+  for (const int fd : silent) {
+    char byte = 0;
+    // Still open, nothing sent to it: the server has not given up on it yet.
+    EXPECT_EQ(::recv(fd, &byte, 1, MSG_DONTWAIT), -1);
+    EXPECT_EQ(errno, EAGAIN);
+    ::close(fd);
+  }
 }
 
 TEST(MetricsHttpServer, RejectsBadAddressesAndBusyPorts) {

@@ -2,6 +2,7 @@
 // of this test process exchange samples; waits are on matched status and on data received
 // (timeouts only guard failures, nothing sleeps). Also the XML profiles (KEEP_ALL,
 // TRANSIENT_LOCAL, UDP-only, Discovery Server) and the gRPC helpers (health, reflection).
+#include <fastdds/rtps/transport/UDPv4TransportDescriptor.h>
 #include <gtest/gtest.h>
 #include <unistd.h>
 
@@ -9,6 +10,7 @@
 #include <chrono>
 #include <cstdint>
 #include <cstdlib>
+#include <fastdds/dds/domain/DomainParticipant.hpp>
 #include <fastdds/dds/publisher/DataWriter.hpp>
 #include <fastdds/dds/subscriber/DataReader.hpp>
 #include <fastdds/dds/subscriber/qos/DataReaderQos.hpp>
@@ -424,6 +426,7 @@ TEST_P(TransportProfiles, LargeGlobalObservationArrivesWhole) {
 
 INSTANTIATE_TEST_SUITE_P(Profiles, TransportProfiles,
                          ::testing::Values(std::string(profiles::kParticipant),
+                                           std::string(profiles::kParticipantShm),
                                            std::string(profiles::kParticipantUdp)));
 
 TEST(Transport, DiscoveryServerClientsMatchThroughTheServer) {
@@ -476,6 +479,20 @@ TEST(Transport, LatestStateKeepsOnlyTheNewestSamplePerInstance) {
 }
 
 // The QoS come from deploy/dds/profiles.xml (Fast DDS's defaults differ on every line checked).
+// Separate processes default to UDPv4 alone: with Fast DDS 2.9's shared memory, a process
+// killed with SIGKILL and started again may never hear its peers (docs/RELIABILITY.md).
+TEST(Transport, TheDefaultParticipantProfileHasNoSharedMemory) {
+  Participant p(test_domain());
+  const auto transports = p.native().get_qos().transport();
+  EXPECT_FALSE(transports.use_builtin_transports);
+  ASSERT_EQ(transports.user_transports.size(), 1U);
+  EXPECT_NE(std::dynamic_pointer_cast<eprosima::fastdds::rtps::UDPv4TransportDescriptor>(
+                transports.user_transports[0]),
+            nullptr);
+  Participant shm(test_domain(), profile_name(profiles::kParticipantShm));
+  EXPECT_TRUE(shm.native().get_qos().transport().use_builtin_transports);
+}
+
 TEST(Transport, ProfilesSetTheQos) {
   namespace dds = eprosima::fastdds::dds;
   Participant p(test_domain());

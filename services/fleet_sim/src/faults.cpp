@@ -51,19 +51,27 @@ void FleetSimNode::Impl::remember_run_writers(const FleetSim& sim) {
   }
 }
 
-void FleetSimNode::Impl::await_announced_collector() {
-  if (options.data_dir.empty()) return;
-  bool announced_collector = false;
-  {
-    const std::lock_guard lock(announced_mutex);
-    take_announcements();
-    for (const auto& [name, info] : announced) {
-      announced_collector = announced_collector || info.role() == "metrics_collector";
+void FleetSimNode::Impl::hand_metrics_to_collector() {
+  // Acknowledgements count only the readers matched: with none (the collector not discovered
+  // yet, which can take seconds after a start) the wait would end at once and the metrics
+  // would live only in this process. Matched late, the collector receives the writer's
+  // history (TRANSIENT_LOCAL), and the acknowledgements then cover it.
+  // Waited for once a run: a run without a collector is not slowed at every episode.
+  if (metrics_writer.matched() == 0) {
+    if (no_collector) return;
+    if (!metrics_writer.wait_for_matched(1, options.step_deadline)) {
+      std::cerr << "fleet_sim: no metrics collector matched within "
+                << options.step_deadline.count()
+                << " ms: the episode metrics wait in this process's history, and a fleet_sim "
+                   "lost before one matches loses them\n";
+      no_collector = true;
+      return;
     }
   }
-  if (announced_collector && !metrics_writer.wait_for_matched(1, options.startup_timeout)) {
-    std::cerr << "fleet_sim: the metrics collector announced itself but is not matched on "
-                 "the episode metrics: the run goes on without waiting for it\n";
+  if (!metrics_writer.wait_for_acknowledgments(options.step_deadline)) {
+    std::cerr << "fleet_sim: the metrics collector did not acknowledge the episode's metrics "
+                 "within "
+              << options.step_deadline.count() << " ms\n";
   }
 }
 

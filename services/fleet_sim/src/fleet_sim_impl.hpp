@@ -100,6 +100,7 @@ struct FleetSimNode::Impl final : service::ManagedNode {
   std::optional<RunRecord> last_record;
   std::thread resume_thread;
   bool resume_looked_for = false;
+  bool no_collector = false;  // this run found no collector matched (run thread only)
 
   // Run state, guarded by mutex.
   mutable std::mutex mutex;
@@ -283,10 +284,10 @@ struct FleetSimNode::Impl final : service::ManagedNode {
   // The participant names of the run (its stations and satellite_link) and the writers of
   // their announcements, kept at the run's start.
   void remember_run_writers(const FleetSim& sim);
-  // With a run record: a metrics collector that announced itself is waited for (its readers
-  // matched, up to the startup timeout), so that every episode's metrics reach it before the
+  // With a run record, at an episode's end: its metrics acknowledged by the collector (matched
+  // first, waited for once a run up to the step deadline), so that they are with it before the
   // record moves past the episode.
-  void await_announced_collector();
+  void hand_metrics_to_collector();
   // Whether the endpoints fleet_sim shares with `role` are matched (to the DDS participant of
   // `of`, if given: a restarted service).
   [[nodiscard]] bool endpoints_matched(const FleetSim& sim, int role,

@@ -429,9 +429,7 @@ void FleetSimNode::Impl::play_attempt(FleetSim& sim, const config::Config& cfg,
   metrics_writer.write(episode_metrics_msg(sim, cfg));
   // With a run record, the next episode's record says this one is played: its metrics must be
   // with the collector first, or a fleet_sim lost right after would never send them again.
-  if (!options.data_dir.empty()) {
-    (void)metrics_writer.wait_for_acknowledgments(options.step_deadline);
-  }
+  if (!options.data_dir.empty()) hand_metrics_to_collector();
   const auto ended = Clock::now();
   const std::lock_guard lock(mutex);
   timings.episode_end.add(micros(ended - ending));
@@ -454,7 +452,7 @@ void FleetSimNode::Impl::run(const config::Config& cfg, const RunSpec& run_spec,
   const auto started = Clock::now();
   wait_for_participants(sim);
   remember_run_writers(sim);
-  await_announced_collector();
+  no_collector = false;
   const auto run_start = Clock::now();
   {
     const std::lock_guard lock(mutex);

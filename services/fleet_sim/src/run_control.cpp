@@ -23,8 +23,9 @@ constexpr std::uint32_t kMinWatchIntervalMs = 50;
 constexpr std::size_t kRecentEvents = 1024;
 // How long a Start waits for an announcement newer than one that disagrees (test: a station
 // reconfigured just before the Start).
-constexpr std::chrono::milliseconds kSettle{
-    1000};  // a run's every episode start, a few runs' states
+constexpr std::chrono::milliseconds kSettle{1000};
+// How often a checked start that waits says what for.
+constexpr std::chrono::milliseconds kWaitReport{5000};
 
 }  // namespace
 
@@ -105,6 +106,8 @@ std::vector<std::string> FleetSimNode::Impl::check_participants(
   // A disagreement is refused once no newer announcement has come for kSettle: the one taken
   // may be older than a reconfiguration whose announcements are still on the way.
   auto settled_at = Clock::now() + kSettle;
+  // A long wait says what it waits for (an operator sees why a run, or a resume, has not begun).
+  auto report_at = Clock::now() + kWaitReport;
   for (;;) {
     if (take_announcements() > 0) settled_at = Clock::now() + kSettle;
     std::string waiting_for;
@@ -139,6 +142,10 @@ std::vector<std::string> FleetSimNode::Impl::check_participants(
     if (closing || cancelled()) {
       throw std::logic_error("checked start: " + waiting_for + " when the " +
                              (closing ? "node began to stop" : "client cancelled the Start"));
+    }
+    if (Clock::now() >= report_at) {
+      std::cerr << "fleet_sim: checked start still waiting: " << waiting_for << "\n";
+      report_at = Clock::now() + kWaitReport;
     }
     const auto left =
         std::chrono::duration_cast<std::chrono::milliseconds>(deadline - Clock::now());

@@ -137,6 +137,8 @@ HttpServer::HttpServer(HttpServerOptions options, std::function<std::string()> r
     : options_(std::move(options)), render_(std::move(render)) {
   if (!render_) throw std::invalid_argument("http server: render: empty function");
   if (options_.io_timeout_ms <= 0) throw std::invalid_argument("http server: io_timeout_ms: <= 0");
+  if (options_.workers <= 0) throw std::invalid_argument("http server: workers: <= 0");
+  if (options_.queue <= 0) throw std::invalid_argument("http server: queue: <= 0");
   if (options_.path.empty() || options_.path.front() != '/') {
     throw std::invalid_argument("http server: path: must start with '/'");
   }
@@ -188,9 +190,20 @@ void HttpServer::start() {
     }
     wake_read_ = wake[0];
     wake_write_ = wake[1];
-    thread_ = std::thread(&HttpServer::serve, this);
+    stopping_ = false;
+    for (int i = 0; i < options_.workers; ++i) {
+      workers_.emplace_back(&HttpServer::serve_connections, this);
+    }
+    thread_ = std::thread(&HttpServer::accept_connections, this);
   } catch (...) {
     ::freeaddrinfo(found);
+    {
+      const std::lock_guard lock(mutex_);
+      stopping_ = true;
+    }
+    queued_changed_.notify_all();
+    for (auto& w : workers_) w.join();
+    workers_.clear();
     close_fd(listen_fd_);
     close_fd(wake_read_);
     close_fd(wake_write_);
@@ -206,13 +219,22 @@ void HttpServer::stop() {
   while (::write(wake_write_, &byte, 1) < 0 && errno == EINTR) {
   }
   thread_.join();
+  {
+    const std::lock_guard lock(mutex_);
+    stopping_ = true;
+  }
+  queued_changed_.notify_all();
+  for (auto& w : workers_) w.join();
+  workers_.clear();
+  for (const Accepted& a : queued_) ::close(a.client);
+  queued_.clear();
   close_fd(listen_fd_);
   close_fd(wake_read_);
   close_fd(wake_write_);
   port_ = 0;
 }
 
-void HttpServer::serve() {
+void HttpServer::accept_connections() {
   for (;;) {
     pollfd fds[2] = {{listen_fd_, POLLIN, 0}, {wake_read_, POLLIN, 0}};
     if (::poll(fds, 2, -1) < 0) {
@@ -221,19 +243,41 @@ void HttpServer::serve() {
     }
     if (fds[1].revents != 0) return;
     if ((fds[0].revents & POLLIN) == 0) continue;
-    int client = ::accept4(listen_fd_, nullptr, nullptr, SOCK_CLOEXEC | SOCK_NONBLOCK);
+    const int client = ::accept4(listen_fd_, nullptr, nullptr, SOCK_CLOEXEC | SOCK_NONBLOCK);
     if (client < 0) continue;  // the peer gave up, or out of descriptors: try the next one
-    try {
-      handle(client);
-    } catch (...) {
-      // An allocation failure in one answer must not end the server.
+    {
+      const std::lock_guard lock(mutex_);
+      if (queued_.size() < static_cast<std::size_t>(options_.queue)) {
+        queued_.push_back(
+            {client, Clock::now() + std::chrono::milliseconds(options_.io_timeout_ms)});
+        queued_changed_.notify_one();
+        continue;
+      }
     }
-    close_fd(client);
+    ::close(client);  // more waiting than the queue holds: refused at once
   }
 }
 
-void HttpServer::handle(int client) {
-  const auto deadline = Clock::now() + std::chrono::milliseconds(options_.io_timeout_ms);
+void HttpServer::serve_connections() {
+  for (;;) {
+    Accepted next{};
+    {
+      std::unique_lock lock(mutex_);
+      queued_changed_.wait(lock, [this] { return stopping_ || !queued_.empty(); });
+      if (stopping_) return;
+      next = queued_.front();
+      queued_.pop_front();
+    }
+    try {
+      handle(next.client, next.deadline);
+    } catch (...) {
+      // An allocation failure in one answer must not end the worker.
+    }
+    close_fd(next.client);
+  }
+}
+
+void HttpServer::handle(int client, Clock::time_point deadline) {
   Connection connection(client, wake_read_, deadline);
 
   // The request head: up to the blank line.

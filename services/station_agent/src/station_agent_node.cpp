@@ -64,6 +64,9 @@ struct StationAgentNode::Impl final : service::ManagedNode {
   // Set when the agent threw on a well-formed observation (its learner diverged, say): every
   // later step is answered with this instead of actions, until the next configure.
   std::string failure;
+  // Why the last round's checkpoint was not kept (a full disk, say), "" once one is: the agent
+  // goes on deciding, and the checkpoint and record kept before are left as they were.
+  std::string checkpoint_problem;
   service::WorkerThread worker;
   bool configured_once = false;  // a resume record is read at the first configure only
   std::uint64_t config_fingerprint = 0;
@@ -279,10 +282,31 @@ struct StationAgentNode::Impl final : service::ManagedNode {
   }
 
   // At a round's end: the checkpoint (after an evaluation round too: its decisions count),
-  // then where the run stands.
+  // then where the run stands. Either failing (a full disk) is said in Status and on stderr and
+  // does not stop the agent: both files are written atomically, so what was kept before stays
+  // whole, and the record is written only after its checkpoint. Under `mutex`.
   template <class T>
   void keep_round_end(const T& m) {
     if (options.checkpoint_path.empty()) return;
+    try {
+      save_round_end(m);
+    } catch (const std::exception& e) {
+      const bool first = checkpoint_problem.empty();
+      checkpoint_problem = std::string("the checkpoint after ") +
+                           (m.phase() == 0 ? "training" : "evaluation") + " episode " +
+                           std::to_string(m.episode()) + " was not kept: " + e.what();
+      if (first) std::cerr << name() << ": " << checkpoint_problem << "\n";
+      return;
+    }
+    if (!checkpoint_problem.empty()) {
+      std::cerr << name() << ": checkpoints are kept again (before: " << checkpoint_problem
+                << ")\n";
+      checkpoint_problem.clear();
+    }
+  }
+
+  template <class T>
+  void save_round_end(const T& m) {
     agents::Learner* learner = agent->learner();
     if (learner != nullptr) learner->save(options.checkpoint_path);
     ResumeRecord r;
@@ -418,6 +442,7 @@ class StationAgentNode::Impl::ControlService final : public control::StationCont
     reply->set_mean_compute_us(impl_.observations > 0
                                    ? impl_.compute_us_sum / static_cast<double>(impl_.observations)
                                    : 0.0);
+    reply->set_checkpoint_problem(impl_.checkpoint_problem);
     return grpc::Status::OK;
   }
 

@@ -34,6 +34,7 @@ class ServiceProcess {
   int wait_exit();
 
  private:
+  std::string name_;  // the service (its first argument), for failure messages
   pid_t pid_ = -1;
   FILE* stdout_ = nullptr;
   int port_ = 0;

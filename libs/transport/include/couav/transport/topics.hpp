@@ -69,7 +69,11 @@ inline std::string station_participant(int station) {
 
 namespace profiles {
 // Participant profiles (select with $COUAV_DDS_PROFILE).
+/// UDPv4 only: the default of separate processes (a killed process started again is heard by
+/// its peers, which Fast DDS 2.9's shared memory does not give).
 inline constexpr std::string_view kParticipant = "couav_participant";
+/// Shared memory + UDPv4 (Fast DDS's default transports): processes never killed and restarted.
+inline constexpr std::string_view kParticipantShm = "couav_participant_shm";
 /// Shared memory only: no socket at all, so nothing off this host reaches the participant. The
 /// embedded default (EmbeddedSystem), where every participant is in one process.
 inline constexpr std::string_view kParticipantLocal = "couav_participant_local";

@@ -69,7 +69,7 @@ bool scrape(int port) {
 
 struct Counts {
   std::atomic<long> fleet{0}, metrics{0}, link{0}, failed{0}, scrapes{0}, scrapes_failed{0},
-      scrapes_over_1s{0};
+      scrapes_over_1s{0}, silent_connections{0}, silent_refused{0};
   std::mutex mutex;
   double slowest_scrape_ms = 0.0;
   std::string first_failure;
@@ -149,7 +149,12 @@ class Load {
   void silent(int port) {
     while (!stop_) {
       const int fd = connect_to(port);
-      if (fd < 0) return;
+      if (fd < 0) {
+        ++counts.silent_refused;
+        std::this_thread::sleep_for(std::chrono::milliseconds(50));
+        continue;
+      }
+      ++counts.silent_connections;
       ::send(fd, "GET /met", 8, MSG_NOSIGNAL);
       char byte = 0;
       pollfd p{fd, POLLIN, 0};
@@ -197,11 +202,13 @@ void report(const std::vector<RunFigures>& quiet, const std::vector<RunFigures>&
     std::cout << "| " << i + 1 << " | " << fixed(quiet[i].step_p50_us, 0) << " | "
               << fixed(loaded[i].step_p50_us, 0) << " | " << fixed(ratios.back(), 3) << " |\n";
   }
-  long fleet = 0, metrics = 0, link = 0, failed = 0, scrapes = 0, scrapes_failed = 0, over = 0;
+  long fleet = 0, metrics = 0, link = 0, failed = 0, scrapes = 0, scrapes_failed = 0, over = 0,
+       silent = 0, refused = 0;
   double slowest = 0.0;
   for (const auto& c : counts) {
     fleet += c->fleet, metrics += c->metrics, link += c->link, failed += c->failed;
     scrapes += c->scrapes, scrapes_failed += c->scrapes_failed, over += c->scrapes_over_1s;
+    silent += c->silent_connections, refused += c->silent_refused;
     slowest = std::max(slowest, c->slowest_scrape_ms);
     if (!c->first_failure.empty()) std::cout << "first failed RPC: " << c->first_failure << "\n";
   }
@@ -209,7 +216,9 @@ void report(const std::vector<RunFigures>& quiet, const std::vector<RunFigures>&
             << "RPCs answered: fleet_sim " << fleet << ", metrics_collector " << metrics
             << ", satellite_link " << link << "; failed " << failed << "\n"
             << "scrapes: " << scrapes << ", failed " << scrapes_failed << ", over 1 s " << over
-            << ", slowest " << fixed(slowest, 1) << " ms\n";
+            << ", slowest " << fixed(slowest, 1) << " ms\n"
+            << "silent /metrics connections held: " << silent << " (each until the server "
+            << "dropped it), refused " << refused << "\n";
   auto extra_cpu = [&](const std::string& name) {
     double s = 0.0;
     for (std::size_t i = 0; i < quiet.size(); ++i) {
@@ -229,6 +238,8 @@ void report(const std::vector<RunFigures>& quiet, const std::vector<RunFigures>&
   auto per_call = [](double s, long calls) {
     return calls > 0 ? 1e6 * s / static_cast<double>(calls) : 0.0;
   };
+  // The difference also counts, as the load's, CPU that grows with the loaded run's longer wall
+  // time (polling threads, DDS heartbeats): small beside the steps' work, which is the same.
   std::cout << "server CPU per call (loaded CPU - quiet CPU, over the calls): fleet_sim "
             << fixed(per_call(extra_cpu("fleet_sim"), fleet), 1) << " us, metrics_collector "
             << fixed(per_call(extra_cpu("metrics_collector"), metrics + scrapes), 1)

@@ -205,10 +205,17 @@ class SmallDisk {
   explicit SmallDisk(const std::filesystem::path& at) : at_(at) {
     std::filesystem::create_directories(at_);
     if (::mount("tmpfs", at_.c_str(), "tmpfs", MS_NOSUID | MS_NODEV, "size=64m,mode=0700") != 0) {
-      throw std::runtime_error("mount tmpfs on " + at_.string() + ": " + std::strerror(errno));
+      error_ = std::strerror(errno);
+      permitted_ = errno != EPERM;
     }
   }
-  ~SmallDisk() { ::umount2(at_.c_str(), MNT_DETACH); }
+  ~SmallDisk() {
+    if (error_.empty()) ::umount2(at_.c_str(), MNT_DETACH);
+  }
+  // "" once mounted, else why not; `permitted` false when mounting is not allowed here (root
+  // without CAP_SYS_ADMIN, in a container).
+  [[nodiscard]] const std::string& error() const { return error_; }
+  [[nodiscard]] bool permitted() const { return permitted_; }
   SmallDisk(const SmallDisk&) = delete;
   SmallDisk& operator=(const SmallDisk&) = delete;
 
@@ -221,6 +228,8 @@ class SmallDisk {
 
  private:
   std::filesystem::path at_;
+  std::string error_;
+  bool permitted_ = true;
 };
 
 }  // namespace
@@ -233,6 +242,8 @@ TEST(Faults, AFullDiskInAStationsDataDirectoryIsReportedAndCorruptsNothing) {
   const auto cfg = couav::test::small_run_config(11);
   const couav::test::TempDir tmp;
   const SmallDisk disk(tmp.path() / "disk");
+  if (!disk.permitted()) GTEST_SKIP() << "mounting a tmpfs is not permitted here: " << disk.error();
+  ASSERT_EQ(disk.error(), "") << "mount tmpfs";
   const auto checkpoint = tmp.path() / "disk" / "station_2.ckpt";
   const auto record = tmp.path() / "disk" / "station_2.ckpt.round";
   couav::test::Deployment d({.binary = COUAV_BINARY,
@@ -267,7 +278,14 @@ TEST(Faults, AFullDiskInAStationsDataDirectoryIsReportedAndCorruptsNothing) {
   const auto status = couav::cli::wait_for_run(fleet, {});
   ASSERT_EQ(status.state(), control::RUN_STATE_DONE) << status.message();
   EXPECT_EQ(status.missed_decisions(), 0U);
-  const std::string problem = station.station_status().checkpoint_problem();
+  // The run is done before the station has handled its last round's end: wait for that save.
+  std::string problem;
+  const auto last_guard = std::chrono::steady_clock::now() + std::chrono::seconds(60);
+  do {
+    problem = station.station_status().checkpoint_problem();
+    if (problem.find("evaluation episode 0") != std::string::npos) break;
+    std::this_thread::sleep_for(std::chrono::milliseconds(10));  // polling an RPC
+  } while (std::chrono::steady_clock::now() < last_guard);
   EXPECT_NE(problem.find("No space left on device"), std::string::npos) << problem;
   EXPECT_NE(problem.find("evaluation episode 0 was not kept"), std::string::npos) << problem;
   EXPECT_EQ(couav::util::read_file(checkpoint), kept_checkpoint);

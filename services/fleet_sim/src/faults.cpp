@@ -56,10 +56,18 @@ void FleetSimNode::Impl::hand_metrics_to_collector() {
   // yet, which can take seconds after a start) the wait would end at once and the metrics
   // would live only in this process. Matched late, the collector receives the writer's
   // history (TRANSIENT_LOCAL), and the acknowledgements then cover it.
-  // Waited for once a run: a run without a collector is not slowed at every episode.
+  // Waited for once a run: a run without a collector is not slowed at every episode. Both
+  // waits in slices, so that a Stop or a shutdown does not wait them out.
+  constexpr std::chrono::milliseconds kSlice{200};
+  const auto until = Clock::now() + options.step_deadline;
   if (metrics_writer.matched() == 0) {
     if (no_collector) return;
-    if (!metrics_writer.wait_for_matched(1, options.step_deadline)) {
+    bool matched = false;
+    while (!matched && !stop_run && Clock::now() < until) {
+      matched = metrics_writer.wait_for_matched(1, kSlice);
+    }
+    if (stop_run) return;
+    if (!matched) {
       std::cerr << "fleet_sim: no metrics collector matched within "
                 << options.step_deadline.count()
                 << " ms: the episode metrics wait in this process's history, and a fleet_sim "
@@ -68,7 +76,11 @@ void FleetSimNode::Impl::hand_metrics_to_collector() {
       return;
     }
   }
-  if (!metrics_writer.wait_for_acknowledgments(options.step_deadline)) {
+  bool acknowledged = false;
+  while (!acknowledged && !stop_run && Clock::now() < until) {
+    acknowledged = metrics_writer.wait_for_acknowledgments(kSlice);
+  }
+  if (!acknowledged && !stop_run) {
     std::cerr << "fleet_sim: the metrics collector did not acknowledge the episode's metrics "
                  "within "
               << options.step_deadline.count() << " ms\n";

@@ -125,6 +125,7 @@ struct StationAgentNode::Impl final : service::ManagedNode {
     config_fingerprint = util::fnv1a64(config::dump_yaml(cfg));
     take_up = std::move(record);
     failure.clear();
+    checkpoint_problem.clear();  // of the agent before
   }
 
   void on_activate() override {

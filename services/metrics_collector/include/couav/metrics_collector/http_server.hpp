@@ -73,7 +73,7 @@ class HttpServer {
   std::mutex mutex_;  // guards queued_ and stopping_
   std::condition_variable queued_changed_;
   struct Accepted {
-    int client;
+    int client = -1;
     std::chrono::steady_clock::time_point deadline;  // io_timeout_ms after its accept
   };
   std::deque<Accepted> queued_;  // oldest first

@@ -28,6 +28,11 @@ add_executable(control_load_bench control_load_bench.cpp)
 target_link_libraries(control_load_bench PRIVATE couav::cli couav::command_line couav::fleet_sim_core
   couav::station_agent_core couav::satellite_link_core couav::fleet_sim_lockstep
   couav::transport couav::service couav::methods couav::util couav::warnings)
+# The resident memory of every service over a long training run.
+add_executable(memory_bench memory_bench.cpp)
+target_link_libraries(memory_bench PRIVATE couav::cli couav::command_line couav::fleet_sim_core
+  couav::station_agent_core couav::satellite_link_core couav::fleet_sim_lockstep
+  couav::transport couav::service couav::methods couav::util couav::warnings)
 foreach(program world_bench rl_bench planners_bench)
   target_include_directories(${program} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 endforeach()

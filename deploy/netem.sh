@@ -7,6 +7,7 @@
 #
 #   deploy/netem.sh apply [--delay 50ms] [--jitter 10ms] [--loss 1%] [--service satellite_link]
 #   deploy/netem.sh clear [--service S]         deploy/netem.sh show [--service S]
+#   deploy/netem.sh partition [--service S] [--for 15s]    deploy/netem.sh heal [--service S]
 #   options: --project NAME (default $COMPOSE_PROJECT_NAME, else the directory's name), --dev eth0
 #
 # No service holds NET_ADMIN (compose.yaml drops every capability): `tc` runs in a short-lived
@@ -17,7 +18,11 @@
 # is one) get the same effect from an NFQUEUE rule in the container's network namespace and
 # deploy/nfqueue_delay.py on the host holding each packet (needs root on the Docker host,
 # nsenter, iptables and python3; no capability in any container). --method netem|nfqueue
-# forces one.
+# forces one. `partition` cuts the container off its network: iptables DROP rules for
+# everything in and out of its interface, in its network namespace (root on the host and
+# nsenter, as the NFQUEUE way; any kernel); with --for it heals after that long, else `heal`
+# (or `clear`) does. Its DDS peers see it silent, not gone, while the cut is shorter than
+# the DDS lease (20 s): docs/RELIABILITY.md, "Network faults".
 set -euo pipefail
 here="$(cd "$(dirname "$0")" && pwd)"
 
@@ -32,6 +37,7 @@ jitter=0ms
 loss=0%
 method=auto
 seed=1
+hold=""
 while [ $# -gt 0 ]; do
   case "$1" in
     --service) service="$2"; shift 2 ;;
@@ -42,7 +48,8 @@ while [ $# -gt 0 ]; do
     --loss) loss="$2"; shift 2 ;;
     --method) method="$2"; shift 2 ;;
     --seed) seed="$2"; shift 2 ;;
-    -h|--help) sed -n '2,20p' "$0" | sed 's/^# \{0,1\}//'; exit 0 ;;
+    --for) hold="$2"; shift 2 ;;
+    -h|--help) sed -n '2,26p' "$0" | sed 's/^# \{0,1\}//'; exit 0 ;;
     *) echo "netem.sh: unknown option '$1'" >&2; exit 2 ;;
   esac
 done
@@ -103,8 +110,22 @@ apply_nfqueue() {
   echo "netem.sh: ${service} (${c}): nfqueue delay ${delay} jitter ${jitter} loss ${loss} on ${dev} (no sch_netem in this kernel)"
 }
 
+# The partition's rules: both directions of the interface, in the container's namespace.
+partition_rules() {  # iptables verb (-I / -D) for each rule
+  local c="$1" verb="$2" pid
+  pid=$(docker inspect -f '{{.State.Pid}}' "$c" 2>/dev/null || echo 0)
+  [ "$pid" != 0 ] || return 1  # not running: nothing to cut or heal
+  nsenter -t "$pid" -n iptables "$verb" INPUT -i "$dev" -j DROP &&
+    nsenter -t "$pid" -n iptables "$verb" OUTPUT -o "$dev" -j DROP
+}
+heal_one() {  # removes every copy of the rules (a partition applied twice)
+  local c="$1"
+  while partition_rules "$c" -D 2>/dev/null; do :; done
+}
+
 clear_one() {
   local c="$1" pid queue
+  heal_one "$c"
   # Reading the qdisc needs no capability (docker exec as the service's user); only a netem
   # qdisc this script set is removed, by the helper.
   if docker exec "$c" tc qdisc show dev "$dev" 2>/dev/null | grep -q netem; then
@@ -147,11 +168,21 @@ for c in $containers; do
       fi
       ;;
     clear) clear_one "$c"; echo "netem.sh: ${service} (${c}): cleared" ;;
+    partition)
+      heal_one "$c"
+      partition_rules "$c" -I
+      echo "netem.sh: ${service} (${c}): partitioned (nothing in or out of ${dev})"
+      ;;
+    heal) heal_one "$c"; echo "netem.sh: ${service} (${c}): partition healed" ;;
     show)
       docker exec "$c" tc qdisc show dev "$dev"
+      if nsenter -t "$(docker inspect -f '{{.State.Pid}}' "$c")" -n iptables -C OUTPUT -o "$dev" \
+           -j DROP 2>/dev/null; then
+        echo "partitioned"
+      fi
       if [ -f "$(state_file "$c")" ]; then echo "nfqueue delayer: $(cat "$(state_file "$c")")"; fi
       ;;
-    *) echo "netem.sh: give apply, clear or show (--help)" >&2; exit 2 ;;
+    *) echo "netem.sh: give apply, clear, show, partition or heal (--help)" >&2; exit 2 ;;
   esac
 done
 
@@ -161,6 +192,8 @@ done
 case "$action" in
   apply) what="${service}: delay ${delay} jitter ${jitter} loss ${loss} (${method})" ;;
   clear) what="${service}: cleared" ;;
+  partition) what="${service}: partitioned${hold:+ for ${hold}}" ;;
+  heal) what="${service}: partition healed" ;;
   *) what="" ;;
 esac
 fleet_container=$(docker ps -q --filter "label=com.docker.compose.project=${project}" \
@@ -172,4 +205,10 @@ if [ -n "$what" ] && [ -n "$fleet_container" ]; then
                2>&1 >/dev/null); then
     echo "netem.sh: not recorded in the run's timeline: ${err}" >&2
   fi
+fi
+
+# partition --for T: the cut held for T, then healed (and that recorded too).
+if [ "$action" = partition ] && [ -n "$hold" ]; then
+  sleep "$(awk -v v="$(ms "$hold")" 'BEGIN{print v/1000}')"
+  exec "$0" heal --service "$service" --project "$project" --dev "$dev"
 fi

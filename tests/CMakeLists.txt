@@ -35,6 +35,8 @@ couav_add_test(learning_test LABEL integration SOURCES integration/learning_test
 couav_add_test(planners_test LABEL unit SOURCES unit/planners_test.cpp DEPS couav::planners)
 couav_add_test(run_events_test LABEL unit SOURCES unit/run_events_test.cpp
   DEPS couav::metrics_collector_node couav::service SQLite::SQLite3)
+couav_add_test(query_cache_test LABEL unit SOURCES unit/query_cache_test.cpp
+  DEPS couav::metrics_collector_node)
 couav_add_test(metrics_collector_test LABEL unit SOURCES unit/metrics_collector_test.cpp DEPS couav::metrics_collector_core
   SQLite::SQLite3)
 couav_add_test(services_core_test LABEL unit SOURCES unit/services_core_test.cpp DEPS couav::fleet_sim_core
@@ -133,4 +135,11 @@ if(NOT CMAKE_CXX_FLAGS MATCHES "-fsanitize")
   add_test(NAME e2e_compose COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/e2e/compose_test.sh $<TARGET_FILE:couav>)
   set_tests_properties(e2e_compose PROPERTIES LABELS e2e TIMEOUT 1200 RUN_SERIAL TRUE
                                               SKIP_RETURN_CODE 77)
+  # Network faults between the containers (loss and delay, a 15 s partition): label slow,
+  # which CI's test preset leaves out (about 10 minutes); run by hand with
+  # `ctest --test-dir build/release -L slow`.
+  add_test(NAME e2e_network_faults
+           COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/e2e/network_faults_test.sh $<TARGET_FILE:couav>)
+  set_tests_properties(e2e_network_faults PROPERTIES LABELS slow TIMEOUT 3600 RUN_SERIAL TRUE
+                                                     SKIP_RETURN_CODE 77)
 endif()

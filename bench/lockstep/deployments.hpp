@@ -78,12 +78,14 @@ class Embedded final : public Deployment {
 };
 
 // Every service its own process: `couav <service>`, or this program as a trivial station.
-// Children are ended by their pid (SIGTERM, then SIGKILL after 10 s), in the destructor.
+// Children are ended by their pid (SIGTERM, then SIGKILL after 10 s), in the destructor. With a
+// `data_dir`, the station agents keep `--checkpoint data_dir/<name>.ckpt` and fleet_sim its run
+// record there (`--data-dir`), as compose runs them.
 class Processes final : public Deployment {
  public:
   Processes(const std::string& couav, const std::string& self,
             const std::vector<std::string>& overrides, const std::string& method, int stations,
-            std::uint32_t domain, bool trivial) {
+            std::uint32_t domain, bool trivial, const std::string& data_dir = {}) {
     const std::string tag = std::to_string(getpid()) + "-" + std::to_string(domain);
     db_ = (std::filesystem::temp_directory_path() / ("couav-lockstep-" + tag + ".sqlite")).string();
     std::vector<std::string> common = {"--domain", std::to_string(domain)};
@@ -115,9 +117,16 @@ class Processes final : public Deployment {
                         : std::vector<std::string>{"station_agent", "--station", std::to_string(g)};
       args.emplace_back("--method");
       args.push_back(method);
+      if (!data_dir.empty()) {
+        args.emplace_back("--checkpoint");
+        args.push_back((std::filesystem::path(data_dir) / (name + ".ckpt")).string());
+      }
       stations_.push_back(*spawn(couav, with(args), name, tag));
     }
-    fleet_.emplace(*spawn(couav, with({"fleet_sim"}), "fleet_sim", tag));
+    auto fleet_args = data_dir.empty()
+                          ? std::vector<std::string>{"fleet_sim"}
+                          : std::vector<std::string>{"fleet_sim", "--data-dir", data_dir};
+    fleet_.emplace(*spawn(couav, with(fleet_args), "fleet_sim", tag));
   }
 
   ~Processes() override {
@@ -178,6 +187,25 @@ class Processes final : public Deployment {
     }
     return out;
   }
+  /// Resident set size (VmRSS) and its peak so far (VmHWM) of each service, in KiB, by name.
+  struct Resident {
+    long rss_kib = 0;
+    long peak_kib = 0;
+  };
+  [[nodiscard]] std::map<std::string, Resident> resident_by_service() const {
+    std::map<std::string, Resident> out;
+    for (const auto& c : children_) {
+      std::ifstream in("/proc/" + std::to_string(c.pid) + "/status");
+      Resident r;
+      for (std::string key; in >> key;) {
+        if (key == "VmRSS:") in >> r.rss_kib;
+        if (key == "VmHWM:") in >> r.peak_kib;
+        in.ignore(std::numeric_limits<std::streamsize>::max(), '\n');
+      }
+      out[c.name] = r;
+    }
+    return out;
+  }
 
  private:
   struct Child {
@@ -212,6 +240,10 @@ class Processes final : public Deployment {
       // build lock that `flock` holds open for it).
       dup2(fds[1], STDOUT_FILENO);
       close_range(3, ~0U, 0);
+      // A benchmark that crashes or is killed takes its services with it: none is left in
+      // the DDS domain that the next run reserves.
+      prctl(PR_SET_PDEATHSIG, SIGTERM);
+      if (getppid() == 1) _exit(127);  // the benchmark ended before the prctl
       const int log = open(child.log.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
       if (log >= 0) {
         dup2(log, STDERR_FILENO);

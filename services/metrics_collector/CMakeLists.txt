@@ -10,6 +10,6 @@ couav_add_library(metrics_collector_core
   PRIVATE_DEPS SQLite::SQLite3)
 # The service's DDS/gRPC node over the core.
 couav_add_library(metrics_collector_node
-  SOURCES src/metrics_collector_node.cpp src/query_replies.cpp src/sample_records.cpp
+  SOURCES src/metrics_collector_node.cpp src/query_cache.cpp src/query_replies.cpp src/sample_records.cpp
   PUBLIC_DEPS couav::metrics_collector_core couav::msgs
   PRIVATE_DEPS couav::service couav::transport)

@@ -225,6 +225,8 @@ class SmallDisk {
     const std::string block(1 << 20, 'x');
     while (out.write(block.data(), static_cast<std::streamsize>(block.size()))) out.flush();
   }
+  // Room again: the filler removed.
+  void free() const { std::filesystem::remove(at_ / "filler"); }
 
  private:
   std::filesystem::path at_;
@@ -298,5 +300,56 @@ TEST(Faults, AFullDiskInAStationsDataDirectoryIsReportedAndCorruptsNothing) {
   // The station decided as if nothing had happened.
   couav::test::wait_for_samples(ControlClient(d.metrics->target()), "disk-full", kTrain + kEval);
   EXPECT_EQ(couav::test::rounds_of(ControlClient(d.metrics->target()), "disk-full"),
+            undisturbed(cfg, "masac"));
+}
+
+// Disk full under fleet_sim's run record and the collector's database: fleet_sim goes on
+// without a record (said in its Status; the stale one removed, so a restart would not resume
+// from it) and the collector keeps the batches its database refuses. With room again the
+// record is kept again, marked finished at the end, and the collector holds every round once:
+// the undisturbed run's.
+TEST(Faults, AFullDiskUnderTheRunRecordAndTheCollectorsDatabaseLosesNoRound) {
+  if (::geteuid() != 0) GTEST_SKIP() << "mounting a small disk (tmpfs) needs root";
+  const auto cfg = couav::test::small_run_config(12);
+  const couav::test::TempDir tmp;
+  const SmallDisk disk(tmp.path() / "disk");
+  if (!disk.permitted()) GTEST_SKIP() << "mounting a tmpfs is not permitted here: " << disk.error();
+  ASSERT_EQ(disk.error(), "") << "mount tmpfs";
+  const auto run_dir = tmp.path() / "disk" / "fleet";
+  std::filesystem::create_directories(run_dir);
+  const auto record = run_dir / "run.record";
+  couav::test::Deployment d({.binary = COUAV_BINARY,
+                             .domain = couav::transport::reserve_free_domain(63),
+                             .method = "masac",
+                             .stations = 4,
+                             .sets = couav::test::small_run_sets(cfg),
+                             .step_deadline_ms = 60000,
+                             .fleet_args = {"--data-dir", run_dir.string()},
+                             .collector_db = (tmp.path() / "disk" / "metrics.sqlite").string(),
+                             .station_args = {}});
+  const ControlClient fleet(d.fleet->target());
+  fleet.start(start_request("disk-full-record", "masac", kTrain, kEval, cfg.seed));
+  for (int i = 0; i < 30000 && !std::filesystem::exists(record); ++i) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(10));  // polling a file
+  }
+  ASSERT_TRUE(std::filesystem::exists(record)) << "no run record was kept";
+  disk.fill();
+  std::string problem;
+  const auto guard = std::chrono::steady_clock::now() + std::chrono::seconds(300);
+  while ((problem = fleet.status().run_record_problem()).empty() &&
+         std::chrono::steady_clock::now() < guard) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(10));  // polling an RPC
+  }
+  EXPECT_NE(problem.find("No space left on device"), std::string::npos) << problem;
+  EXPECT_FALSE(std::filesystem::exists(record)) << "a stale run record was left to resume from";
+  disk.free();
+  const auto status = couav::cli::wait_for_run(fleet, {});
+  ASSERT_EQ(status.state(), control::RUN_STATE_DONE) << status.message();
+  EXPECT_EQ(status.missed_decisions(), 0U);
+  EXPECT_EQ(status.run_record_problem(), "");
+  EXPECT_NE(couav::util::read_file(record).find("finished 1"), std::string::npos);
+  couav::test::wait_for_samples(ControlClient(d.metrics->target()), "disk-full-record",
+                                kTrain + kEval);
+  EXPECT_EQ(couav::test::rounds_of(ControlClient(d.metrics->target()), "disk-full-record"),
             undisturbed(cfg, "masac"));
 }

@@ -153,8 +153,47 @@ TEST(MetricsStore, InsertAndQueryBack) {
 
   const auto runs = store.runs();
   ASSERT_EQ(runs.size(), 2U);
-  EXPECT_EQ(runs[0], (mc::RunInfo{"r1", {"couav_pro"}, 3, 6, 2, 1, 0, {}}));
-  EXPECT_EQ(runs[1], (mc::RunInfo{"r2", {"rnd"}, 1, 1, 0, 0, 0, {}}));
+  EXPECT_EQ(runs[0], (mc::RunInfo{"r1", {"couav_pro"}, 110, 7, 2, 1, 0, {}}));
+  EXPECT_EQ(runs[1], (mc::RunInfo{"r2", {"rnd"}, 110, 7, 0, 1, 0, {}}));
+}
+
+// runs() is kept between calls: each kind of record that changes its answer refreshes it,
+// and a reopened store lists the same.
+TEST(MetricsStore, TheListOfRunsFollowsEveryBatchThatChangesIt) {
+  const TempDir dir;
+  const std::string path = (dir.path() / "runs.db").string();
+  std::vector<mc::RunInfo> listed;
+  {
+    mc::MetricsStore store({.path = path});
+    store.insert(round_record("sac", "train", 0, three_rates));
+    ASSERT_EQ(store.runs().size(), 1U);
+    EXPECT_EQ(store.runs()[0].train_rounds, 1U);
+    store.insert(round_record("sac", "train", 1, three_rates));
+    store.insert(round_record("sac", "eval", 0, three_rates));
+    EXPECT_EQ(store.runs()[0].train_rounds, 2U);
+    EXPECT_EQ(store.runs()[0].eval_rounds, 1U);
+    store.insert(training_record(0, {{"alpha", 0.2}}));  // run r1, method couav_pro
+    EXPECT_EQ(store.runs()[0].methods, (std::vector<std::string>{"couav_pro", "sac"}));
+    mc::LinkRecord link = link_record("uplink", 0, 1, 40, 0.1, 0, {0.25});
+    link.run_id = "only-links";
+    store.insert(link);
+    ASSERT_EQ(store.runs().size(), 2U);
+    EXPECT_EQ(store.runs()[0].run_id, "only-links");
+    EXPECT_EQ(store.runs()[0].train_rounds, 0U);
+    mc::EventRecord start;
+    start.run_id = "r1";
+    start.source = "fleet_sim";
+    start.phase = "train";
+    start.kind = "start";
+    start.facts = {{"commit", "abc1234"}};
+    store.insert(start);
+    EXPECT_EQ(store.runs()[1].events, 1U);
+    EXPECT_EQ(store.runs()[1].provenance, start.facts);
+    store.insert(round_record("sac", "train", 1, three_rates));  // a duplicate: the same list
+    listed = store.runs();
+  }
+  const mc::MetricsStore reopened({.path = path});
+  EXPECT_EQ(reopened.runs(), listed);
 }
 
 TEST(MetricsStore, DuplicateIsIgnoredAndCounted) {
@@ -333,6 +372,37 @@ TEST(MetricsStore, RefusesAFileThatIsNotAMetricsDatabase) {
   mc::StoreOptions bad_buckets;
   bad_buckets.latency_buckets_s = {0.5, 0.1};
   EXPECT_THROW(mc::MetricsStore{bad_buckets}, std::invalid_argument);
+}
+
+// A database that cannot grow (a full disk; here its page cap): the batch that does not fit is
+// refused as StoreFull (so the collector keeps its samples and retries), counted, and changes
+// nothing; with room again the same batch goes in.
+TEST(MetricsStore, AFullDatabaseRefusesTheBatchAsStoreFullAndChangesNothing) {
+  const TempDir dir;
+  mc::StoreOptions options;
+  options.path = (dir.path() / "metrics.sqlite").string();
+  std::vector<mc::RoundRecord> batch;
+  for (int e = 0; e < 2000; ++e) batch.push_back(round_record("sac", "train", e, three_rates));
+  std::vector<mc::RoundRow> kept;
+  {
+    mc::StoreOptions capped = options;
+    capped.max_page_count = 12;  // the schema and a few rounds
+    mc::MetricsStore store(capped);
+    store.insert(std::span(batch).first(2));
+    kept = store.rounds();
+    const auto runs = store.runs();
+    EXPECT_THROW(store.insert(batch), mc::StoreFull);
+    EXPECT_EQ(store.counters().full, 1U);
+    EXPECT_EQ(store.counters().rounds.inserted, 2U);
+    EXPECT_EQ(store.rounds(), kept);
+    EXPECT_EQ(store.runs(), runs);
+    EXPECT_NE(mc::render_prometheus(store).find("couav_collector_store_full_total 1\n"),
+              std::string::npos);
+  }
+  mc::MetricsStore roomy(options);
+  EXPECT_EQ(roomy.rounds(), kept);
+  EXPECT_EQ(roomy.insert(batch).inserted, batch.size() - 2);
+  EXPECT_EQ(roomy.count_rounds().rounds, batch.size());
 }
 
 // Another connection holding the database's lock past the timeout: the batch is refused as
@@ -563,6 +633,9 @@ couav_collector_records_total{kind="training",outcome="invalid"} 0
 # HELP couav_collector_store_busy_total Batches the database refused because another connection held its lock; each is retried with back-off and changed nothing.
 # TYPE couav_collector_store_busy_total counter
 couav_collector_store_busy_total 0
+# HELP couav_collector_store_full_total Batches the database refused because it could not grow (a full disk); each is retried with back-off and changed nothing.
+# TYPE couav_collector_store_full_total counter
+couav_collector_store_full_total 0
 # HELP couav_rejected_samples_total DDS samples the collector dropped as malformed since it started, by topic.
 # TYPE couav_rejected_samples_total counter
 )";

@@ -208,8 +208,25 @@ void FleetSimNode::Impl::keep_run_record(const FleetSim& sim) {
   r.episode = sim.episode();
   r.attempt = sim.attempt();
   r.next_event = run_events.next_ordinal(r.run_id);
-  util::write_file_atomically(run_record_path(), to_text(r));
-  last_record = r;
+  std::string problem;
+  try {
+    util::write_file_atomically(run_record_path(), to_text(r));
+    last_record = r;
+  } catch (const std::exception& e) {
+    // An unlink needs no room: a record of an earlier boundary must not be resumed from.
+    std::error_code ignored;
+    std::filesystem::remove(run_record_path(), ignored);
+    last_record.reset();
+    problem = "the run record at the start of " + episode_name(sim) + " was not kept (" + e.what() +
+              "): the run goes on and is not resumed if fleet_sim is restarted";
+  }
+  const std::lock_guard lock(mutex);
+  if (problem.empty() && !run_record_problem.empty()) {
+    std::cerr << "fleet_sim: the run record is kept again\n";
+  } else if (!problem.empty() && run_record_problem.empty()) {
+    std::cerr << "fleet_sim: " << problem << "\n";
+  }
+  run_record_problem = std::move(problem);
 }
 
 void FleetSimNode::Impl::finish_run_record() {

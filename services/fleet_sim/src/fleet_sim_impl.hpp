@@ -112,6 +112,8 @@ struct FleetSimNode::Impl final : service::ManagedNode {
   std::deque<control::StatusReply> recent;
   control::RunState run_state = control::RUN_STATE_IDLE;
   std::string failure;
+  // Why the run record was not kept at the last boundary (StatusReply.run_record_problem).
+  std::string run_record_problem;
   std::optional<RunSpec> spec;
   Phase phase = Phase::kTrain;
   int episode = 0;
@@ -306,6 +308,9 @@ struct FleetSimNode::Impl final : service::ManagedNode {
   // The run record (run_record.hpp), written atomically when options.data_dir is set: at each
   // episode's and attempt's start (run thread), and finished when the run ends.
   [[nodiscard]] std::filesystem::path run_record_path() const;
+  // A record that cannot be written (a full disk) does not fail the run: the stale one is
+  // removed (a restart then does not resume from it), the problem said once on stderr and in
+  // StatusReply.run_record_problem until a record is kept again.
   void keep_run_record(const FleetSim& sim);
   void finish_run_record();
   // At the first activation: a run record of an unfinished run, made with this configuration,

@@ -202,6 +202,7 @@ std::string FleetSimNode::Impl::start(const control::StartRequest& request,
     episode = 0;
     step = 0;
     failure.clear();
+    run_record_problem.clear();
     missed_decisions = 0;
     participants.clear();
     timings = StepTimings{};
@@ -343,6 +344,7 @@ void FleetSimNode::Impl::fill_status(control::StatusReply& reply) const {
 void FleetSimNode::Impl::fill_status_locked(control::StatusReply& reply) const {
   reply.set_state(run_state);
   reply.set_message(failure);
+  reply.set_run_record_problem(run_record_problem);
   rejected_samples().put(*reply.mutable_rejected_samples());
   if (!spec) return;
   reply.set_run_id(spec->run_id);

@@ -295,6 +295,10 @@ std::string render_prometheus(const Snapshot& snap,
            "Batches the database refused because another connection held its lock; each is "
            "retried with back-off and changed nothing.");
   e.sample("couav_collector_store_busy_total", {}, std::to_string(snap.counters.busy));
+  e.family("couav_collector_store_full_total", "counter",
+           "Batches the database refused because it could not grow (a full disk); each is "
+           "retried with back-off and changed nothing.");
+  e.sample("couav_collector_store_full_total", {}, std::to_string(snap.counters.full));
   add_rejected_samples(e, rejected_samples);
   return e.take();
 }

@@ -16,6 +16,7 @@
 
 #include "couav/metrics_collector/export.hpp"
 #include "couav/metrics_collector/http_server.hpp"
+#include "couav/metrics_collector/query_cache.hpp"
 #include "couav/metrics_collector/sample_records.hpp"
 #include "couav/metrics_collector/store.hpp"
 #include "couav/service/managed_node.hpp"
@@ -166,14 +167,17 @@ struct MetricsCollectorNode::Impl final : service::ManagedNode {
     return samples.size();
   }
 
-  // store.insert, tried again with back-off while another connection holds the database
-  // (StoreBusy: the batch changed nothing, and its samples are kept here) for as long as the
-  // node runs. A spell is logged at its start and its end; any other failure ends the worker
-  // (logged, health NOT_SERVING).
+  // store.insert, tried again with back-off while the database refuses the batch as a whole
+  // and only for now (the batch changed nothing, and its samples are kept here) for as long as
+  // the node runs: StoreBusy (another connection holds it) and StoreFull (its disk is full:
+  // the run goes on, its metrics wait here and in the writers' histories until there is room).
+  // A spell is logged at its start and its end; any other failure ends the worker (logged,
+  // health NOT_SERVING).
   template <class Record>
   InsertResult insert_retrying(std::span<const Record> records) {
     auto delay = kFirstBusyRetry;
     for (int retries = 0;; ++retries) {
+      std::string refused;
       try {
         InsertResult result = store.insert(records);
         if (retries > 0) {
@@ -182,15 +186,18 @@ struct MetricsCollectorNode::Impl final : service::ManagedNode {
         }
         return result;
       } catch (const StoreBusy& e) {
-        if (!worker.running()) throw;  // stopping: the reason is logged by the worker
-        if (retries == 0) {
-          std::cerr << "metrics_collector: " << e.what() << "; retrying every "
-                    << kFirstBusyRetry.count() << " to " << kMaxBusyRetry.count()
-                    << " ms, the samples are kept\n";
-        }
-        pause_while_running(delay);
-        delay = std::min(delay * 2, kMaxBusyRetry);
+        refused = e.what();
+      } catch (const StoreFull& e) {
+        refused = e.what();
       }
+      if (!worker.running()) throw std::runtime_error(refused);  // stopping: logged by the worker
+      if (retries == 0) {
+        std::cerr << "metrics_collector: " << refused << "; retrying every "
+                  << kFirstBusyRetry.count() << " to " << kMaxBusyRetry.count()
+                  << " ms, the samples are kept\n";
+      }
+      pause_while_running(delay);
+      delay = std::min(delay * 2, kMaxBusyRetry);
     }
   }
 
@@ -221,6 +228,8 @@ class MetricsCollectorNode::Impl::QueryService final : public control::MetricsQu
     if (auto problem = query_problem(*request); !problem.empty()) {
       return {grpc::StatusCode::INVALID_ARGUMENT, problem};
     }
+    const Counters before = impl_.store.counters();
+    if (cache_.find(*request, before, *reply)) return grpc::Status::OK;
     QueryRows rows(*request, *reply);
     const StoredEpisodes stored = stored_episodes(*request);
     const bool all = request->source() == control::METRIC_SOURCE_ALL;
@@ -233,6 +242,7 @@ class MetricsCollectorNode::Impl::QueryService final : public control::MetricsQu
     if (all || request->source() == control::METRIC_SOURCE_LINK) {
       query_links(impl_.store, *request, stored, rows);
     }
+    cache_.keep(*request, before, *reply);
     return grpc::Status::OK;
   }
 
@@ -245,17 +255,10 @@ class MetricsCollectorNode::Impl::QueryService final : public control::MetricsQu
       std::string methods;
       for (const auto& m : run.methods) methods += (methods.empty() ? "" : ",") + m;
       out->set_method(methods);
-      RoundQuery q;
-      q.run_id = run.run_id;
-      const auto rows = impl_.store.rounds(q);
-      if (!rows.empty()) {
-        out->set_scale(rows.front().scale);
-        out->set_seed(rows.front().seed);
-      }
-      q.phase = kTrainPhase;
-      out->set_train_episodes(static_cast<std::uint32_t>(impl_.store.count_rounds(q).rounds));
-      q.phase = kEvalPhase;
-      out->set_eval_episodes(static_cast<std::uint32_t>(impl_.store.count_rounds(q).rounds));
+      out->set_scale(run.scale);
+      out->set_seed(run.seed);
+      out->set_train_episodes(static_cast<std::uint32_t>(run.train_rounds));
+      out->set_eval_episodes(static_cast<std::uint32_t>(run.eval_rounds));
       out->set_events(static_cast<std::uint32_t>(run.events));
       for (const auto& [key, value] : run.provenance) (*out->mutable_provenance())[key] = value;
     }
@@ -339,6 +342,7 @@ class MetricsCollectorNode::Impl::QueryService final : public control::MetricsQu
 
  private:
   Impl& impl_;
+  QueryCache cache_;
 };
 
 MetricsCollectorNode::Impl::Impl(NodeOptions o)

@@ -12,6 +12,7 @@ void throw_sqlite(sqlite3* db, std::string_view what) {
       std::string(what) + ": " + (db != nullptr ? sqlite3_errmsg(db) : "out of memory");
   const int code = db != nullptr ? (sqlite3_extended_errcode(db) & 0xff) : SQLITE_NOMEM;
   if (code == SQLITE_BUSY || code == SQLITE_LOCKED) throw StoreBusy(message);
+  if (code == SQLITE_FULL) throw StoreFull(message);
   throw std::runtime_error(message);
 }
 

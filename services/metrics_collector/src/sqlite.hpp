@@ -9,8 +9,8 @@
 
 namespace couav::metrics_collector::detail {
 
-/// Throws "<what>: <sqlite message>": StoreBusy for SQLITE_BUSY and SQLITE_LOCKED, else
-/// std::runtime_error.
+/// Throws "<what>: <sqlite message>": StoreBusy for SQLITE_BUSY and SQLITE_LOCKED, StoreFull
+/// for SQLITE_FULL, else std::runtime_error.
 [[noreturn]] void throw_sqlite(sqlite3* db, std::string_view what);
 
 /// One prepared statement; reset() before reuse. Bind indexes start at 1, columns at 0.

@@ -8,6 +8,7 @@
 #include <cstdint>
 #include <map>
 #include <mutex>
+#include <set>
 #include <span>
 #include <stdexcept>
 #include <string>
@@ -58,6 +59,7 @@ struct MetricsStore::Impl {
     std::map<std::string, Snapshot::LinkTotals> links;
     std::map<std::tuple<std::string, int, std::string>, std::pair<std::int64_t, double>>
         last_training;
+    std::set<std::string> link_runs;  // runs with link records
   };
 
   explicit Impl(StoreOptions opts);
@@ -119,6 +121,15 @@ struct MetricsStore::Impl {
   mutable std::mutex mutex;
   Aggregates agg;
   Counters counters;
+  // runs()' last answer and what it was computed from: the records of each kind that it
+  // depends on stored so far (Counters' inserted) and the runs with link records.
+  struct RunsCache {
+    std::vector<RunInfo> runs;
+    std::tuple<std::uint64_t, std::uint64_t, std::uint64_t, std::size_t> basis;
+    bool valid = false;
+  };
+  mutable RunsCache runs_cache;
+  [[nodiscard]] std::vector<RunInfo> list_runs() const;
 
   struct Statements {
     detail::Statement begin, commit, savepoint, release, rollback_to;

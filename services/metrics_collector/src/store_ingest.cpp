@@ -226,6 +226,7 @@ std::string MetricsStore::Impl::put(const LinkRecord& r, Aggregates& next, bool&
     totals.cost += r.cost;
     totals.lost += r.lost;
     for (double v : r.latency_s) totals.latency_s.observe(v);
+    if (!next.link_runs.contains(r.run_id)) next.link_runs.insert(r.run_id);
     return {};
   }
   s.find_link.reset();
@@ -280,6 +281,9 @@ InsertResult MetricsStore::Impl::insert_batch(std::span<const Record> records, K
     return insert_batch_once(records, kind);
   } catch (const StoreBusy&) {
     ++counters.busy;
+    throw;
+  } catch (const StoreFull&) {
+    ++counters.full;
     throw;
   }
 }

@@ -1,6 +1,7 @@
 // Reading the store: the filtered, ordered queries of store.hpp (each one SQL statement whose
 // WHERE clause binds the filters given, with the row limit in SQL), the per-run summary, and
 // the snapshot of the aggregates for the Prometheus exposition.
+#include <algorithm>
 #include <variant>
 
 #include "store_impl.hpp"
@@ -197,6 +198,21 @@ std::vector<EventRecord> MetricsStore::events(const std::string& run_id) const {
 
 std::vector<RunInfo> MetricsStore::runs() const {
   const std::lock_guard lock(impl_->mutex);
+  auto& cache = impl_->runs_cache;
+  const auto& c = impl_->counters;
+  const auto basis = std::tuple(c.rounds.inserted, c.training.inserted, c.events.inserted,
+                                impl_->agg.link_runs.size());
+  if (!cache.valid || cache.basis != basis) {
+    cache.runs = impl_->list_runs();
+    cache.basis = basis;
+    cache.valid = true;
+  }
+  return cache.runs;
+}
+
+// The runs, read from the database (under the mutex): a scan of the rounds (one row per
+// episode) and of the training values' run and method index, and the events.
+std::vector<RunInfo> MetricsStore::Impl::list_runs() const {
   std::map<std::string, RunInfo> by_run;
   auto info = [&](const std::string& run_id) -> RunInfo& {
     RunInfo& r = by_run[run_id];
@@ -204,42 +220,46 @@ std::vector<RunInfo> MetricsStore::runs() const {
     return r;
   };
   {
-    Statement s(impl_->db, "SELECT r.run_id, COUNT(DISTINCT r.id), COUNT(*)" +
-                               std::string(kRoundJoin) + " GROUP BY r.run_id");
+    // In (method, scale, seed) order: a run's first group gives its scale and seed.
+    Statement s(
+        db,
+        "SELECT run_id, method, scale, seed, phase, COUNT(*) FROM rounds"
+        " GROUP BY run_id, method, scale, seed, phase ORDER BY run_id, method, scale, seed");
     while (s.step()) {
+      const bool first = !by_run.contains(s.column_text(0));
       RunInfo& r = info(s.column_text(0));
-      r.rounds = as_uint64(s.column_int64(1));
-      r.round_values = as_uint64(s.column_int64(2));
+      if (first) {
+        r.scale = static_cast<int>(s.column_int64(2));
+        r.seed = as_uint64(s.column_int64(3));
+      }
+      (s.column_text(4) == kEvalPhase ? r.eval_rounds : r.train_rounds) +=
+          as_uint64(s.column_int64(5));
+      r.methods.push_back(s.column_text(1));
     }
   }
   {
-    Statement s(impl_->db, "SELECT run_id, COUNT(*) FROM training_values GROUP BY run_id");
-    while (s.step()) info(s.column_text(0)).training_values = as_uint64(s.column_int64(1));
+    Statement s(db, "SELECT DISTINCT run_id, method FROM training_values");
+    while (s.step()) info(s.column_text(0)).methods.push_back(s.column_text(1));
   }
+  for (const std::string& run_id : agg.link_runs) info(run_id);
   {
-    Statement s(impl_->db, "SELECT run_id, COUNT(*) FROM links GROUP BY run_id");
-    while (s.step()) info(s.column_text(0)).link_records = as_uint64(s.column_int64(1));
-  }
-  {
-    Statement s(impl_->db, "SELECT run_id, COUNT(*) FROM run_events GROUP BY run_id");
+    Statement s(db, "SELECT run_id, COUNT(*) FROM run_events GROUP BY run_id");
     while (s.step()) info(s.column_text(0)).events = as_uint64(s.column_int64(1));
   }
   {
     // The first start event fleet_sim wrote for the run: its facts are the run's provenance.
-    Statement s(impl_->db,
+    Statement s(db,
                 "SELECT run_id, facts FROM run_events WHERE kind = 'start' AND source ="
                 " 'fleet_sim' ORDER BY run_id, sequence DESC");
     while (s.step()) info(s.column_text(0)).provenance = detail::decode_facts(s.column_text(1));
   }
-  {
-    Statement s(impl_->db,
-                "SELECT run_id, method FROM rounds UNION SELECT run_id, method FROM"
-                " training_values ORDER BY 1, 2");
-    while (s.step()) info(s.column_text(0)).methods.push_back(s.column_text(1));
-  }
   std::vector<RunInfo> out;
   out.reserve(by_run.size());
-  for (auto& [id, r] : by_run) out.push_back(std::move(r));
+  for (auto& [id, r] : by_run) {
+    std::sort(r.methods.begin(), r.methods.end());
+    r.methods.erase(std::unique(r.methods.begin(), r.methods.end()), r.methods.end());
+    out.push_back(std::move(r));
+  }
   return out;
 }
 

@@ -126,6 +126,9 @@ void Histogram::observe(double value) {
 
 MetricsStore::Impl::Impl(StoreOptions opts) : options(std::move(opts)) {
   if (options.path.empty()) throw std::invalid_argument("metrics store: path: empty");
+  if (options.max_page_count < 0) {
+    throw std::invalid_argument("metrics store: max_page_count: negative");
+  }
   if (!std::is_sorted(options.latency_buckets_s.begin(), options.latency_buckets_s.end()) ||
       std::adjacent_find(options.latency_buckets_s.begin(), options.latency_buckets_s.end()) !=
           options.latency_buckets_s.end()) {
@@ -153,6 +156,11 @@ MetricsStore::Impl::Impl(StoreOptions opts) : options(std::move(opts)) {
                                                   : "PRAGMA synchronous = NORMAL");
     exec("PRAGMA foreign_keys = ON");
     open_schema();
+    if (options.max_page_count > 0) {
+      // Set after the schema is there, so that the cap cannot refuse the database itself.
+      Statement cap(db, "PRAGMA max_page_count = " + std::to_string(options.max_page_count));
+      (void)cap.step();
+    }
     auto& s = statements;
     s.begin = Statement(db, "BEGIN IMMEDIATE");
     s.commit = Statement(db, "COMMIT");
@@ -255,6 +263,10 @@ void MetricsStore::Impl::rebuild() {
       agg.last_training[{s.column_text(0), static_cast<int>(s.column_int64(1)), s.column_text(2)}] =
           {s.column_int64(3), s.column_double(4)};
     }
+  }
+  {
+    Statement s(db, "SELECT DISTINCT run_id FROM links");
+    while (s.step()) agg.link_runs.insert(s.column_text(0));
   }
   {
     Statement s(db, "SELECT direction, messages, bytes, cost, lost, latency_s FROM links");

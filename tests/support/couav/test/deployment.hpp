@@ -19,7 +19,8 @@ struct DeploymentOptions {
   int stations = 4;               // 0: one central agent
   std::vector<std::string> sets;  // --set KEY=VALUE of every service
   int step_deadline_ms = 10000;
-  std::vector<std::string> fleet_args;  // more of fleet_sim's options
+  std::vector<std::string> fleet_args;    // more of fleet_sim's options
+  std::string collector_db = ":memory:";  // the collector's --db
   // More options of station agent g (-1: the central one), e.g. its --checkpoint.
   std::function<std::vector<std::string>(int)> station_args;
 };
@@ -27,7 +28,7 @@ struct DeploymentOptions {
 class Deployment {
  public:
   explicit Deployment(DeploymentOptions o) : options_(std::move(o)) {
-    metrics = add({"metrics_collector", "--db", ":memory:", "--http", "127.0.0.1:0"});
+    metrics = add({"metrics_collector", "--db", options_.collector_db, "--http", "127.0.0.1:0"});
     link = add({"satellite_link"});
     for (int g = 0; g < options_.stations; ++g) {
       stations.push_back(add(station_command(g)));

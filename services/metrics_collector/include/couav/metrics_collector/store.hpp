@@ -37,10 +37,21 @@ class StoreBusy : public std::runtime_error {
   using std::runtime_error::runtime_error;
 };
 
+/// The database could not grow (SQLITE_FULL: its disk is full, or it reached
+/// StoreOptions::max_page_count): the batch changed nothing and can be inserted again once
+/// there is room.
+class StoreFull : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
+
 struct StoreOptions {
   std::string path = ":memory:";  // database file (created if missing) or ":memory:"
   Synchronous synchronous = Synchronous::full;
   int busy_timeout_ms = 5000;  // wait this long for another process holding the database lock
+  /// A cap on the database's size in pages (SQLite's max_page_count; 0: none). A batch past it
+  /// is refused as on a full disk (StoreFull).
+  std::int64_t max_page_count = 0;
   std::vector<double> latency_buckets_s{kDefaultLatencyBucketsS.begin(),
                                         kDefaultLatencyBucketsS.end()};  // increasing
 };
@@ -73,6 +84,7 @@ struct Counters {
   KindCounters links;
   KindCounters events;
   std::uint64_t busy = 0;  // batches refused with StoreBusy (each changed nothing)
+  std::uint64_t full = 0;  // batches refused with StoreFull (each changed nothing)
 
   /// Records of every kind that were already stored and changed nothing.
   std::uint64_t duplicates_ignored() const {
@@ -143,14 +155,15 @@ struct LinkQuery {
   std::optional<std::size_t> limit;  // at most this many records, in SQL (LIMIT)
 };
 
+/// A run as MetricsQuery.ListRuns reports it.
 struct RunInfo {
   std::string run_id;
   std::vector<std::string> methods;  // sorted, from round and training records
-  std::uint64_t rounds = 0;
-  std::uint64_t round_values = 0;
-  std::uint64_t training_values = 0;
-  std::uint64_t link_records = 0;
-  std::uint64_t events = 0;  // EventRecords of the run
+  int scale = 0;                     // of its first round by (method, scale, seed); 0: none
+  std::uint64_t seed = 0;            // of the same round
+  std::uint64_t train_rounds = 0;    // round records of its training episodes
+  std::uint64_t eval_rounds = 0;     // and of its evaluation episodes
+  std::uint64_t events = 0;          // EventRecords of the run
   /// The facts of fleet_sim's start event (the run's provenance); empty without one.
   std::vector<std::pair<std::string, std::string>> provenance;
 
@@ -204,8 +217,9 @@ class MetricsStore {
 
   /// Stores a batch in one transaction (each record all-or-nothing). Rejected records are
   /// reported in the result, the others stored. Throws StoreBusy when another connection holds
-  /// the database past busy_timeout_ms, std::runtime_error on another database failure (disk
-  /// full, I/O error): then nothing of the batch is stored.
+  /// the database past busy_timeout_ms, StoreFull when it cannot grow (a full disk),
+  /// std::runtime_error on another database failure (an I/O error): then nothing of the batch
+  /// is stored.
   InsertResult insert(std::span<const RoundRecord> records);
   InsertResult insert(std::span<const TrainingRecord> records);
   InsertResult insert(std::span<const LinkRecord> records);
@@ -227,7 +241,10 @@ class MetricsStore {
   /// The timeline of `run_id`: its events ordered by phase (train first), episode, step, source
   /// and sequence.
   std::vector<EventRecord> events(const std::string& run_id) const;
-  /// Every run with anything stored, ordered by run_id.
+  /// Every run with anything stored, ordered by run_id. Kept from one call to the next until
+  /// a batch stores something it depends on (rounds, training values, events, or link records
+  /// of a run not yet listed): a dashboard polling it does not cost a scan of the database
+  /// per call.
   std::vector<RunInfo> runs() const;
 
   Snapshot snapshot() const;

@@ -1,11 +1,12 @@
 // memory_bench: the resident memory of every service over a long training run
 // (docs/RELIABILITY.md, "Bounded memory"). Every service in its own process on loopback, the
 // station agents with their per-round checkpoints and fleet_sim with its run record in a
-// temporary data directory, as compose runs them. It samples each service's VmRSS at every
-// episode's start (the statuses fleet_sim streams), finds from the collector's training
-// metrics the episode at which every station's replay buffer is full (`transitions` reaching
-// rl.replay_capacity), and reports the RSS there and at the run's end, and their ratio (the
-// target: within 10 %).
+// temporary data directory, as compose runs them. It samples each service's VmRSS once in
+// every training episode, at its first streamed status past step 0 (away from the episode's
+// end, where a station's checkpoint is serialised: a transient), finds from the collector's
+// training metrics the episode at which every station's replay buffer is full (`transitions`
+// reaching rl.replay_capacity), and reports the RSS there and at the run's end, and their ratio
+// (the target: within 10 %).
 //
 //   build/release/bench/memory_bench [--method sac] [--episodes 400] [--set KEY=VALUE]...
 #include <CLI/CLI.hpp>
@@ -28,7 +29,8 @@ struct Options {
 using Samples = std::map<std::uint32_t, std::map<std::string, Processes::Resident>>;
 
 // The first training episode after which every station had added `capacity` transitions (its
-// buffer full from then on), from the collector's training metrics; nullopt if none did.
+// buffer full from then on), from the collector's training metrics; nullopt if none did. The
+// most transitions a station added is printed.
 std::optional<std::uint32_t> episode_buffers_full(const Processes& d, const std::string& run_id,
                                                   double capacity, std::size_t stations) {
   control::QueryRequest query;
@@ -38,9 +40,12 @@ std::optional<std::uint32_t> episode_buffers_full(const Processes& d, const std:
   query.set_phase(control::PHASE_TRAIN);
   std::map<std::uint32_t, std::size_t> full_at;  // episode -> stations full after it
   const auto reply = d.metrics().query(query);
+  double most = 0.0;
   for (const auto& row : reply.rows()) {
     if (row.value() >= capacity) ++full_at[row.episode()];
+    most = std::max(most, row.value());
   }
+  std::cout << "transitions added by a station: at most " << fixed(most, 0) << "\n";
   for (const auto& [episode, count] : full_at) {
     if (count >= stations) return episode;
   }
@@ -49,37 +54,45 @@ std::optional<std::uint32_t> episode_buffers_full(const Processes& d, const std:
 
 double mib(long kib) { return static_cast<double>(kib) / 1024.0; }
 
+// The sample taken in episode `e`, or in the first episode after it that has one.
+Samples::const_iterator sample_at(const Samples& samples, std::uint32_t e) {
+  const auto it = samples.lower_bound(e);
+  return it != samples.end() ? it : std::prev(samples.end());
+}
+
 void report(const Samples& samples, std::optional<std::uint32_t> full, std::uint32_t last) {
   std::vector<std::uint32_t> rows;
   for (std::uint32_t e : {1U, 10U, 25U, 50U, 100U, 150U, 200U, 250U, 300U, 350U}) {
-    if (e < last && samples.contains(e)) rows.push_back(e);
+    if (e < last) rows.push_back(sample_at(samples, e)->first);
   }
-  if (full && samples.contains(*full + 1)) rows.push_back(*full + 1);
+  const std::uint32_t from = sample_at(samples, full ? *full + 1 : last / 2)->first;
+  rows.push_back(from);
   rows.push_back(last);
   std::sort(rows.begin(), rows.end());
   rows.erase(std::unique(rows.begin(), rows.end()), rows.end());
   const auto& names = samples.at(last);
-  std::cout << "| episodes done |";
+  std::cout << "| episode |";
   for (const auto& [name, r] : names) std::cout << " " << name << " |";
   std::cout << "\n|---:|";
   for (std::size_t i = 0; i < names.size(); ++i) std::cout << "---:|";
   std::cout << "\n";
   for (std::uint32_t e : rows) {
-    std::cout << "| " << e << (full && e == *full + 1 ? " (buffers full)" : "") << " |";
-    for (const auto& [name, r] : samples.at(e))
+    std::cout << "| " << e << (full && e == from ? " (buffers full)" : "")
+              << (e == last ? " (run done)" : "") << " |";
+    for (const auto& [name, r] : samples.at(e)) {
       std::cout << " " << fixed(mib(r.rss_kib), 1) << " |";
+    }
     std::cout << "\n";
   }
-  const std::uint32_t from = full ? *full + 1 : last / 2;
-  std::cout << "\nRSS in MiB; "
+  std::cout << "\nRSS in MiB, sampled in each episode past its step 0; "
             << (full ? "every replay buffer full after episode " + std::to_string(*full)
-                     : "the replay buffers never full: compared from the "
-                       "run's middle")
-            << "\nRSS at episode " << last << " / at episode " << from
+                     : "the replay buffers never full: compared from the run's middle")
+            << "\nRSS at the run's end / in episode " << from
             << " (target within 10 %), peak (VmHWM) MiB:\n";
   for (const auto& [name, r] : samples.at(last)) {
+    const long base = samples.at(from).at(name).rss_kib;  // 0: its /proc entry was unreadable
     const double ratio =
-        static_cast<double>(r.rss_kib) / static_cast<double>(samples.at(from).at(name).rss_kib);
+        base > 0 ? static_cast<double>(r.rss_kib) / static_cast<double>(base) : 0.0;
     std::cout << "  " << name << ": " << fixed(ratio, 3) << ", peak " << fixed(mib(r.peak_kib), 1)
               << "\n";
   }
@@ -94,6 +107,13 @@ int run(const Options& o, const std::string& self) {
   const auto data_dir =
       std::filesystem::temp_directory_path() / ("couav-memory-bench-" + std::to_string(getpid()));
   std::filesystem::create_directories(data_dir);
+  struct RemovedAtExit {
+    std::filesystem::path dir;
+    ~RemovedAtExit() {
+      std::error_code ignored;
+      std::filesystem::remove_all(dir, ignored);
+    }
+  } const removed{data_dir};
   const std::uint32_t domain = tp::reserve_free_domain(80);
   Samples samples;
   std::optional<std::uint32_t> full;
@@ -106,11 +126,10 @@ int run(const Options& o, const std::string& self) {
               << std::flush;
     const std::string run_id = "memory";
     d.fleet().start(couav::cli::start_request(run_id, o.method, o.episodes, 0, cfg.seed));
-    samples[0] = d.resident_by_service();
     const auto t0 = Clock::now();
     const auto done = couav::cli::wait_for_run(d.fleet(), [&](const control::StatusReply& s) {
-      if (s.phase() == control::PHASE_TRAIN && !samples.contains(s.episode())) {
-        samples[s.episode()] = d.resident_by_service();  // s.episode() episodes done
+      if (s.phase() == control::PHASE_TRAIN && s.step() > 0 && !samples.contains(s.episode())) {
+        samples[s.episode()] = d.resident_by_service();  // in episode s.episode()
         if (s.episode() % 50 == 0) {
           std::cout << "  episode " << s.episode() << " at " << fixed(seconds(Clock::now() - t0), 0)
                     << " s\n"
@@ -130,8 +149,6 @@ int run(const Options& o, const std::string& self) {
     }
     full = episode_buffers_full(d, run_id, static_cast<double>(cfg.rl.replay_capacity), stations);
   }
-  std::error_code ignored;
-  std::filesystem::remove_all(data_dir, ignored);
   report(samples, full, last);
   return 0;
 }

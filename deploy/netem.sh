@@ -20,9 +20,10 @@
 # nsenter, iptables and python3; no capability in any container). --method netem|nfqueue
 # forces one. `partition` cuts the container off its network: iptables DROP rules for
 # everything in and out of its interface, in its network namespace (root on the host and
-# nsenter, as the NFQUEUE way; any kernel); with --for it heals after that long, else `heal`
-# (or `clear`) does. Its DDS peers see it silent, not gone, while the cut is shorter than
-# the DDS lease (20 s): docs/RELIABILITY.md, "Network faults".
+# nsenter, as the NFQUEUE way; any kernel); with --for it heals after that long (or when the
+# script is interrupted), else `heal` does; `clear` and `apply` heal it too. Its DDS peers
+# see it silent, not gone, while the cut is shorter than the DDS lease (20 s):
+# docs/RELIABILITY.md, "Network faults".
 set -euo pipefail
 here="$(cd "$(dirname "$0")" && pwd)"
 
@@ -111,16 +112,19 @@ apply_nfqueue() {
 }
 
 # The partition's rules: both directions of the interface, in the container's namespace.
-partition_rules() {  # iptables verb (-I / -D) for each rule
-  local c="$1" verb="$2" pid
-  pid=$(docker inspect -f '{{.State.Pid}}' "$c" 2>/dev/null || echo 0)
-  [ "$pid" != 0 ] || return 1  # not running: nothing to cut or heal
-  nsenter -t "$pid" -n iptables "$verb" INPUT -i "$dev" -j DROP &&
-    nsenter -t "$pid" -n iptables "$verb" OUTPUT -o "$dev" -j DROP
+container_pid() { docker inspect -f '{{.State.Pid}}' "$1" 2>/dev/null || echo 0; }
+partition_one() {
+  local pid
+  pid=$(container_pid "$1")
+  nsenter -t "$pid" -n iptables -I INPUT -i "$dev" -j DROP
+  nsenter -t "$pid" -n iptables -I OUTPUT -o "$dev" -j DROP
 }
-heal_one() {  # removes every copy of the rules (a partition applied twice)
-  local c="$1"
-  while partition_rules "$c" -D 2>/dev/null; do :; done
+heal_one() {  # removes every copy of each rule (a partition applied twice)
+  local pid
+  pid=$(container_pid "$1")
+  [ "$pid" != 0 ] || return 0  # not running: nothing to heal
+  while nsenter -t "$pid" -n iptables -D INPUT -i "$dev" -j DROP 2>/dev/null; do :; done
+  while nsenter -t "$pid" -n iptables -D OUTPUT -o "$dev" -j DROP 2>/dev/null; do :; done
 }
 
 clear_one() {
@@ -170,7 +174,7 @@ for c in $containers; do
     clear) clear_one "$c"; echo "netem.sh: ${service} (${c}): cleared" ;;
     partition)
       heal_one "$c"
-      partition_rules "$c" -I
+      partition_one "$c"
       echo "netem.sh: ${service} (${c}): partitioned (nothing in or out of ${dev})"
       ;;
     heal) heal_one "$c"; echo "netem.sh: ${service} (${c}): partition healed" ;;
@@ -207,8 +211,10 @@ if [ -n "$what" ] && [ -n "$fleet_container" ]; then
   fi
 fi
 
-# partition --for T: the cut held for T, then healed (and that recorded too).
+# partition --for T: the cut held for T, then healed (and that recorded too); an interrupted
+# wait heals as well.
 if [ "$action" = partition ] && [ -n "$hold" ]; then
+  trap 'for c in $containers; do heal_one "$c"; done; exit 130' INT TERM
   sleep "$(awk -v v="$(ms "$hold")" 'BEGIN{print v/1000}')"
   exec "$0" heal --service "$service" --project "$project" --dev "$dev"
 fi

@@ -233,6 +233,7 @@ class Processes final : public Deployment {
     std::vector<char*> argv;
     for (auto& a : argv_text) argv.push_back(a.data());
     argv.push_back(nullptr);
+    const pid_t parent = getpid();
     const pid_t pid = fork();
     if (pid < 0) throw std::runtime_error("fork failed");
     if (pid == 0) {
@@ -243,7 +244,7 @@ class Processes final : public Deployment {
       // A benchmark that crashes or is killed takes its services with it: none is left in
       // the DDS domain that the next run reserves.
       prctl(PR_SET_PDEATHSIG, SIGTERM);
-      if (getppid() == 1) _exit(127);  // the benchmark ended before the prctl
+      if (getppid() != parent) _exit(127);  // the benchmark ended before the prctl
       const int log = open(child.log.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
       if (log >= 0) {
         dup2(log, STDERR_FILENO);

@@ -41,11 +41,15 @@
                        be dropped there, and RELIABLE's heartbeat + acknack per sample only
                        cost time: half of a lockstep step here (docs/PERFORMANCE.md, "Services").
                        Never across processes: over UDP or shared memory a sample can be lost.
-    metrics            RELIABLE, KEEP_ALL, TRANSIENT_LOCAL, 8192 samples: metrics topics, so a
-                       collector that joins late still receives the newest 8192 samples each
-                       writer wrote before it matched, and one that is matched loses none (a
-                       full history waits for its oldest sample to be acknowledged by every
-                       reader, then drops it; with no reader matched it drops it at once).
+    metrics            RELIABLE, KEEP_ALL, TRANSIENT_LOCAL: the episode and training metrics
+                       and run events. A writer keeps its newest 256 samples (256 episodes of
+                       a fleet_sim's or a station's metrics), so a collector that joins or
+                       comes back late still receives them, and one that is matched loses none
+                       (a full history waits for its oldest sample to be acknowledged by every
+                       reader, then drops it; with no reader matched it drops it at once). A
+                       reader holds up to 8192 (a collector whose database stalls).
+    link_metrics       the same for the link metrics, a sample per step with traffic: a writer
+                       keeps its newest 2048 (at least 13 episodes of 150 steps).
     latest_state       RELIABLE, KEEP_LAST 1 per instance, TRANSIENT_LOCAL: participant info,
                        a late joiner sees the current state of every participant.
   Resource limits bound every history (docs/INTERFACES.md, "QoS profiles"): the lockstep
@@ -53,7 +57,7 @@
   step holds a few samples; Fast DDS wants max_samples to be their product); a full reliable
   reader blocks its writer, a full best-effort one drops, and Fast DDS counts it. latest_state
   256 participants. The metrics topics have no key (idl/couav.idl), so their one instance holds
-  a writer's newest 8192 samples. allocated_samples is what is preallocated, at the type's
+  a writer's newest 256 samples (link_metrics 2048), a reader's 8192. allocated_samples is what is preallocated, at the type's
   maximum size (bounded in idl/couav.idl): 8 for the lockstep topics, whose largest samples are
   128 KiB. Payloads are PREALLOCATED_WITH_REALLOC: a sample is sized as it is written.
 -->
@@ -263,10 +267,10 @@
           <kind>KEEP_ALL</kind>
         </historyQos>
         <resourceLimitsQos>
-          <max_samples>8192</max_samples>
+          <max_samples>256</max_samples>
           <max_instances>1</max_instances>
-          <max_samples_per_instance>8192</max_samples_per_instance>
-          <allocated_samples>64</allocated_samples>
+          <max_samples_per_instance>256</max_samples_per_instance>
+          <allocated_samples>16</allocated_samples>
         </resourceLimitsQos>
       </topic>
       <qos>
@@ -283,6 +287,56 @@
       <historyMemoryPolicy>PREALLOCATED_WITH_REALLOC</historyMemoryPolicy>
     </data_writer>
     <data_reader profile_name="metrics">
+      <topic>
+        <historyQos>
+          <kind>KEEP_ALL</kind>
+        </historyQos>
+        <resourceLimitsQos>
+          <max_samples>8192</max_samples>
+          <max_instances>1</max_instances>
+          <max_samples_per_instance>8192</max_samples_per_instance>
+          <allocated_samples>64</allocated_samples>
+        </resourceLimitsQos>
+      </topic>
+      <qos>
+        <reliability>
+          <kind>RELIABLE</kind>
+        </reliability>
+        <durability>
+          <kind>TRANSIENT_LOCAL</kind>
+        </durability>
+      </qos>
+      <historyMemoryPolicy>PREALLOCATED_WITH_REALLOC</historyMemoryPolicy>
+    </data_reader>
+
+    <!-- link_metrics: the metrics profile with a longer writer history (satellite_link writes a
+         sample per step with traffic, not per episode). -->
+    <data_writer profile_name="link_metrics">
+      <topic>
+        <historyQos>
+          <kind>KEEP_ALL</kind>
+        </historyQos>
+        <resourceLimitsQos>
+          <max_samples>2048</max_samples>
+          <max_instances>1</max_instances>
+          <max_samples_per_instance>2048</max_samples_per_instance>
+          <allocated_samples>16</allocated_samples>
+        </resourceLimitsQos>
+      </topic>
+      <qos>
+        <reliability>
+          <kind>RELIABLE</kind>
+          <max_blocking_time>
+            <sec>10</sec>
+          </max_blocking_time>
+        </reliability>
+        <durability>
+          <kind>TRANSIENT_LOCAL</kind>
+        </durability>
+      </qos>
+      <historyMemoryPolicy>PREALLOCATED_WITH_REALLOC</historyMemoryPolicy>
+    </data_writer>
+    <data_reader profile_name="link_metrics">
       <topic>
         <historyQos>
           <kind>KEEP_ALL</kind>

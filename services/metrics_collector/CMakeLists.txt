@@ -11,5 +11,5 @@ couav_add_library(metrics_collector_core
 # The service's DDS/gRPC node over the core.
 couav_add_library(metrics_collector_node
   SOURCES src/metrics_collector_node.cpp src/query_cache.cpp src/query_replies.cpp src/sample_records.cpp
-  PUBLIC_DEPS couav::metrics_collector_core couav::msgs
+  PUBLIC_DEPS couav::metrics_collector_core couav::msgs couav::control_proto
   PRIVATE_DEPS couav::service couav::transport)

@@ -91,10 +91,10 @@ log "hardening: ${checked} service containers non-root, CapDrop ALL, no CapAdd,"
 # --- the stack's security -----------------------------------------------------------------------
 t=$(date +%s.%N)
 for s in "${services[@]}"; do
-  identity="$s"
-  case "$s" in station_*) identity="station_agent_${s#station_}" ;; esac
-  compose logs --no-color "$s" 2>&1 | grep -q "(mutual TLS), DDS domain [0-9]* with DDS Security as ${identity}" ||
-    { echo "e2e: FAIL: ${s} does not say it runs with mutual TLS and DDS Security as ${identity}:"
+  who="$s"
+  case "$s" in station_*) who="station_agent_${s#station_}" ;; esac
+  compose logs --no-color "$s" 2>&1 | grep -q "(mutual TLS), DDS domain [0-9]* with DDS Security as ${who}" ||
+    { echo "e2e: FAIL: ${s} does not say it runs with mutual TLS and DDS Security as ${who}:"
       compose logs --no-color --tail 20 "$s"; exit 1; }
 done
 # A container on the stack's network, from the same image, without the keystore.

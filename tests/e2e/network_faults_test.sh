@@ -18,13 +18,13 @@
 # Environment: COUAV_E2E_METHOD (masac), COUAV_E2E_EPISODES (here 6), COUAV_E2E_SEED (7),
 # COUAV_E2E_KEEP=1. Exit 77 (skipped) without root or sudo.
 set -euo pipefail
-export COUAV_E2E_EPISODES="${COUAV_E2E_EPISODES:-6}"
-# shellcheck source=SCRIPTDIR/stack.sh
-source "$(dirname "$0")/stack.sh"
-if [ "$(id -u)" -ne 0 ] && [ -z "$SUDO" ]; then
+if [ "$(id -u)" -ne 0 ] && ! sudo -n true 2>/dev/null; then
   echo "e2e: skipped: the network faults need root or sudo (nsenter into a container)"
   exit 77
 fi
+export COUAV_E2E_EPISODES="${COUAV_E2E_EPISODES:-6}"
+# shellcheck source=SCRIPTDIR/stack.sh
+source "$(dirname "$0")/stack.sh"
 netem() { $SUDO "${root}/deploy/netem.sh" "$@" --project "$project" --service station_2; }
 
 t=$(date +%s.%N)

@@ -77,7 +77,10 @@ cleanup() {
     echo "e2e: failed; the services' logs:"
     compose logs --no-color --tail 40 2>&1 | tail -200
   fi
-  $SUDO "${root}/deploy/netem.sh" clear --project "$project" >/dev/null 2>&1
+  local s
+  for s in "${services[@]}"; do  # delayers, partitions: whatever a test left on any service
+    $SUDO "${root}/deploy/netem.sh" clear --project "$project" --service "$s" >/dev/null 2>&1
+  done
   compose down -v --remove-orphans --timeout 20 >/dev/null 2>&1
   local left
   left="$(docker ps -aq --filter "label=com.docker.compose.project=${project}")"

@@ -75,7 +75,7 @@ ForeignParticipant::ForeignParticipant(std::uint32_t domain, bool centralised,
       response_writer_(participant_, tp::kLinkResponse, pr::kInProcessKeepAll),
       episode_writer_(participant_, tp::kEpisodeMetrics, pr::kMetrics),
       training_writer_(participant_, training_topic(), pr::kMetrics),
-      link_metrics_writer_(participant_, tp::kLinkMetrics, pr::kMetrics) {
+      link_metrics_writer_(participant_, tp::kLinkMetrics, pr::kLinkMetrics) {
   if (centralised_) {
     global_reader_.emplace(participant_, tp::kGlobalObservation, pr::kInProcessKeepAll);
     global_writer_.emplace(participant_, tp::kGlobalObservation, pr::kInProcessKeepAll);

@@ -433,7 +433,7 @@ TEST(Services, LinkSamplesWithCountsThatAreNotCountsAreRejected) {
   tp::Participant participant(domain, couav::cli::embedded_participant_profile(),
                               tp::default_profiles_file(), "link_forger");
   tp::Writer<couav::msg::LinkMetrics> writer(participant, tp::topics::kLinkMetrics,
-                                             tp::profiles::kMetrics);
+                                             tp::profiles::kLinkMetrics);
   ASSERT_TRUE(writer.wait_for_matched(1, std::chrono::seconds(30)));
   auto sample = [](const std::string& run, int step, double bytes) {
     couav::msg::LinkMetrics m;

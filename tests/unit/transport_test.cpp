@@ -500,6 +500,8 @@ TEST(Transport, ProfilesSetTheQos) {
   Reader<msg::Actions> keep_all_r(p, topics::kActions, profiles::kReliableKeepAll);
   Writer<msg::EpisodeMetrics> metrics_w(p, topics::kEpisodeMetrics, profiles::kMetrics);
   Reader<msg::EpisodeMetrics> metrics_r(p, topics::kEpisodeMetrics, profiles::kMetrics);
+  Writer<msg::LinkMetrics> link_w(p, topics::kLinkMetrics, profiles::kLinkMetrics);
+  Reader<msg::LinkMetrics> link_r(p, topics::kLinkMetrics, profiles::kLinkMetrics);
   Writer<msg::ParticipantInfo> state_w(p, topics::kParticipantInfo, profiles::kLatestState);
   Reader<msg::ParticipantInfo> state_r(p, topics::kParticipantInfo, profiles::kLatestState);
 
@@ -517,16 +519,23 @@ TEST(Transport, ProfilesSetTheQos) {
     EXPECT_EQ(qos.resource_limits().max_samples_per_instance, limits.per_instance);
   };
   const Limits lockstep{8192, 8, 1024};
-  const Limits metrics{8192, 1, 8192};  // no key: one instance, the newest 8192 samples
+  // No key: one instance; a writer keeps its newest 256 samples (the link's 2048), a reader 8192.
+  const Limits metrics_writer{256, 1, 256};
+  const Limits link_writer{2048, 1, 2048};
+  const Limits metrics_reader{8192, 1, 8192};
   const Limits latest{256, 256, 1};
   check(keep_all_w.native().get_qos(), dds::VOLATILE_DURABILITY_QOS, dds::KEEP_ALL_HISTORY_QOS,
         lockstep);
   check(keep_all_r.native().get_qos(), dds::VOLATILE_DURABILITY_QOS, dds::KEEP_ALL_HISTORY_QOS,
         lockstep);
   check(metrics_w.native().get_qos(), dds::TRANSIENT_LOCAL_DURABILITY_QOS,
-        dds::KEEP_ALL_HISTORY_QOS, metrics);
+        dds::KEEP_ALL_HISTORY_QOS, metrics_writer);
   check(metrics_r.native().get_qos(), dds::TRANSIENT_LOCAL_DURABILITY_QOS,
-        dds::KEEP_ALL_HISTORY_QOS, metrics);
+        dds::KEEP_ALL_HISTORY_QOS, metrics_reader);
+  check(link_w.native().get_qos(), dds::TRANSIENT_LOCAL_DURABILITY_QOS, dds::KEEP_ALL_HISTORY_QOS,
+        link_writer);
+  check(link_r.native().get_qos(), dds::TRANSIENT_LOCAL_DURABILITY_QOS, dds::KEEP_ALL_HISTORY_QOS,
+        metrics_reader);
   check(state_w.native().get_qos(), dds::TRANSIENT_LOCAL_DURABILITY_QOS, dds::KEEP_LAST_HISTORY_QOS,
         latest);
   check(state_r.native().get_qos(), dds::TRANSIENT_LOCAL_DURABILITY_QOS, dds::KEEP_LAST_HISTORY_QOS,

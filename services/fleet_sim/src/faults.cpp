@@ -231,11 +231,21 @@ void FleetSimNode::Impl::keep_run_record(const FleetSim& sim) {
 
 void FleetSimNode::Impl::finish_run_record() {
   if (options.data_dir.empty() || !last_record) return;
+  RunRecord finished = *last_record;
+  finished.finished = true;
   try {
-    last_record->finished = true;
-    util::write_file_atomically(run_record_path(), to_text(*last_record));
+    util::write_file_atomically(run_record_path(), to_text(finished));
+    last_record = finished;
   } catch (const std::exception& e) {
-    std::cerr << "fleet_sim: the run record could not be marked finished: " << e.what() << "\n";
+    // Left unfinished, a restart would resume a run that is over: removed instead.
+    std::error_code ignored;
+    std::filesystem::remove(run_record_path(), ignored);
+    last_record.reset();
+    std::cerr << "fleet_sim: the run record could not be marked finished (" << e.what()
+              << "): removed\n";
+    const std::lock_guard lock(mutex);
+    run_record_problem = std::string("the finished run record was not kept (") + e.what() +
+                         "): removed, so that a restart does not resume the run";
   }
 }
 

@@ -355,7 +355,7 @@ MetricsCollectorNode::Impl::Impl(NodeOptions o)
       http(http_options(options.http_address),
            [this] { return render_prometheus(store, rejected_samples().counts()); }),
       episode_reader(participant(), tp::kEpisodeMetrics, pr::kMetrics),
-      link_reader(participant(), tp::kLinkMetrics, pr::kMetrics),
+      link_reader(participant(), tp::kLinkMetrics, pr::kLinkMetrics),
       event_reader(participant(), tp::kRunEvents, pr::kMetrics) {
   for (int role : tp::kStationRoles) {
     training_readers.push_back(std::make_unique<transport::Reader<msg::TrainingMetrics>>(

@@ -124,7 +124,10 @@ void Histogram::observe(double value) {
   ++count;
 }
 
-MetricsStore::Impl::Impl(StoreOptions opts) : options(std::move(opts)) {
+namespace {
+
+// std::invalid_argument naming the option that is wrong.
+void check_options(const StoreOptions& options) {
   if (options.path.empty()) throw std::invalid_argument("metrics store: path: empty");
   if (options.max_page_count < 0) {
     throw std::invalid_argument("metrics store: max_page_count: negative");
@@ -134,6 +137,12 @@ MetricsStore::Impl::Impl(StoreOptions opts) : options(std::move(opts)) {
           options.latency_buckets_s.end()) {
     throw std::invalid_argument("metrics store: latency_buckets_s: must be strictly increasing");
   }
+}
+
+}  // namespace
+
+MetricsStore::Impl::Impl(StoreOptions opts) : options(std::move(opts)) {
+  check_options(options);
   // One connection serialised by `mutex`: SQLite's own mutexes are not needed.
   const int flags = SQLITE_OPEN_READWRITE | SQLITE_OPEN_CREATE | SQLITE_OPEN_NOMUTEX;
   if (sqlite3_open_v2(options.path.c_str(), &db, flags, nullptr) != SQLITE_OK) {

@@ -392,7 +392,7 @@ SatelliteLinkNode::Impl::Impl(NodeOptions o)
       options(std::move(o)),
       request_reader(participant(), tp::kLinkRequest, options.lockstep_profile),
       response_writer(participant(), tp::kLinkResponse, options.lockstep_profile),
-      metrics_writer(participant(), tp::kLinkMetrics, pr::kMetrics),
+      metrics_writer(participant(), tp::kLinkMetrics, pr::kLinkMetrics),
       run_events(participant(), "satellite_link") {
   rejected_samples().track(request_reader);
   control_service = std::make_unique<ControlService>(*this);

@@ -87,6 +87,9 @@ inline constexpr std::string_view kReliableKeepAll = "reliable_keep_all";
 /// RELIABLE's per-sample heartbeat and acknack only cost time (docs/INTERFACES.md).
 inline constexpr std::string_view kInProcessKeepAll = "in_process_keep_all";
 inline constexpr std::string_view kMetrics = "metrics";
+/// The metrics profile with a writer history of more samples: the link metrics' writer writes
+/// one per step with traffic, not one per episode.
+inline constexpr std::string_view kLinkMetrics = "link_metrics";
 inline constexpr std::string_view kLatestState = "latest_state";
 }  // namespace profiles
 

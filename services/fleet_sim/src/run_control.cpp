@@ -233,19 +233,24 @@ void FleetSimNode::Impl::launch(const config::Config& cfg, const RunSpec& s,
   stop_run = false;
   before();
   run_thread = std::thread([this, cfg, s, last_run, resume] {
+    control::RunState end = control::RUN_STATE_DONE;
+    std::string why;
     try {
       run(cfg, s, last_run, resume);
-      set_state(stop_run ? control::RUN_STATE_IDLE : control::RUN_STATE_DONE);
+      if (stop_run) end = control::RUN_STATE_IDLE;
     } catch (const std::exception& e) {
       if (stop_run) {  // a Stop (or shutdown) in the middle of a step: not a failure
-        set_state(control::RUN_STATE_IDLE, std::string("stopped: ") + e.what());
-        finish_run_record();
-        return;
+        end = control::RUN_STATE_IDLE;
+        why = std::string("stopped: ") + e.what();
+      } else {
+        std::cerr << "fleet_sim: run " << s.run_id << " failed: " << e.what() << "\n";
+        end = control::RUN_STATE_FAILED;
+        why = e.what();
       }
-      std::cerr << "fleet_sim: run " << s.run_id << " failed: " << e.what() << "\n";
-      set_state(control::RUN_STATE_FAILED, e.what());
     }
+    // Before the state says the run is over: a client that sees it over finds its record so.
     finish_run_record();
+    set_state(end, std::move(why));
   });
 }
 

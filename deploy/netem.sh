@@ -215,6 +215,7 @@ fi
 # wait heals as well.
 if [ "$action" = partition ] && [ -n "$hold" ]; then
   trap 'for c in $containers; do heal_one "$c"; done; exit 130' INT TERM
-  sleep "$(awk -v v="$(ms "$hold")" 'BEGIN{print v/1000}')"
+  sleep "$(awk -v v="$(ms "$hold")" 'BEGIN{print v/1000}')" &
+  wait $!  # a signal interrupts the wait (a foreground sleep would hold the trap back)
   exec "$0" heal --service "$service" --project "$project" --dev "$dev"
 fi

@@ -49,7 +49,7 @@
                        reader, then drops it; with no reader matched it drops it at once). A
                        reader holds up to 8192 (a collector whose database stalls).
     link_metrics       the same for the link metrics, a sample per step with traffic: a writer
-                       keeps its newest 2048 (at least 13 episodes of 150 steps).
+                       keeps its newest 8192 (at least 54 episodes of 150 steps).
     latest_state       RELIABLE, KEEP_LAST 1 per instance, TRANSIENT_LOCAL: participant info,
                        a late joiner sees the current state of every participant.
   Resource limits bound every history (docs/INTERFACES.md, "QoS profiles"): the lockstep
@@ -57,9 +57,10 @@
   step holds a few samples; Fast DDS wants max_samples to be their product); a full reliable
   reader blocks its writer, a full best-effort one drops, and Fast DDS counts it. latest_state
   256 participants. The metrics topics have no key (idl/couav.idl), so their one instance holds
-  a writer's newest 256 samples (link_metrics 2048), a reader's 8192. allocated_samples is what is preallocated, at the type's
-  maximum size (bounded in idl/couav.idl): 8 for the lockstep topics, whose largest samples are
-  128 KiB. Payloads are PREALLOCATED_WITH_REALLOC: a sample is sized as it is written.
+  a writer's newest 256 samples (link_metrics 8192), a reader's 8192. allocated_samples is what
+  is preallocated, at the type's maximum size (bounded in idl/couav.idl): 8 for the lockstep
+  topics, whose largest samples are 128 KiB. Payloads are PREALLOCATED_WITH_REALLOC (what a
+  held sample costs is measured in docs/PERFORMANCE.md, "Memory over a long run").
 -->
 <dds xmlns="http://www.eprosima.com/XMLSchemas/fastRTPS_Profiles">
   <!-- Intra-process delivery (the default, stated because in_process_keep_all relies on it). -->
@@ -317,9 +318,9 @@
           <kind>KEEP_ALL</kind>
         </historyQos>
         <resourceLimitsQos>
-          <max_samples>2048</max_samples>
+          <max_samples>8192</max_samples>
           <max_instances>1</max_instances>
-          <max_samples_per_instance>2048</max_samples_per_instance>
+          <max_samples_per_instance>8192</max_samples_per_instance>
           <allocated_samples>16</allocated_samples>
         </resourceLimitsQos>
       </topic>

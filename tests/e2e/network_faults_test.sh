@@ -25,7 +25,11 @@ fi
 export COUAV_E2E_EPISODES="${COUAV_E2E_EPISODES:-6}"
 # shellcheck source=SCRIPTDIR/stack.sh
 source "$(dirname "$0")/stack.sh"
-netem() { $SUDO "${root}/deploy/netem.sh" "$@" --project "$project" --service station_2; }
+# As root: the faults nsenter into the container (stack.sh's $SUDO is empty whenever docker
+# answers without sudo).
+netem_sudo=""
+[ "$(id -u)" -ne 0 ] && netem_sudo="sudo"
+netem() { $netem_sudo "${root}/deploy/netem.sh" "$@" --project "$project" --service station_2; }
 
 t=$(date +%s.%N)
 "$binary" run --method "$method" --episodes "$episodes" --eval-episodes "$eval_episodes" \

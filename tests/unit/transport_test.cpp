@@ -278,7 +278,7 @@ TEST(Transport, TransientLocalMetricsReachALateReader) {
   Participant sim(test_domain());
   Participant collector(test_domain());
   Writer<msg::EpisodeMetrics> writer(sim, topics::kEpisodeMetrics, profiles::kMetrics);
-  // More instances (keys run_id, episode, phase) than Fast DDS's default limit of 10.
+  // More samples than Fast DDS's default limits (the type has no key: one instance).
   constexpr int kEpisodes = 60;
   for (int e = 0; e < kEpisodes; ++e) {
     msg::EpisodeMetrics m;
@@ -519,9 +519,9 @@ TEST(Transport, ProfilesSetTheQos) {
     EXPECT_EQ(qos.resource_limits().max_samples_per_instance, limits.per_instance);
   };
   const Limits lockstep{8192, 8, 1024};
-  // No key: one instance; a writer keeps its newest 256 samples (the link's 2048), a reader 8192.
+  // No key: one instance; a writer keeps its newest 256 samples (the link's 8192), a reader 8192.
   const Limits metrics_writer{256, 1, 256};
-  const Limits link_writer{2048, 1, 2048};
+  const Limits link_writer{8192, 1, 8192};
   const Limits metrics_reader{8192, 1, 8192};
   const Limits latest{256, 256, 1};
   check(keep_all_w.native().get_qos(), dds::VOLATILE_DURABILITY_QOS, dds::KEEP_ALL_HISTORY_QOS,

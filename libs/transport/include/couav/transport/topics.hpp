@@ -33,7 +33,7 @@ inline constexpr std::string_view kEpisodeMetrics = "couav/metrics/episode";
 /// couav::msg::TrainingMetrics, station_agent -> metrics_collector; metrics. One topic per
 /// station and one for the central agent (station_topic), as kActions.
 inline constexpr std::string_view kTrainingMetrics = "couav/metrics/training";
-/// couav::msg::LinkMetrics, satellite_link -> metrics_collector; metrics.
+/// couav::msg::LinkMetrics, satellite_link -> metrics_collector; link_metrics.
 inline constexpr std::string_view kLinkMetrics = "couav/metrics/link";
 /// couav::msg::ParticipantInfo (key participant), every service -> fleet_sim; latest_state.
 inline constexpr std::string_view kParticipantInfo = "couav/participant_info";

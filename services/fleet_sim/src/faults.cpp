@@ -198,6 +198,12 @@ std::filesystem::path FleetSimNode::Impl::run_record_path() const {
   return std::filesystem::path(options.data_dir) / "run.record";
 }
 
+void FleetSimNode::Impl::drop_run_record() {
+  std::error_code ignored;  // an unlink needs no room on a full disk
+  std::filesystem::remove(run_record_path(), ignored);
+  last_record.reset();
+}
+
 void FleetSimNode::Impl::keep_run_record(const FleetSim& sim) {
   if (options.data_dir.empty()) return;
   RunRecord r;
@@ -213,10 +219,7 @@ void FleetSimNode::Impl::keep_run_record(const FleetSim& sim) {
     util::write_file_atomically(run_record_path(), to_text(r));
     last_record = r;
   } catch (const std::exception& e) {
-    // An unlink needs no room: a record of an earlier boundary must not be resumed from.
-    std::error_code ignored;
-    std::filesystem::remove(run_record_path(), ignored);
-    last_record.reset();
+    drop_run_record();  // a record of an earlier boundary must not be resumed from
     problem = "the run record at the start of " + episode_name(sim) + " was not kept (" + e.what() +
               "): the run goes on and is not resumed if fleet_sim is restarted";
   }
@@ -237,10 +240,7 @@ void FleetSimNode::Impl::finish_run_record() {
     util::write_file_atomically(run_record_path(), to_text(finished));
     last_record = finished;
   } catch (const std::exception& e) {
-    // Left unfinished, a restart would resume a run that is over: removed instead.
-    std::error_code ignored;
-    std::filesystem::remove(run_record_path(), ignored);
-    last_record.reset();
+    drop_run_record();  // left unfinished, a restart would resume a run that is over
     std::cerr << "fleet_sim: the run record could not be marked finished (" << e.what()
               << "): removed\n";
     const std::lock_guard lock(mutex);

@@ -313,6 +313,8 @@ struct FleetSimNode::Impl final : service::ManagedNode {
   // StatusReply.run_record_problem until a record is kept again.
   void keep_run_record(const FleetSim& sim);
   void finish_run_record();
+  // The record removed (when one cannot be written): no restart resumes from a stale one.
+  void drop_run_record();
   // At the first activation: a run record of an unfinished run, made with this configuration,
   // is taken up (its episode played again as its next attempt, once its participants pass the
   // checked start); anything else in it is said on stderr and left.

@@ -37,6 +37,8 @@ couav_add_test(run_events_test LABEL unit SOURCES unit/run_events_test.cpp
   DEPS couav::metrics_collector_node couav::service SQLite::SQLite3)
 couav_add_test(query_cache_test LABEL unit SOURCES unit/query_cache_test.cpp
   DEPS couav::metrics_collector_node)
+couav_add_test(link_attempts_test LABEL unit SOURCES unit/link_attempts_test.cpp
+  DEPS couav::metrics_collector_core SQLite::SQLite3)
 couav_add_test(metrics_collector_test LABEL unit SOURCES unit/metrics_collector_test.cpp DEPS couav::metrics_collector_core
   SQLite::SQLite3)
 couav_add_test(services_core_test LABEL unit SOURCES unit/services_core_test.cpp DEPS couav::fleet_sim_core

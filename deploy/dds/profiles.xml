@@ -44,10 +44,13 @@
     metrics            RELIABLE, KEEP_ALL, TRANSIENT_LOCAL: the episode and training metrics
                        and run events. A writer keeps its newest 256 samples (256 episodes of
                        a fleet_sim's or a station's metrics), so a collector that joins or
-                       comes back late still receives them, and one that is matched loses none
-                       (a full history waits for its oldest sample to be acknowledged by every
-                       reader, then drops it; with no reader matched it drops it at once). A
-                       reader holds up to 8192 (a collector whose database stalls).
+                       comes back late still receives them, and one that is matched and
+                       acknowledges loses none (a full history waits for its oldest sample to
+                       be acknowledged by every reader, then drops it; with no reader matched
+                       it drops it at once). The wait is 20 ms at most: a collector matched but
+                       paused must not hold up the run, so the new sample is then dropped and
+                       counted (service::UnsentSamples). A reader holds up to 8192 (a collector
+                       whose database stalls).
     link_metrics       the same for the link metrics, a sample per step with traffic: a writer
                        keeps its newest 8192 (at least 54 episodes of 150 steps).
     latest_state       RELIABLE, KEEP_LAST 1 per instance, TRANSIENT_LOCAL: participant info,
@@ -278,7 +281,8 @@
         <reliability>
           <kind>RELIABLE</kind>
           <max_blocking_time>
-            <sec>10</sec>
+            <sec>0</sec>
+            <nanosec>20000000</nanosec>
           </max_blocking_time>
         </reliability>
         <durability>
@@ -328,7 +332,8 @@
         <reliability>
           <kind>RELIABLE</kind>
           <max_blocking_time>
-            <sec>10</sec>
+            <sec>0</sec>
+            <nanosec>20000000</nanosec>
           </max_blocking_time>
         </reliability>
         <durability>

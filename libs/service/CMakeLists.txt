@@ -2,7 +2,7 @@
 # (participant, gRPC server, stop, wait, the record of rejected DDS samples), signals, config
 # logging.
 couav_add_library(service
-  SOURCES src/lifecycle.cpp src/managed_node.cpp src/rejected_samples.cpp src/run_events.cpp
+  SOURCES src/lifecycle.cpp src/managed_node.cpp src/rejected_samples.cpp src/run_events.cpp src/unsent_samples.cpp
   PUBLIC_DEPS couav::config couav::control_proto couav::transport
   PRIVATE_DEPS couav::util)
 # The commit of the build, for versions.txt and a run's provenance: read at every build

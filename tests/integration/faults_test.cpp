@@ -274,8 +274,14 @@ TEST(Faults, AFullDiskInAStationsDataDirectoryIsReportedAndCorruptsNothing) {
          std::chrono::steady_clock::now() < guard) {
     std::this_thread::sleep_for(std::chrono::milliseconds(10));  // polling an RPC
   }
-  // Every save after this one fails: the files now are what the station kept last.
-  const std::string kept_checkpoint = couav::util::read_file(checkpoint);
+  // Every save after this one fails: the files now are what the station kept last (its
+  // checkpoint alternates between two slots, the record naming its own).
+  const auto second_slot = std::filesystem::path(checkpoint.string() + ".1");
+  const auto contents = [](const std::filesystem::path& file) {
+    return std::filesystem::exists(file) ? couav::util::read_file(file) : std::string("(none)");
+  };
+  const std::string kept_checkpoint = contents(checkpoint);
+  const std::string kept_second = contents(second_slot);
   const std::string kept_record = couav::util::read_file(record);
   const auto status = couav::cli::wait_for_run(fleet, {});
   ASSERT_EQ(status.state(), control::RUN_STATE_DONE) << status.message();
@@ -290,11 +296,13 @@ TEST(Faults, AFullDiskInAStationsDataDirectoryIsReportedAndCorruptsNothing) {
   } while (std::chrono::steady_clock::now() < last_guard);
   EXPECT_NE(problem.find("No space left on device"), std::string::npos) << problem;
   EXPECT_NE(problem.find("evaluation episode 0 was not kept"), std::string::npos) << problem;
-  EXPECT_EQ(couav::util::read_file(checkpoint), kept_checkpoint);
+  EXPECT_EQ(contents(checkpoint), kept_checkpoint);
+  EXPECT_EQ(contents(second_slot), kept_second);
   EXPECT_EQ(couav::util::read_file(record), kept_record);
   for (const auto& entry : std::filesystem::directory_iterator(tmp.path() / "disk")) {
     const std::string name = entry.path().filename().string();
-    EXPECT_TRUE(name == "station_2.ckpt" || name == "station_2.ckpt.round" || name == "filler")
+    EXPECT_TRUE(name == "station_2.ckpt" || name == "station_2.ckpt.1" ||
+                name == "station_2.ckpt.round" || name == "filler")
         << "left on the disk: " << name;
   }
   // The station decided as if nothing had happened.
@@ -352,4 +360,103 @@ TEST(Faults, AFullDiskUnderTheRunRecordAndTheCollectorsDatabaseLosesNoRound) {
                                 kTrain + kEval);
   EXPECT_EQ(couav::test::rounds_of(ControlClient(d.metrics->target()), "disk-full-record"),
             undisturbed(cfg, "masac"));
+}
+
+namespace {
+
+// deploy/dds/profiles.xml with the metrics writers' histories cut to a few samples (`metrics`
+// 2, `link_metrics` 8), written to `to`: a test pauses a collector past them in a few episodes
+// instead of 256.
+void write_profiles_with_small_metrics_histories(const std::filesystem::path& to) {
+  std::string xml = couav::util::read_file(couav::transport::default_profiles_file());
+  const auto shrink = [&xml](const std::string& profile, const std::string& from,
+                             const std::string& keep) {
+    const std::size_t begin = xml.find("<data_writer profile_name=\"" + profile + "\">");
+    ASSERT_NE(begin, std::string::npos) << profile;
+    const std::size_t end = xml.find("</data_writer>", begin);
+    std::string section = xml.substr(begin, end - begin);
+    const auto element = [](const std::string& tag, const std::string& value) {
+      return std::string("<").append(tag).append(">").append(value).append("</").append(tag) + ">";
+    };
+    for (const std::string tag : {"max_samples", "max_samples_per_instance"}) {
+      const std::string old = element(tag, from);
+      const std::size_t at = section.find(old);
+      ASSERT_NE(at, std::string::npos) << profile << " " << tag;
+      section.replace(at, old.size(), element(tag, keep));
+    }
+    const std::size_t a = section.find("<allocated_samples>");
+    const std::size_t b = section.find("</allocated_samples>");
+    ASSERT_TRUE(a != std::string::npos && b != std::string::npos) << profile;
+    section.replace(a, b - a, "<allocated_samples>" + keep);
+    xml.replace(begin, end - begin, section);
+  };
+  shrink("metrics", "256", "2");
+  shrink("link_metrics", "8192", "8");
+  couav::util::write_file_atomically(to, xml);
+}
+
+// $name = value for as long as the object lives (the services started meanwhile inherit it).
+class ScopedEnv {
+ public:
+  ScopedEnv(const char* name, const std::string& value) : name_(name) {
+    ::setenv(name_, value.c_str(), 1);
+  }
+  ~ScopedEnv() { ::unsetenv(name_); }
+  ScopedEnv(const ScopedEnv&) = delete;
+  ScopedEnv& operator=(const ScopedEnv&) = delete;
+
+ private:
+  const char* name_;
+};
+
+}  // namespace
+
+// A collector matched but paused (SIGSTOP) for longer than its writers' histories: before, the
+// first write that found a history full waited 10 s and failed the run. Now the run completes,
+// each service counts the metrics samples it had no room for (GetState's unsent_samples), and
+// the collector, once it runs again, holds what the histories kept: with the unsent ones,
+// every episode exactly once.
+TEST(Faults, ACollectorPausedPastItsWritersHistoriesCostsTheRunOnlyTheSamplesItCounts) {
+  namespace tp = couav::transport::topics;
+  const couav::test::TempDir tmp;
+  write_profiles_with_small_metrics_histories(tmp.path() / "profiles.xml");
+  const ScopedEnv profiles(couav::transport::kProfilesFileEnv,
+                           (tmp.path() / "profiles.xml").string());
+  const auto cfg = couav::test::small_run_config(12);
+  couav::test::Deployment d({.binary = COUAV_BINARY,
+                             .domain = couav::transport::reserve_free_domain(62),
+                             .method = "couav-pro",
+                             .stations = 4,
+                             .sets = couav::test::small_run_sets(cfg),
+                             .step_deadline_ms = 60000,
+                             .fleet_args = {},
+                             .station_args = {}});
+  const ControlClient fleet(d.fleet->target());
+  fleet.start(start_request("paused-collector", "couav-pro", kTrain, kEval, cfg.seed));
+  run_until(fleet, {.episode = 0, .step = 1});
+  d.metrics->pause();
+  const control::StatusReply status = couav::cli::wait_for_run(fleet, {});
+  d.metrics->resume();
+  ASSERT_EQ(status.state(), control::RUN_STATE_DONE) << status.message();
+
+  const auto unsent = [](const couav::test::ServiceProcess* service, std::string_view topic) {
+    const auto counts = ControlClient(service->target()).get_state().unsent_samples();
+    const auto it = counts.find(std::string(topic));
+    return it == counts.end() ? -1 : static_cast<std::int64_t>(it->second);
+  };
+  const std::int64_t episodes_unsent = unsent(d.fleet, tp::kEpisodeMetrics);
+  EXPECT_EQ(episodes_unsent, kTrain + kEval - 2);  // a history of 2, nothing acknowledged
+  // A station's training metrics: one sample a round, evaluation rounds too.
+  EXPECT_EQ(unsent(d.stations[1], tp::station_topic(tp::kTrainingMetrics, 1)), kTrain + kEval - 2);
+  EXPECT_GT(unsent(d.link, tp::kLinkMetrics), 0);
+
+  const ControlClient metrics(d.metrics->target());
+  control::CountRequest count;
+  count.set_run_id("paused-collector");
+  const auto guard = std::chrono::steady_clock::now() + std::chrono::seconds(60);
+  while (metrics.count(count).episode_samples() < 2 && std::chrono::steady_clock::now() < guard) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(25));  // polling an RPC
+  }
+  EXPECT_EQ(static_cast<std::int64_t>(metrics.count(count).episode_samples()) + episodes_unsent,
+            kTrain + kEval);
 }

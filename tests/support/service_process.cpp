@@ -85,10 +85,14 @@ void ServiceProcess::kill_hard() {
   pid_ = -1;
 }
 
+void ServiceProcess::pause() { kill(pid_, SIGSTOP); }
+
+void ServiceProcess::resume() { kill(pid_, SIGCONT); }
+
 void ServiceProcess::pause_for(std::chrono::milliseconds how_long) {
-  kill(pid_, SIGSTOP);
+  pause();
   std::this_thread::sleep_for(how_long);  // the fault itself, not a wait for something
-  kill(pid_, SIGCONT);
+  resume();
 }
 
 int ServiceProcess::wait_exit() {

@@ -224,9 +224,9 @@ TEST(MetricsStore, DuplicateIsIgnoredAndCounted) {
   EXPECT_EQ(store.training().size(), 1U);
   EXPECT_EQ(store.links().size(), 1U);
   const mc::Counters c = store.counters();
-  EXPECT_EQ(c.rounds, (mc::KindCounters{2, 2, 0, 0}));
-  EXPECT_EQ(c.training, (mc::KindCounters{1, 1, 0, 0}));
-  EXPECT_EQ(c.links, (mc::KindCounters{1, 1, 0, 0}));
+  EXPECT_EQ(c.rounds, (mc::KindCounters{2, 2, 0, 0, 0}));
+  EXPECT_EQ(c.training, (mc::KindCounters{1, 1, 0, 0, 0}));
+  EXPECT_EQ(c.links, (mc::KindCounters{1, 1, 0, 0, 0}));
   EXPECT_EQ(c.duplicates_ignored(), 4U);
   EXPECT_EQ(store.snapshot().rounds.at({"couav_pro", "train"}), 2U);
 }
@@ -382,6 +382,7 @@ TEST(MetricsStore, AFullDatabaseRefusesTheBatchAsStoreFullAndChangesNothing) {
   mc::StoreOptions options;
   options.path = (dir.path() / "metrics.sqlite").string();
   std::vector<mc::RoundRecord> batch;
+  batch.reserve(2000);
   for (int e = 0; e < 2000; ++e) batch.push_back(round_record("sac", "train", e, three_rates));
   std::vector<mc::RoundRow> kept;
   {
@@ -616,20 +617,23 @@ couav_satellite_latency_seconds_count{direction="uplink"} 2
 # TYPE couav_training_last_value gauge
 couav_training_last_value{method="couav_pro",station="0",metric="alpha"} 0.2
 couav_training_last_value{method="couav_pro",station="0",metric="critic_loss"} 0.75
-# HELP couav_collector_records_total Records received since the collector started, by kind and outcome (duplicate: already stored, ignored).
+# HELP couav_collector_records_total Records received since the collector started, by kind and outcome (duplicate: already stored, ignored; superseded: of an episode's attempt a later one replaced).
 # TYPE couav_collector_records_total counter
 couav_collector_records_total{kind="link",outcome="conflict"} 0
 couav_collector_records_total{kind="link",outcome="duplicate"} 0
 couav_collector_records_total{kind="link",outcome="inserted"} 2
 couav_collector_records_total{kind="link",outcome="invalid"} 0
+couav_collector_records_total{kind="link",outcome="superseded"} 0
 couav_collector_records_total{kind="round",outcome="conflict"} 0
 couav_collector_records_total{kind="round",outcome="duplicate"} 1
 couav_collector_records_total{kind="round",outcome="inserted"} 3
 couav_collector_records_total{kind="round",outcome="invalid"} 0
+couav_collector_records_total{kind="round",outcome="superseded"} 0
 couav_collector_records_total{kind="training",outcome="conflict"} 0
 couav_collector_records_total{kind="training",outcome="duplicate"} 0
 couav_collector_records_total{kind="training",outcome="inserted"} 2
 couav_collector_records_total{kind="training",outcome="invalid"} 0
+couav_collector_records_total{kind="training",outcome="superseded"} 0
 # HELP couav_collector_store_busy_total Batches the database refused because another connection held its lock; each is retried with back-off and changed nothing.
 # TYPE couav_collector_store_busy_total counter
 couav_collector_store_busy_total 0

@@ -142,7 +142,8 @@ TEST(Records, RunAndResumeRecordsRoundTripAndRefuseBadFieldsByName) {
                                             .training = true,
                                             .episode = 4,
                                             .episodes_trained = 5,
-                                            .config_fingerprint = 0xfedcba9876543210ULL};
+                                            .config_fingerprint = 0xfedcba9876543210ULL,
+                                            .checkpoint_slot = 1};
   EXPECT_EQ(couav::station_agent::parse_resume_record(couav::station_agent::to_text(resume), "f"),
             resume);
   auto refusal = [](const std::string& bad) {
@@ -169,6 +170,37 @@ TEST(Records, RunAndResumeRecordsRoundTripAndRefuseBadFieldsByName) {
   EXPECT_NE(spoil("finished 0", "extra 1").find("no finished"), std::string::npos);
   EXPECT_NE(refusal(text + "more 1\n").find("fields"), std::string::npos);
   EXPECT_NE(refusal(std::string(70000, 'x')).find("bytes"), std::string::npos);
+}
+
+// A station's checkpoint alternates between two files, and its record names the one it goes
+// with: a record that cannot follow its checkpoint (a disk full between the two writes) leaves
+// the pair kept before whole (docs/RELIABILITY.md, "A full disk").
+TEST(Records, TheCheckpointAlternatesBetweenTwoSlotsAndTheRecordNamesItsOwn) {
+  namespace sa = couav::station_agent;
+  EXPECT_EQ(sa::next_checkpoint_slot(std::nullopt), 0);
+  EXPECT_EQ(sa::next_checkpoint_slot(0), 1);
+  EXPECT_EQ(sa::next_checkpoint_slot(1), 0);
+  EXPECT_EQ(sa::checkpoint_file("/d/s.ckpt", 0), std::filesystem::path("/d/s.ckpt"));
+  EXPECT_EQ(sa::checkpoint_file("/d/s.ckpt", 1), std::filesystem::path("/d/s.ckpt.1"));
+  const sa::ResumeRecord r{.run_id = "r", .checkpoint_slot = 1};
+  std::string text = sa::to_text(r);
+  EXPECT_NE(text.find("checkpoint_slot 1"), std::string::npos) << text;
+  // A slot that is neither file is refused by name.
+  std::string bad = text;
+  bad.replace(bad.find("checkpoint_slot 1"), 17, "checkpoint_slot 2");
+  try {
+    (void)sa::parse_resume_record(bad, "s.ckpt.round");
+    ADD_FAILURE() << "a slot of 2 was accepted";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find("checkpoint_slot"), std::string::npos) << e.what();
+  }
+  // A record of the format before slots goes with the one checkpoint file it had.
+  std::string before = text;
+  before.replace(before.find("couav-resume 2"), 14, "couav-resume 1");
+  before.erase(before.find("checkpoint_slot 1\n"), 18);
+  const sa::ResumeRecord old = sa::parse_resume_record(before, "s.ckpt.round");
+  EXPECT_EQ(old.checkpoint_slot, 0);
+  EXPECT_EQ(old.run_id, "r");
 }
 
 // Both forms of a round start (the buffers as fill levels while a round fits in them, the whole

@@ -125,7 +125,7 @@ TEST(RunEvents, ARunsProvenanceIsItsStartEventsFacts) {
 
 // A database written before run events (schema version 1) opens, gains the table, and keeps
 // what it held.
-TEST(RunEvents, AVersionOneDatabaseIsBroughtToVersionTwo) {
+TEST(RunEvents, AVersionOneDatabaseIsBroughtToTheCurrentVersion) {
   const couav::test::TempDir dir;
   const std::string path = (dir.path() / "v1.db").string();
   {
@@ -134,9 +134,11 @@ TEST(RunEvents, AVersionOneDatabaseIsBroughtToVersionTwo) {
   }
   sqlite3* db = nullptr;
   ASSERT_EQ(sqlite3_open(path.c_str(), &db), SQLITE_OK);
-  ASSERT_EQ(
-      sqlite3_exec(db, "DROP TABLE run_events; PRAGMA user_version = 1", nullptr, nullptr, nullptr),
-      SQLITE_OK);
+  ASSERT_EQ(sqlite3_exec(db,
+                         "DROP TABLE run_events; ALTER TABLE links DROP COLUMN attempt;"
+                         " PRAGMA user_version = 1",
+                         nullptr, nullptr, nullptr),
+            SQLITE_OK);
   sqlite3_close(db);
   mc::MetricsStore store(mc::StoreOptions{.path = path});
   EXPECT_EQ(store.rounds().size(), 1U);

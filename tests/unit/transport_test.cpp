@@ -541,6 +541,11 @@ TEST(Transport, ProfilesSetTheQos) {
   check(state_r.native().get_qos(), dds::TRANSIENT_LOCAL_DURABILITY_QOS, dds::KEEP_LAST_HISTORY_QOS,
         latest);
   EXPECT_EQ(state_w.native().get_qos().history().depth, 1);
+  // A metrics writer whose history a paused collector keeps full waits 20 ms, not a lockstep
+  // step's worth, before the sample is dropped and counted (service::UnsentSamples).
+  for (const auto& qos : {metrics_w.native().get_qos(), link_w.native().get_qos()}) {
+    EXPECT_EQ(qos.reliability().max_blocking_time, eprosima::fastrtps::Duration_t(0, 20000000));
+  }
   // One participant may hold a writer and a reader of one topic: they match each other.
   EXPECT_TRUE(keep_all_w.wait_for_matched(1, kGuard));
   EXPECT_EQ(keep_all_w.incompatible_qos(), 0);

@@ -9,6 +9,7 @@
 
 #include "couav/config/loader.hpp"
 #include "couav/service/rejected_samples.hpp"
+#include "couav/service/unsent_samples.hpp"
 #include "couav/util/files.hpp"
 
 namespace couav::service {
@@ -203,6 +204,7 @@ grpc::Status LifecycleService::GetState(grpc::ServerContext* /*context*/,
   reply->set_participant(lifecycle_.participant());
   reply->set_role(lifecycle_.role());
   if (rejected_ != nullptr) rejected_->put(*reply->mutable_rejected_samples());
+  if (unsent_ != nullptr) unsent_->put(*reply->mutable_unsent_samples());
   return grpc::Status::OK;
 }
 

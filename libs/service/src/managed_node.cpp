@@ -18,6 +18,7 @@ ManagedNode::ManagedNode(std::string name, std::string role, const NodeEndpoints
       security_mode_(std::string(endpoints.keystore.empty() ? "dds-open" : "dds-security") +
                      (endpoints.tls.empty() ? "+grpc-plaintext" : "+grpc-mtls")),
       rejected_(name_),
+      unsent_(name_),
       lifecycle_(
           name_, std::move(role),
           {.on_configure = [this](const config::Config& cfg) { on_configure(cfg); },
@@ -90,7 +91,7 @@ void ManagedNode::announce(State state, const config::Config& cfg) {
 }
 
 void ManagedNode::start_serving(std::initializer_list<grpc::Service*> services) {
-  lifecycle_service_ = std::make_unique<LifecycleService>(lifecycle_, &rejected_);
+  lifecycle_service_ = std::make_unique<LifecycleService>(lifecycle_, &rejected_, &unsent_);
   std::vector<grpc::Service*> all(services);
   all.push_back(lifecycle_service_.get());
   const std::lock_guard lock(server_mutex_);

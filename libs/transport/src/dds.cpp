@@ -504,6 +504,14 @@ void WriterCore::write(const void* sample) {
   }
 }
 
+bool WriterCore::try_write(const void* sample) {
+  const ReturnCode_t result = state_->writer->write(const_cast<void*>(sample), dds::HANDLE_NIL);
+  if (result == ReturnCode_t::RETCODE_OK) return true;
+  if (result == ReturnCode_t::RETCODE_TIMEOUT) return false;  // the history stayed full
+  throw TransportError("DDS write on topic '" + state_->topic_name + "' failed (return code " +
+                       std::to_string(result()) + ": the sample does not serialise, or no memory)");
+}
+
 int WriterCore::matched() const {
   const std::lock_guard lock(state_->mutex);
   return state_->matched;

@@ -426,10 +426,12 @@ void FleetSimNode::Impl::play_attempt(FleetSim& sim, const config::Config& cfg,
   if (live) await_last_link_response(sim);
   const auto ending = Clock::now();
   publish_observations(sim);  // done: the last step's rewards
-  metrics_writer.write(episode_metrics_msg(sim, cfg));
+  const bool written = unsent_samples().write(metrics_writer, episode_metrics_msg(sim, cfg));
   // With a run record, the next episode's record says this one is played: its metrics must be
   // with the collector first, or a fleet_sim lost right after would never send them again.
-  if (!options.data_dir.empty()) hand_metrics_to_collector();
+  // Not when the history had no room for them: the collector acknowledges nothing, and they
+  // are counted as unsent.
+  if (written && !options.data_dir.empty()) hand_metrics_to_collector();
   const auto ended = Clock::now();
   const std::lock_guard lock(mutex);
   timings.episode_end.add(micros(ended - ending));

@@ -541,6 +541,7 @@ FleetSimNode::Impl::Impl(NodeOptions o)
     rejected_samples().track(*actions_readers.back());
   }
   rejected_samples().track(link_reader);
+  unsent_samples().track(metrics_writer.topic());
   rejected_samples().track(info_reader);
   run_control = std::make_unique<RunControlService>(*this);
   start_serving({run_control.get()});

@@ -181,18 +181,19 @@ void add_training_family(Exposition& e, const Snapshot& snap) {
 void add_record_counters(Exposition& e, const Snapshot& snap) {
   e.family("couav_collector_records_total", "counter",
            "Records received since the collector started, by kind and outcome (duplicate: "
-           "already stored, ignored).");
+           "already stored, ignored; superseded: of an episode's attempt a later one replaced).");
   const std::array<std::pair<std::string_view, const KindCounters*>, 3> kinds = {{
       {"link", &snap.counters.links},
       {"round", &snap.counters.rounds},
       {"training", &snap.counters.training},
   }};
   for (const auto& [kind, c] : kinds) {
-    const std::array<std::pair<std::string_view, std::uint64_t>, 4> outcomes = {{
+    const std::array<std::pair<std::string_view, std::uint64_t>, 5> outcomes = {{
         {"conflict", c->conflicts},
         {"duplicate", c->duplicates},
         {"inserted", c->inserted},
         {"invalid", c->invalid},
+        {"superseded", c->superseded},
     }};
     for (const auto& [outcome, n] : outcomes) {
       e.sample("couav_collector_records_total", {{"kind", kind}, {"outcome", outcome}},

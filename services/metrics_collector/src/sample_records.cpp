@@ -79,6 +79,7 @@ std::vector<LinkRecord> to_records(const msg::LinkMetrics& m) {
   up.run_id = m.run_id();
   up.episode = static_cast<int>(m.episode()) + (m.phase() == 0 ? 0 : kEvalEpisodeOffset);
   up.step = m.step();
+  up.attempt = m.attempt();
   up.direction = "uplink";
   LinkRecord down = up;
   down.direction = "downlink";

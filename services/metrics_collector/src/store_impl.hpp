@@ -92,6 +92,7 @@ struct MetricsStore::Impl {
   }
 
   void open_schema();
+  void prepare_statements();
   void rebuild();
   Snapshot::LinkTotals& link_totals(Aggregates& into, const std::string& direction) const {
     auto it = into.links.find(direction);
@@ -103,13 +104,19 @@ struct MetricsStore::Impl {
     return it->second;
   }
 
+  // What put() made of a record it did not refuse.
+  enum class Stored : std::uint8_t {
+    kNew,         // at least one new value stored
+    kAlready,     // every value already stored, identically (a duplicate)
+    kSuperseded,  // of an earlier attempt of an episode whose later attempt is stored (links)
+  };
   // One record inside the batch transaction (and its savepoint); returns "" or the conflict
   // message. Adds the record's effect to `next` only when it returns "" (a conflict leaves
-  // `next` untouched). `inserted` tells a new record from a duplicate.
-  std::string put(const RoundRecord& r, Aggregates& next, bool& inserted);
-  std::string put(const TrainingRecord& r, Aggregates& next, bool& inserted);
-  std::string put(const LinkRecord& r, Aggregates& next, bool& inserted);
-  std::string put(const EventRecord& r, Aggregates& next, bool& inserted);
+  // `next` untouched); `stored` says what became of it.
+  std::string put(const RoundRecord& r, Aggregates& next, Stored& stored);
+  std::string put(const TrainingRecord& r, Aggregates& next, Stored& stored);
+  std::string put(const LinkRecord& r, Aggregates& next, Stored& stored);
+  std::string put(const EventRecord& r, Aggregates& next, Stored& stored);
 
   template <typename Record>
   InsertResult insert_batch(std::span<const Record> records, KindCounters& kind);
@@ -135,7 +142,8 @@ struct MetricsStore::Impl {
     detail::Statement begin, commit, savepoint, release, rollback_to;
     detail::Statement find_round, insert_round, insert_round_value, find_round_value;
     detail::Statement insert_training, find_training;
-    detail::Statement insert_link, find_link;
+    detail::Statement insert_link, find_link, latest_link_attempt, earlier_link_attempts,
+        drop_link_attempts;
     detail::Statement insert_event, find_event;
   } statements;
 };

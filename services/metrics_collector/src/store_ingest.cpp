@@ -14,6 +14,7 @@ namespace {
 
 using detail::as_int64;
 using detail::as_uint64;
+using detail::decode;
 using detail::encode;
 using detail::in_quotes;
 
@@ -132,7 +133,7 @@ std::vector<std::pair<std::string, std::string>> detail::decode_facts(std::strin
   return out;
 }
 
-std::string MetricsStore::Impl::put(const RoundRecord& r, Aggregates& next, bool& inserted) {
+std::string MetricsStore::Impl::put(const RoundRecord& r, Aggregates& next, Stored& stored) {
   auto& s = statements;
   s.find_round.reset();
   s.find_round.bind_text(1, r.run_id).bind_text(2, r.method).bind_int64(3, r.scale);
@@ -162,14 +163,14 @@ std::string MetricsStore::Impl::put(const RoundRecord& r, Aggregates& next, bool
     }
     s.find_round_value.reset();
     s.find_round_value.bind_int64(1, round_id).bind_text(2, m.name);
-    const double stored = s.find_round_value.step() ? s.find_round_value.column_double(0) : m.value;
+    const double kept = s.find_round_value.step() ? s.find_round_value.column_double(0) : m.value;
     s.find_round_value.reset();
-    if (stored != m.value) {
-      return describe(r) + ": metric " + in_quotes(m.name) + ": stored " + number(stored) +
+    if (kept != m.value) {
+      return describe(r) + ": metric " + in_quotes(m.name) + ": stored " + number(kept) +
              ", received " + number(m.value);
     }
   }
-  inserted = !added.empty();
+  stored = added.empty() ? Stored::kAlready : Stored::kNew;
   if (new_round) ++next.rounds[{r.method, r.phase}];
   for (const Metric* m : added) {
     auto& last = next.last_round[{r.method, r.phase, m->name}];
@@ -178,7 +179,7 @@ std::string MetricsStore::Impl::put(const RoundRecord& r, Aggregates& next, bool
   return {};
 }
 
-std::string MetricsStore::Impl::put(const TrainingRecord& r, Aggregates& next, bool& inserted) {
+std::string MetricsStore::Impl::put(const TrainingRecord& r, Aggregates& next, Stored& stored) {
   auto& s = statements;
   std::vector<std::pair<std::int64_t, const Metric*>> added;
   for (const Metric& m : r.metrics) {
@@ -194,14 +195,14 @@ std::string MetricsStore::Impl::put(const TrainingRecord& r, Aggregates& next, b
     s.find_training.reset();
     s.find_training.bind_text(1, r.run_id).bind_text(2, r.method).bind_int64(3, r.station);
     s.find_training.bind_int64(4, r.episode).bind_int64(5, r.step).bind_text(6, m.name);
-    const double stored = s.find_training.step() ? s.find_training.column_double(0) : m.value;
+    const double kept = s.find_training.step() ? s.find_training.column_double(0) : m.value;
     s.find_training.reset();
-    if (stored != m.value) {
-      return describe(r) + ": metric " + in_quotes(m.name) + ": stored " + number(stored) +
+    if (kept != m.value) {
+      return describe(r) + ": metric " + in_quotes(m.name) + ": stored " + number(kept) +
              ", received " + number(m.value);
     }
   }
-  inserted = !added.empty();
+  stored = added.empty() ? Stored::kAlready : Stored::kNew;
   for (const auto& [id, m] : added) {
     auto& last = next.last_training[{r.method, r.station, m->name}];
     if (id >= last.first) last = {id, m->value};
@@ -209,17 +210,49 @@ std::string MetricsStore::Impl::put(const TrainingRecord& r, Aggregates& next, b
   return {};
 }
 
-std::string MetricsStore::Impl::put(const LinkRecord& r, Aggregates& next, bool& inserted) {
+std::string MetricsStore::Impl::put(const LinkRecord& r, Aggregates& next, Stored& stored) {
   auto& s = statements;
+  // One attempt of an episode is kept (docs/RELIABILITY.md, "Link metrics of an abandoned
+  // attempt"): the latest. An earlier attempt's record is kept out once a later one is stored;
+  // a later attempt's first record removes the earlier attempt's rows of that episode.
+  s.latest_link_attempt.reset();
+  s.latest_link_attempt.bind_text(1, r.run_id).bind_int64(2, r.episode);
+  const bool any = s.latest_link_attempt.step();
+  const std::int64_t latest = any ? s.latest_link_attempt.column_int64(0) : 0;
+  s.latest_link_attempt.reset();
+  if (any && latest > r.attempt) {
+    stored = Stored::kSuperseded;
+    return {};
+  }
+  if (any && latest < r.attempt) {
+    // The totals are of what is stored (as when they are rebuilt at opening): the rows going
+    // are taken out of them.
+    s.earlier_link_attempts.reset();
+    s.earlier_link_attempts.bind_text(1, r.run_id).bind_int64(2, r.episode);
+    s.earlier_link_attempts.bind_int64(3, r.attempt);
+    while (s.earlier_link_attempts.step()) {
+      Snapshot::LinkTotals& totals = link_totals(next, s.earlier_link_attempts.column_text(0));
+      totals.messages -= as_uint64(s.earlier_link_attempts.column_int64(1));
+      totals.bytes -= as_uint64(s.earlier_link_attempts.column_int64(2));
+      totals.cost -= s.earlier_link_attempts.column_double(3);
+      totals.lost -= as_uint64(s.earlier_link_attempts.column_int64(4));
+      for (double v : decode(s.earlier_link_attempts.column_blob(5))) totals.latency_s.forget(v);
+    }
+    s.earlier_link_attempts.reset();
+    s.drop_link_attempts.reset();
+    s.drop_link_attempts.bind_text(1, r.run_id).bind_int64(2, r.episode).bind_int64(3, r.attempt);
+    s.drop_link_attempts.run();
+  }
   const std::string latency = encode(r.latency_s);
   s.insert_link.reset();
   s.insert_link.bind_text(1, r.run_id).bind_int64(2, r.episode).bind_int64(3, r.step);
   s.insert_link.bind_text(4, r.direction).bind_int64(5, r.station);
   s.insert_link.bind_int64(6, as_int64(r.messages)).bind_int64(7, as_int64(r.bytes));
   s.insert_link.bind_double(8, r.cost).bind_int64(9, as_int64(r.lost)).bind_blob(10, latency);
+  s.insert_link.bind_int64(11, r.attempt);
   s.insert_link.run();
   if (sqlite3_changes(db) == 1) {
-    inserted = true;
+    stored = Stored::kNew;
     Snapshot::LinkTotals& totals = link_totals(next, r.direction);
     totals.messages += r.messages;
     totals.bytes += r.bytes;
@@ -233,19 +266,19 @@ std::string MetricsStore::Impl::put(const LinkRecord& r, Aggregates& next, bool&
   s.find_link.bind_text(1, r.run_id).bind_int64(2, r.episode).bind_int64(3, r.step);
   s.find_link.bind_text(4, r.direction).bind_int64(5, r.station);
   if (!s.find_link.step()) fail("link record vanished during insert");
-  LinkRecord stored = r;
-  stored.messages = as_uint64(s.find_link.column_int64(0));
-  stored.bytes = as_uint64(s.find_link.column_int64(1));
-  stored.cost = s.find_link.column_double(2);
-  stored.lost = as_uint64(s.find_link.column_int64(3));
+  LinkRecord kept = r;
+  kept.messages = as_uint64(s.find_link.column_int64(0));
+  kept.bytes = as_uint64(s.find_link.column_int64(1));
+  kept.cost = s.find_link.column_double(2);
+  kept.lost = as_uint64(s.find_link.column_int64(3));
   const bool same_latency = s.find_link.column_blob(4) == latency;
   s.find_link.reset();
-  inserted = false;
-  if (stored.messages != r.messages || stored.bytes != r.bytes || stored.cost != r.cost ||
-      stored.lost != r.lost || !same_latency) {
-    return describe(r) + ": stored messages=" + std::to_string(stored.messages) +
-           " bytes=" + std::to_string(stored.bytes) + " cost=" + number(stored.cost) +
-           " lost=" + std::to_string(stored.lost) + (same_latency ? "" : " and other latencies") +
+  stored = Stored::kAlready;
+  if (kept.messages != r.messages || kept.bytes != r.bytes || kept.cost != r.cost ||
+      kept.lost != r.lost || !same_latency) {
+    return describe(r) + ": stored messages=" + std::to_string(kept.messages) +
+           " bytes=" + std::to_string(kept.bytes) + " cost=" + number(kept.cost) +
+           " lost=" + std::to_string(kept.lost) + (same_latency ? "" : " and other latencies") +
            ", received messages=" + std::to_string(r.messages) +
            " bytes=" + std::to_string(r.bytes) + " cost=" + number(r.cost) +
            " lost=" + std::to_string(r.lost);
@@ -253,7 +286,7 @@ std::string MetricsStore::Impl::put(const LinkRecord& r, Aggregates& next, bool&
   return {};
 }
 
-std::string MetricsStore::Impl::put(const EventRecord& r, Aggregates& /*next*/, bool& inserted) {
+std::string MetricsStore::Impl::put(const EventRecord& r, Aggregates& /*next*/, Stored& stored) {
   auto& s = statements;
   const std::string facts = detail::encode_facts(r.facts);
   s.insert_event.reset();
@@ -261,7 +294,8 @@ std::string MetricsStore::Impl::put(const EventRecord& r, Aggregates& /*next*/, 
   s.insert_event.bind_text(4, r.phase).bind_int64(5, r.episode).bind_int64(6, r.step);
   s.insert_event.bind_text(7, r.kind).bind_text(8, r.detail).bind_text(9, facts);
   s.insert_event.run();
-  inserted = sqlite3_changes(db) == 1;
+  const bool inserted = sqlite3_changes(db) == 1;
+  stored = inserted ? Stored::kNew : Stored::kAlready;
   if (inserted) return {};
   s.find_event.reset();
   s.find_event.bind_text(1, r.run_id).bind_text(2, r.source).bind_int64(3, r.sequence);
@@ -308,12 +342,14 @@ InsertResult MetricsStore::Impl::insert_batch_once(std::span<const Record> recor
       }
       s.savepoint.reset();
       s.savepoint.run();
-      bool inserted = false;
-      std::string conflict = put(record, next, inserted);
+      Stored stored = Stored::kAlready;
+      std::string conflict = put(record, next, stored);
       if (conflict.empty()) {
         s.release.reset();
         s.release.run();
-        ++(inserted ? result.inserted : result.duplicates);
+        ++(stored == Stored::kNew       ? result.inserted
+           : stored == Stored::kAlready ? result.duplicates
+                                        : result.superseded);
       } else {
         s.rollback_to.reset();
         s.rollback_to.run();
@@ -333,6 +369,7 @@ InsertResult MetricsStore::Impl::insert_batch_once(std::span<const Record> recor
   agg = std::move(next);
   kind.inserted += result.inserted;
   kind.duplicates += result.duplicates;
+  kind.superseded += result.superseded;
   kind.conflicts += result.conflicts;
   kind.invalid += result.invalid;
   return result;

@@ -150,7 +150,7 @@ std::vector<LinkRecord> MetricsStore::links(const LinkQuery& query) const {
   where.integer("episode", widen(query.last_episode), " <= ?");
   Statement s(impl_->db,
               "SELECT run_id, episode, step, direction, station, messages, bytes, cost, lost,"
-              " latency_s FROM links" +
+              " latency_s, attempt FROM links" +
                   where.sql() + " ORDER BY run_id, episode, step, direction, station" +
                   limit_sql(query.limit));
   where.bind(s);
@@ -167,6 +167,7 @@ std::vector<LinkRecord> MetricsStore::links(const LinkQuery& query) const {
     r.cost = s.column_double(7);
     r.lost = as_uint64(s.column_int64(8));
     r.latency_s = decode(s.column_blob(9));
+    r.attempt = static_cast<std::uint32_t>(s.column_int64(10));
     out.push_back(std::move(r));
   }
   return out;

@@ -20,9 +20,9 @@ using detail::Statement;
 
 // 'couv' as a big-endian integer; identifies a couav metrics database.
 constexpr std::int64_t kApplicationId = 0x636F7576;
-// 2 added run_events; a version 1 database is brought to 2 when it is opened (the table is
-// added, nothing else changes).
-constexpr std::int64_t kSchemaVersion = 2;
+// 2 added run_events, 3 the links' attempt; an older database is brought to 3 when it is
+// opened (the table and the column are added, at attempt 0; nothing else changes).
+constexpr std::int64_t kSchemaVersion = 3;
 
 constexpr const char* kSchema = R"sql(
 CREATE TABLE rounds (
@@ -64,6 +64,7 @@ CREATE TABLE links (
   cost REAL NOT NULL,
   lost INTEGER NOT NULL,
   latency_s BLOB NOT NULL,
+  attempt INTEGER NOT NULL DEFAULT 0,
   UNIQUE (run_id, episode, step, direction, station)
 );
 )sql";
@@ -85,6 +86,10 @@ CREATE TABLE run_events (
   UNIQUE (run_id, source, sequence)
 );
 )sql";
+
+// Version 3: the attempt of the episode each link record is of (LinkRecord::attempt).
+constexpr const char* kLinkAttemptColumn =
+    "ALTER TABLE links ADD COLUMN attempt INTEGER NOT NULL DEFAULT 0";
 
 }  // namespace
 
@@ -122,6 +127,13 @@ void Histogram::observe(double value) {
   ++counts[static_cast<std::size_t>(it - upper_bounds.begin())];
   sum += value;
   ++count;
+}
+
+void Histogram::forget(double value) {
+  const auto it = std::lower_bound(upper_bounds.begin(), upper_bounds.end(), value);
+  --counts[static_cast<std::size_t>(it - upper_bounds.begin())];
+  sum -= value;
+  --count;
 }
 
 namespace {
@@ -170,53 +182,66 @@ MetricsStore::Impl::Impl(StoreOptions opts) : options(std::move(opts)) {
       Statement cap(db, "PRAGMA max_page_count = " + std::to_string(options.max_page_count));
       (void)cap.step();
     }
-    auto& s = statements;
-    s.begin = Statement(db, "BEGIN IMMEDIATE");
-    s.commit = Statement(db, "COMMIT");
-    s.savepoint = Statement(db, "SAVEPOINT record");
-    s.release = Statement(db, "RELEASE record");
-    s.rollback_to = Statement(db, "ROLLBACK TO record");
-    s.find_round =
-        Statement(db,
-                  "SELECT id FROM rounds WHERE run_id = ?1 AND method = ?2 AND scale = ?3"
-                  " AND seed = ?4 AND phase = ?5 AND episode = ?6");
-    s.insert_round = Statement(
-        db,
-        "INSERT INTO rounds (run_id, method, scale, seed, phase, episode) VALUES (?1, ?2, ?3,"
-        " ?4, ?5, ?6)");
-    s.insert_round_value = Statement(db,
-                                     "INSERT INTO round_values (round_id, metric, value) VALUES"
-                                     " (?1, ?2, ?3) ON CONFLICT DO NOTHING");
-    s.find_round_value =
-        Statement(db, "SELECT value FROM round_values WHERE round_id = ?1 AND metric = ?2");
-    s.insert_training = Statement(db,
-                                  "INSERT INTO training_values (run_id, method, station, episode,"
-                                  " step, metric, value) VALUES (?1, ?2, ?3, ?4, ?5, ?6, ?7)"
-                                  " ON CONFLICT DO NOTHING");
-    s.find_training = Statement(db,
-                                "SELECT value FROM training_values WHERE run_id = ?1 AND method ="
-                                " ?2 AND station = ?3 AND episode = ?4 AND step = ?5 AND metric"
-                                " = ?6");
-    s.insert_link = Statement(db,
-                              "INSERT INTO links (run_id, episode, step, direction, station,"
-                              " messages, bytes, cost, lost, latency_s) VALUES (?1, ?2, ?3, ?4,"
-                              " ?5, ?6, ?7, ?8, ?9, ?10) ON CONFLICT DO NOTHING");
-    s.find_link = Statement(db,
-                            "SELECT messages, bytes, cost, lost, latency_s FROM links WHERE"
-                            " run_id = ?1 AND episode = ?2 AND step = ?3 AND direction = ?4 AND"
-                            " station = ?5");
-    s.insert_event = Statement(db,
-                               "INSERT INTO run_events (run_id, source, sequence, phase, episode,"
-                               " step, kind, detail, facts) VALUES (?1, ?2, ?3, ?4, ?5, ?6, ?7,"
-                               " ?8, ?9) ON CONFLICT DO NOTHING");
-    s.find_event = Statement(db,
-                             "SELECT phase, episode, step, kind, detail, facts FROM run_events"
-                             " WHERE run_id = ?1 AND source = ?2 AND sequence = ?3");
+    prepare_statements();
     rebuild();
   } catch (...) {
     close();
     throw;
   }
+}
+
+void MetricsStore::Impl::prepare_statements() {
+  auto& s = statements;
+  s.begin = Statement(db, "BEGIN IMMEDIATE");
+  s.commit = Statement(db, "COMMIT");
+  s.savepoint = Statement(db, "SAVEPOINT record");
+  s.release = Statement(db, "RELEASE record");
+  s.rollback_to = Statement(db, "ROLLBACK TO record");
+  s.find_round = Statement(db,
+                           "SELECT id FROM rounds WHERE run_id = ?1 AND method = ?2 AND scale = ?3"
+                           " AND seed = ?4 AND phase = ?5 AND episode = ?6");
+  s.insert_round = Statement(
+      db,
+      "INSERT INTO rounds (run_id, method, scale, seed, phase, episode) VALUES (?1, ?2, ?3,"
+      " ?4, ?5, ?6)");
+  s.insert_round_value = Statement(db,
+                                   "INSERT INTO round_values (round_id, metric, value) VALUES"
+                                   " (?1, ?2, ?3) ON CONFLICT DO NOTHING");
+  s.find_round_value =
+      Statement(db, "SELECT value FROM round_values WHERE round_id = ?1 AND metric = ?2");
+  s.insert_training = Statement(db,
+                                "INSERT INTO training_values (run_id, method, station, episode,"
+                                " step, metric, value) VALUES (?1, ?2, ?3, ?4, ?5, ?6, ?7)"
+                                " ON CONFLICT DO NOTHING");
+  s.find_training = Statement(db,
+                              "SELECT value FROM training_values WHERE run_id = ?1 AND method ="
+                              " ?2 AND station = ?3 AND episode = ?4 AND step = ?5 AND metric"
+                              " = ?6");
+  s.insert_link = Statement(db,
+                            "INSERT INTO links (run_id, episode, step, direction, station,"
+                            " messages, bytes, cost, lost, latency_s, attempt) VALUES (?1, ?2,"
+                            " ?3, ?4, ?5, ?6, ?7, ?8, ?9, ?10, ?11) ON CONFLICT DO NOTHING");
+  s.latest_link_attempt = Statement(db,
+                                    "SELECT attempt FROM links WHERE run_id = ?1 AND episode ="
+                                    " ?2 ORDER BY attempt DESC LIMIT 1");
+  s.earlier_link_attempts = Statement(db,
+                                      "SELECT direction, messages, bytes, cost, lost, latency_s"
+                                      " FROM links WHERE run_id = ?1 AND episode = ?2 AND"
+                                      " attempt < ?3");
+  s.drop_link_attempts = Statement(db,
+                                   "DELETE FROM links WHERE run_id = ?1 AND episode = ?2 AND"
+                                   " attempt < ?3");
+  s.find_link = Statement(db,
+                          "SELECT messages, bytes, cost, lost, latency_s FROM links WHERE"
+                          " run_id = ?1 AND episode = ?2 AND step = ?3 AND direction = ?4 AND"
+                          " station = ?5");
+  s.insert_event = Statement(db,
+                             "INSERT INTO run_events (run_id, source, sequence, phase, episode,"
+                             " step, kind, detail, facts) VALUES (?1, ?2, ?3, ?4, ?5, ?6, ?7,"
+                             " ?8, ?9) ON CONFLICT DO NOTHING");
+  s.find_event = Statement(db,
+                           "SELECT phase, episode, step, kind, detail, facts FROM run_events"
+                           " WHERE run_id = ?1 AND source = ?2 AND sequence = ?3");
 }
 
 void MetricsStore::Impl::open_schema() {
@@ -232,8 +257,9 @@ void MetricsStore::Impl::open_schema() {
       exec(("PRAGMA user_version = " + std::to_string(kSchemaVersion)).c_str());
     } else if (app != kApplicationId) {
       throw std::runtime_error(options.path + ": not a couav metrics database");
-    } else if (version == 1) {
-      exec(kEventsSchema);
+    } else if (version == 1 || version == 2) {
+      if (version == 1) exec(kEventsSchema);
+      exec(kLinkAttemptColumn);
       exec(("PRAGMA user_version = " + std::to_string(kSchemaVersion)).c_str());
     } else if (version != kSchemaVersion) {
       throw std::runtime_error(options.path + ": metrics schema version " +

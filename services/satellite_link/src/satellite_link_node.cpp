@@ -220,7 +220,7 @@ struct SatelliteLinkNode::Impl final : service::ManagedNode {
     msg::LinkResponse response = response_to(request, deliveries, before, after);
     response.idle(!wall && !link->next_delivery_step().has_value());
     if (messages_sent(before, after) > 0 || !deliveries.empty()) {
-      metrics_writer.write(link_metrics_of(request, deliveries, before, after));
+      unsent_samples().write(metrics_writer, link_metrics_of(request, deliveries, before, after));
     }
     return response;
   }
@@ -395,6 +395,7 @@ SatelliteLinkNode::Impl::Impl(NodeOptions o)
       metrics_writer(participant(), tp::kLinkMetrics, pr::kLinkMetrics),
       run_events(participant(), "satellite_link") {
   rejected_samples().track(request_reader);
+  unsent_samples().track(metrics_writer.topic());
   control_service = std::make_unique<ControlService>(*this);
   start_serving({control_service.get()});
 }

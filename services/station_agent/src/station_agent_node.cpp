@@ -67,6 +67,9 @@ struct StationAgentNode::Impl final : service::ManagedNode {
   // Why the last round's checkpoint was not kept (a full disk, say), "" once one is: the agent
   // goes on deciding, and the checkpoint and record kept before are left as they were.
   std::string checkpoint_problem;
+  // The checkpoint slot the resume record on disk names (none: no record of this agent): the
+  // next checkpoint goes into the other one.
+  std::optional<int> kept_slot;
   service::WorkerThread worker;
   bool configured_once = false;  // a resume record is read at the first configure only
   std::uint64_t config_fingerprint = 0;
@@ -123,6 +126,7 @@ struct StationAgentNode::Impl final : service::ManagedNode {
     agent = std::move(fresh);
     configured = cfg;
     config_fingerprint = util::fnv1a64(config::dump_yaml(cfg));
+    kept_slot = record ? std::optional<int>(record->checkpoint_slot) : std::nullopt;
     take_up = std::move(record);
     failure.clear();
     checkpoint_problem.clear();  // of the agent before
@@ -216,7 +220,7 @@ struct StationAgentNode::Impl final : service::ManagedNode {
     add("critic_loss_mean",
         stats.updates > 0 ? stats.critic_loss_sum / static_cast<double>(stats.updates) : 0.0);
     add("alpha", stats.alpha);
-    training_writer.write(t);
+    unsent_samples().write(training_writer, t);
   }
 
   [[nodiscard]] std::filesystem::path round_path() const {
@@ -264,11 +268,12 @@ struct StationAgentNode::Impl final : service::ManagedNode {
     }
     try {
       if (agents::Learner* learner = agent->learner(); learner != nullptr) {
-        learner->load(options.checkpoint_path);
+        const std::string file = checkpoint_file(options.checkpoint_path, r.checkpoint_slot);
+        learner->load(file);
         if (learner->stats().episodes != r.episodes_trained) {
-          throw std::invalid_argument(
-              options.checkpoint_path + " holds " + std::to_string(learner->stats().episodes) +
-              " trained episodes, its record " + std::to_string(r.episodes_trained));
+          throw std::invalid_argument(file + " holds " + std::to_string(learner->stats().episodes) +
+                                      " trained episodes, its record " +
+                                      std::to_string(r.episodes_trained));
         }
       }
       agent->resume_after({r.run_id, r.training, r.episode});
@@ -284,8 +289,9 @@ struct StationAgentNode::Impl final : service::ManagedNode {
 
   // At a round's end: the checkpoint (after an evaluation round too: its decisions count),
   // then where the run stands. Either failing (a full disk) is said in Status and on stderr and
-  // does not stop the agent: both files are written atomically, so what was kept before stays
-  // whole, and the record is written only after its checkpoint. Under `mutex`.
+  // does not stop the agent: both files are written atomically, the checkpoint into the slot
+  // the kept record does not name, and the record only after it, so the pair kept before stays
+  // whole. Under `mutex`.
   template <class T>
   void keep_round_end(const T& m) {
     if (options.checkpoint_path.empty()) return;
@@ -309,14 +315,17 @@ struct StationAgentNode::Impl final : service::ManagedNode {
   template <class T>
   void save_round_end(const T& m) {
     agents::Learner* learner = agent->learner();
-    if (learner != nullptr) learner->save(options.checkpoint_path);
+    const int slot = next_checkpoint_slot(kept_slot);
+    if (learner != nullptr) learner->save(checkpoint_file(options.checkpoint_path, slot));
     ResumeRecord r;
     r.run_id = m.run_id();
     r.training = m.phase() == 0;
     r.episode = static_cast<int>(m.episode());
     r.episodes_trained = learner != nullptr ? learner->stats().episodes : 0;
     r.config_fingerprint = config_fingerprint;
+    r.checkpoint_slot = slot;
     util::write_file_atomically(round_path(), to_text(r));
+    kept_slot = slot;
   }
 
   void serve() {
@@ -467,6 +476,7 @@ StationAgentNode::Impl::Impl(NodeOptions o)
   } else {
     global_reader.emplace(participant(), tp::kGlobalObservation, options.lockstep_profile);
   }
+  unsent_samples().track(training_writer.topic());
   if (observation_reader) rejected_samples().track(*observation_reader);
   if (global_reader) rejected_samples().track(*global_reader);
   control_service = std::make_unique<ControlService>(*this);

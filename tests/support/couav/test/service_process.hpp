@@ -30,6 +30,9 @@ class ServiceProcess {
   /// SIGSTOP, `how_long`, then SIGCONT: a service that is alive but late (a paused container,
   /// a starved process), as the others see it.
   void pause_for(std::chrono::milliseconds how_long);
+  /// SIGSTOP and SIGCONT apart, for a pause that lasts until something happens elsewhere.
+  void pause();
+  void resume();
   /// Waits for the process to end after a shutdown request; its exit status (-1: a signal).
   int wait_exit();
 

@@ -75,13 +75,15 @@ class Lifecycle {
 };
 
 class RejectedSamples;
+class UnsentSamples;
 
-/// couav.control.Lifecycle over a Lifecycle; GetState also reports `rejected`'s counts (none
-/// when it is null).
+/// couav.control.Lifecycle over a Lifecycle; GetState also reports `rejected`'s and `unsent`'s
+/// counts (none when null).
 class LifecycleService final : public control::Lifecycle::Service {
  public:
-  explicit LifecycleService(Lifecycle& lifecycle, const RejectedSamples* rejected = nullptr)
-      : lifecycle_(lifecycle), rejected_(rejected) {}
+  explicit LifecycleService(Lifecycle& lifecycle, const RejectedSamples* rejected = nullptr,
+                            const UnsentSamples* unsent = nullptr)
+      : lifecycle_(lifecycle), rejected_(rejected), unsent_(unsent) {}
   grpc::Status ChangeState(grpc::ServerContext* context, const control::ChangeStateRequest* request,
                            control::ChangeStateReply* reply) override;
   grpc::Status GetState(grpc::ServerContext* context, const control::GetStateRequest* request,
@@ -90,6 +92,7 @@ class LifecycleService final : public control::Lifecycle::Service {
  private:
   Lifecycle& lifecycle_;
   const RejectedSamples* rejected_;
+  const UnsentSamples* unsent_;
 };
 
 /// The thread of an active node: start() runs `loop`, which polls running(), until stop().

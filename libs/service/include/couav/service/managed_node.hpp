@@ -23,6 +23,7 @@
 
 #include "couav/service/lifecycle.hpp"
 #include "couav/service/rejected_samples.hpp"
+#include "couav/service/unsent_samples.hpp"
 #include "couav/transport/dds.hpp"
 #include "couav/transport/grpc.hpp"
 #include "couav/transport/msgs.hpp"
@@ -77,6 +78,9 @@ class ManagedNode {
   /// counts), logged once per writer.
   [[nodiscard]] RejectedSamples& rejected_samples() { return rejected_; }
   [[nodiscard]] const RejectedSamples& rejected_samples() const { return rejected_; }
+  /// Where the node's metrics writes go (UnsentSamples::write): a sample a paused collector
+  /// leaves no room for is dropped and counted (GetState's unsent_samples), never waited for.
+  [[nodiscard]] UnsentSamples& unsent_samples() { return unsent_; }
   /// How the node is secured, for a run's provenance: "dds-security" or "dds-open", then
   /// "+grpc-mtls" or "+grpc-plaintext" (NodeEndpoints::keystore, tls).
   [[nodiscard]] const std::string& security_mode() const { return security_mode_; }
@@ -126,6 +130,7 @@ class ManagedNode {
   std::string name_;
   std::string security_mode_;
   RejectedSamples rejected_;
+  UnsentSamples unsent_;
   Lifecycle lifecycle_;
   transport::Participant participant_;
   // What the node is and how it is configured, written at each transition (announce), one at

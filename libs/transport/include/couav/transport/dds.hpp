@@ -172,6 +172,7 @@ class WriterCore {
   WriterCore& operator=(WriterCore&&) = delete;
 
   void write(const void* sample);
+  bool try_write(const void* sample);
   [[nodiscard]] WriterGuid guid() const;
   [[nodiscard]] int matched() const;
   [[nodiscard]] bool matches_participant_of(const WriterGuid& endpoint) const;
@@ -232,6 +233,10 @@ class Writer {
   /// full KEEP_ALL history still full after the profile's max_blocking_time, or a sample that
   /// does not serialise).
   void write(const T& sample) { core_.write(&sample); }
+  /// As write(), but a KEEP_ALL history still full after the profile's max_blocking_time (a
+  /// matched reliable reader that acknowledges nothing: a paused or stalled peer) returns
+  /// false and the sample is not written; any other refusal still throws.
+  bool try_write(const T& sample) { return core_.try_write(&sample); }
   /// This writer's GUID, as its readers see it in FromWriter::writer.
   [[nodiscard]] WriterGuid guid() const { return core_.guid(); }
 

@@ -59,6 +59,9 @@ struct LinkRecord {
   double cost = 0.0;              // link cost (per byte + per message), in the config's cost unit
   std::uint64_t lost = 0;         // messages the link dropped
   std::vector<double> latency_s;  // one-way latency of each delivered message, seconds
+  // The attempt of the episode (0, +1 at each replay after a fault): the store keeps one
+  // attempt of each episode, the latest it has received.
+  std::uint32_t attempt = 0;
 
   friend bool operator==(const LinkRecord&, const LinkRecord&) = default;
 };

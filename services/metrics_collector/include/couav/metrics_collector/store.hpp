@@ -60,6 +60,8 @@ struct StoreOptions {
 struct InsertResult {
   std::size_t inserted = 0;         // records that stored at least one new value
   std::size_t duplicates = 0;       // records whose every value was already stored, identically
+  std::size_t superseded = 0;       // link records of an earlier attempt of an episode whose later
+                                    // attempt is stored: kept out (docs/RELIABILITY.md)
   std::size_t conflicts = 0;        // rejected: a key already stored with a different value
   std::size_t invalid = 0;          // rejected: a field out of range (empty id, bad phase, NaN...)
   std::vector<std::string> errors;  // one message per rejected record, naming key and field
@@ -74,6 +76,7 @@ struct KindCounters {
   std::uint64_t duplicates = 0;
   std::uint64_t conflicts = 0;
   std::uint64_t invalid = 0;
+  std::uint64_t superseded = 0;
 
   friend bool operator==(const KindCounters&, const KindCounters&) = default;
 };
@@ -180,6 +183,8 @@ struct Histogram {
 
   explicit Histogram(std::vector<double> bounds = {});
   void observe(double value);
+  /// Takes back one observe(value) (a stored record replaced).
+  void forget(double value);
 };
 
 /// Aggregates for the Prometheus exposition and status RPCs, over everything stored (rebuilt

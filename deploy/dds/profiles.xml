@@ -47,10 +47,12 @@
                        comes back late still receives them, and one that is matched and
                        acknowledges loses none (a full history waits for its oldest sample to
                        be acknowledged by every reader, then drops it; with no reader matched
-                       it drops it at once). The wait is 20 ms at most: a collector matched but
-                       paused must not hold up the run, so the new sample is then dropped and
-                       counted (service::UnsentSamples). A reader holds up to 8192 (a collector
-                       whose database stalls).
+                       it drops it at once). The wait is 200 ms at most: a collector matched
+                       but paused must not hold up the run, so the new sample is then dropped
+                       and counted (service::UnsentSamples). The heartbeat every 100 ms: a
+                       collector that joins a full history acknowledges its oldest sample well
+                       within that wait. A reader holds up to 8192 (a collector whose database
+                       stalls).
     link_metrics       the same for the link metrics, a sample per step with traffic: a writer
                        keeps its newest 8192 (at least 54 episodes of 150 steps).
     latest_state       RELIABLE, KEEP_LAST 1 per instance, TRANSIENT_LOCAL: participant info,
@@ -282,13 +284,19 @@
           <kind>RELIABLE</kind>
           <max_blocking_time>
             <sec>0</sec>
-            <nanosec>20000000</nanosec>
+            <nanosec>200000000</nanosec>
           </max_blocking_time>
         </reliability>
         <durability>
           <kind>TRANSIENT_LOCAL</kind>
         </durability>
       </qos>
+      <times>
+        <heartbeatPeriod>
+          <sec>0</sec>
+          <nanosec>100000000</nanosec>
+        </heartbeatPeriod>
+      </times>
       <historyMemoryPolicy>PREALLOCATED_WITH_REALLOC</historyMemoryPolicy>
     </data_writer>
     <data_reader profile_name="metrics">
@@ -333,13 +341,19 @@
           <kind>RELIABLE</kind>
           <max_blocking_time>
             <sec>0</sec>
-            <nanosec>20000000</nanosec>
+            <nanosec>200000000</nanosec>
           </max_blocking_time>
         </reliability>
         <durability>
           <kind>TRANSIENT_LOCAL</kind>
         </durability>
       </qos>
+      <times>
+        <heartbeatPeriod>
+          <sec>0</sec>
+          <nanosec>100000000</nanosec>
+        </heartbeatPeriod>
+      </times>
       <historyMemoryPolicy>PREALLOCATED_WITH_REALLOC</historyMemoryPolicy>
     </data_writer>
     <data_reader profile_name="link_metrics">

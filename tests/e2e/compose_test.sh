@@ -44,34 +44,7 @@ log "embedded runs in $(elapsed "$t") s"
 
 stack_up
 
-# --- the containers' hardening ----------------------------------------------------------------
-# hardening CONTAINER: prints what CONTAINER's `docker inspect` lacks of compose.yaml's
-# hardening (nothing when it has all of it); for a running one also what its main process
-# has: a non-root uid, no effective capability, NoNewPrivs.
-hardening() {
-  local c="$1" name user capdrop capadd secopt ro mem pids state
-  IFS='|' read -r name user capdrop capadd secopt ro mem pids state < <(docker inspect -f \
-    '{{.Name}}|{{.Config.User}}|{{json .HostConfig.CapDrop}}|{{json .HostConfig.CapAdd}}|{{json .HostConfig.SecurityOpt}}|{{.HostConfig.ReadonlyRootfs}}|{{.HostConfig.Memory}}|{{.HostConfig.PidsLimit}}|{{.State.Running}}' "$c")
-  case "${user%%:*}" in ""|0|root) echo "${name#/}: runs as root (User '${user}')" ;; esac
-  grep -qiE '"(cap_)?all"' <<<"$capdrop" ||
-    echo "${name#/}: CapDrop ${capdrop}, not ALL"
-  [ "$capadd" = null ] || [ "$capadd" = "[]" ] || echo "${name#/}: CapAdd ${capadd}"
-  grep -qE '"no-new-privileges(:true|=true)?"' <<<"$secopt" ||
-    echo "${name#/}: SecurityOpt ${secopt}, no no-new-privileges"
-  [ "$ro" = true ] || echo "${name#/}: root filesystem not read-only"
-  [[ "$mem" =~ ^[1-9][0-9]*$ ]] || echo "${name#/}: no memory limit (${mem})"
-  [[ "$pids" =~ ^[1-9][0-9]*$ ]] || echo "${name#/}: no pids limit (${pids})"
-  if [ "$state" = true ]; then
-    local status
-    status="$(docker exec "$c" cat /proc/1/status)"
-    awk '$1 == "Uid:" && $2 == 0 {found=1} END {exit !found}' <<<"$status" &&
-      echo "${name#/}: its process runs as uid 0"
-    awk '$1 == "CapEff:" && $2 !~ /^0+$/ {found=1} END {exit !found}' <<<"$status" &&
-      echo "${name#/}: its process has capabilities ($(grep CapEff <<<"$status"))"
-    grep -qE '^NoNewPrivs:[[:space:]]*1' <<<"$status" || echo "${name#/}: NoNewPrivs not set"
-  fi
-  return 0
-}
+# --- the containers' hardening (stack.sh's hardening) ------------------------------------------
 t=$(date +%s.%N)
 checked=0
 : >"${work}/hardening"

@@ -11,6 +11,9 @@
 #   3. The same partition with fleet_sim's step deadline at 3 s: the partitioned station's
 #      decisions are missed and counted, the run completes, and once the cut heals the station
 #      rejoins: the run's last episodes have no missed decision.
+#   4. satellite_link, metrics_collector and fleet_sim in turn: a 15 s partition, then 20 % loss
+#      and 100 ms delay, the 30 s deadline: no missed decision, the embedded run's results
+#      (the fault matrix's partition and slow-link columns, docs/RELIABILITY.md).
 # Each run's wall time is logged (the closing note of the fault-tolerance issue quotes them).
 #
 #   tests/e2e/network_faults_test.sh [COUAV_BINARY]     (root, or sudo: the faults need nsenter)
@@ -29,7 +32,12 @@ source "$(dirname "$0")/stack.sh"
 # answers without sudo).
 netem_sudo=""
 [ "$(id -u)" -ne 0 ] && netem_sudo="sudo"
-netem() { $netem_sudo "${root}/deploy/netem.sh" "$@" --project "$project" --service station_2; }
+# netem [--service S] ARGS...: deploy/netem.sh on S (default station_2).
+netem() {
+  local service=station_2
+  if [ "$1" = --service ]; then service="$2"; shift 2; fi
+  $netem_sudo "${root}/deploy/netem.sh" "$@" --project "$project" --service "$service"
+}
 
 t=$(date +%s.%N)
 "$binary" run --method "$method" --episodes "$episodes" --eval-episodes "$eval_episodes" \
@@ -104,6 +112,29 @@ status="$(finish "${run_id}-cut")"
 [ "$(missed_of "$status")" = 0 ] || { echo "e2e: FAIL: missed decisions: $status"; exit 1; }
 same_as_embedded "${run_id}-cut"
 log "station_2 partitioned for 15 s, deadline 30 s: no missed decision, the embedded run's results, in $(elapsed "$t") s"
+
+# 4. The other services, each partitioned for 15 s and then on a slow link (20 % loss, 100 ms),
+# the 30 s deadline: fleet_sim and satellite_link are waited for at every step, the collector
+# not at all (its samples arrive once the cut heals: RELIABLE, TRANSIENT_LOCAL). Every run
+# completes with no missed decision and the embedded run's results.
+for service in satellite_link metrics_collector fleet_sim; do
+  t=$(date +%s.%N)
+  start "${run_id}-cut-${service}"
+  wait_for_episode 1
+  netem --service "$service" partition --for 15s >"${work}/partition.log" 2>&1
+  status="$(finish "${run_id}-cut-${service}")"
+  [ "$(missed_of "$status")" = 0 ] || { echo "e2e: FAIL: missed decisions: $status"; exit 1; }
+  same_as_embedded "${run_id}-cut-${service}"
+  log "${service} partitioned for 15 s, deadline 30 s: no missed decision, the embedded run's results, in $(elapsed "$t") s"
+  t=$(date +%s.%N)
+  netem --service "$service" apply --delay 100ms --loss 20% | tail -1
+  start "${run_id}-lossy-${service}"
+  status="$(finish "${run_id}-lossy-${service}")"
+  netem --service "$service" clear >/dev/null
+  [ "$(missed_of "$status")" = 0 ] || { echo "e2e: FAIL: missed decisions with loss: $status"; exit 1; }
+  same_as_embedded "${run_id}-lossy-${service}"
+  log "20 % loss and 100 ms delay on ${service}: no missed decision, the embedded run's results, in $(elapsed "$t") s"
+done
 
 # 3. The same partition past a 3 s deadline (fleet_sim created again with it).
 t=$(date +%s.%N)

@@ -4,7 +4,8 @@
 # the runtime image of the binary under test (deploy/build-image.sh), a compose project, DDS
 # domain, keystore and host ports of the test's own, the cleanup that leaves nothing of the
 # project behind (and removes the stacks of earlier runs killed before theirs), and helpers:
-# log, elapsed, compose, ctl_tls, stack_up, reconfigure, values.
+# log, elapsed, compose, ctl_tls, stack_up, reconfigure, values, hardening. A script that
+# brings up more than compose's project defines before_cleanup, which cleanup runs first.
 #
 # The sourcing script sets nothing first; it may set COUAV_E2E_* (compose_test.sh's header) and
 # gets: root, binary, ctl (couav and couavctl copied into work), work, project, run_id, method,
@@ -69,6 +70,7 @@ ctl_tls() { "$ctl" --tls "$COUAV_KEYSTORE" "$@"; }
 cleanup() {
   local rc=$?
   set +e
+  if declare -F before_cleanup >/dev/null; then before_cleanup "$rc"; fi
   if [ "$rc" -ne 0 ] && [ -n "${COUAV_E2E_KEEP:-}" ]; then
     echo "e2e: failed; the stack is left up: deploy/compose.sh -p ${project} ps"
     exit "$rc"
@@ -127,6 +129,34 @@ stack_up() {
     echo "e2e: ${healthy} of ${#services[@]} services healthy after 180 s:"; echo "$states"; exit 1
   fi
   log "stack up (${#services[@]} services healthy) in $(elapsed "$t") s"
+}
+
+# hardening CONTAINER: prints what CONTAINER's `docker inspect` lacks of compose.yaml's
+# hardening (nothing when it has all of it); for a running one also what its main process
+# has: a non-root uid, no effective capability, NoNewPrivs.
+hardening() {
+  local c="$1" name user capdrop capadd secopt ro mem pids state
+  IFS='|' read -r name user capdrop capadd secopt ro mem pids state < <(docker inspect -f \
+    '{{.Name}}|{{.Config.User}}|{{json .HostConfig.CapDrop}}|{{json .HostConfig.CapAdd}}|{{json .HostConfig.SecurityOpt}}|{{.HostConfig.ReadonlyRootfs}}|{{.HostConfig.Memory}}|{{.HostConfig.PidsLimit}}|{{.State.Running}}' "$c")
+  case "${user%%:*}" in ""|0|root) echo "${name#/}: runs as root (User '${user}')" ;; esac
+  grep -qiE '"(cap_)?all"' <<<"$capdrop" ||
+    echo "${name#/}: CapDrop ${capdrop}, not ALL"
+  [ "$capadd" = null ] || [ "$capadd" = "[]" ] || echo "${name#/}: CapAdd ${capadd}"
+  grep -qE '"no-new-privileges(:true|=true)?"' <<<"$secopt" ||
+    echo "${name#/}: SecurityOpt ${secopt}, no no-new-privileges"
+  [ "$ro" = true ] || echo "${name#/}: root filesystem not read-only"
+  [[ "$mem" =~ ^[1-9][0-9]*$ ]] || echo "${name#/}: no memory limit (${mem})"
+  [[ "$pids" =~ ^[1-9][0-9]*$ ]] || echo "${name#/}: no pids limit (${pids})"
+  if [ "$state" = true ]; then
+    local status
+    status="$(docker exec "$c" cat /proc/1/status)"
+    awk '$1 == "Uid:" && $2 == 0 {found=1} END {exit !found}' <<<"$status" &&
+      echo "${name#/}: its process runs as uid 0"
+    awk '$1 == "CapEff:" && $2 !~ /^0+$/ {found=1} END {exit !found}' <<<"$status" &&
+      echo "${name#/}: its process has capabilities ($(grep CapEff <<<"$status"))"
+    grep -qE '^NoNewPrivs:[[:space:]]*1' <<<"$status" || echo "${name#/}: NoNewPrivs not set"
+  fi
+  return 0
 }
 
 # The episode metrics of an export, comparable across runs: episode,phase,metric,value.

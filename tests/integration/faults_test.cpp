@@ -366,7 +366,8 @@ namespace {
 
 // deploy/dds/profiles.xml with the metrics writers' histories cut to a few samples (`metrics`
 // 2, `link_metrics` 8), written to `to`: a test pauses a collector past them in a few episodes
-// instead of 256.
+// instead of 256. The participants' lease is 300 s there (20 s by default): a pause that a
+// slow machine makes longer than the lease would unmatch the collector, a loss, not a pause.
 void write_profiles_with_small_metrics_histories(const std::filesystem::path& to) {
   std::string xml = couav::util::read_file(couav::transport::default_profiles_file());
   const auto shrink = [&xml](const std::string& profile, const std::string& from,
@@ -392,6 +393,13 @@ void write_profiles_with_small_metrics_histories(const std::filesystem::path& to
   };
   shrink("metrics", "256", "2");
   shrink("link_metrics", "8192", "8");
+  const std::string name = "<name>couav</name>";
+  const std::size_t at =
+      xml.find(name, xml.find("<participant profile_name=\"couav_participant\""));
+  ASSERT_NE(at, std::string::npos);
+  xml.insert(at + name.size(),
+             "<builtin><discovery_config><leaseDuration><sec>300</sec></leaseDuration>"
+             "</discovery_config></builtin>");
   couav::util::write_file_atomically(to, xml);
 }
 

@@ -24,6 +24,8 @@ mc::LinkRecord link(int step, std::uint32_t attempt, std::uint64_t messages) {
   r.station = 1;
   r.messages = messages;
   r.bytes = 40 * messages;
+  r.cost = 0.5 * static_cast<double>(messages);
+  r.latency_s = {0.25 * static_cast<double>(messages)};
   r.attempt = attempt;
   return r;
 }
@@ -42,7 +44,9 @@ std::vector<std::tuple<int, std::uint32_t, std::uint64_t>> kept(const mc::Metric
 }  // namespace
 
 TEST(LinkAttempts, ALaterAttemptReplacesTheEpisodesRecordsAndAnEarlierOneIsKeptOut) {
-  mc::MetricsStore store(mc::StoreOptions{});
+  const couav::test::TempDir dir;
+  const std::string path = (dir.path() / "links.db").string();
+  mc::MetricsStore store(mc::StoreOptions{.path = path});
   const std::vector<mc::LinkRecord> abandoned = {link(0, 0, 3), link(1, 0, 4), link(2, 0, 5)};
   ASSERT_EQ(store.insert(abandoned).inserted, 3U);
   mc::LinkRecord other_episode = link(0, 0, 9);
@@ -57,8 +61,19 @@ TEST(LinkAttempts, ALaterAttemptReplacesTheEpisodesRecordsAndAnEarlierOneIsKeptO
   EXPECT_EQ(kept(store), (std::vector<std::tuple<int, std::uint32_t, std::uint64_t>>{{0, 1, 7}}));
   // The link totals are of what is stored: the replaced rows are taken out of them, as a
   // reopened store, which rebuilds them from its rows, has them.
-  EXPECT_EQ(store.snapshot().links.at("uplink").messages, 7U + 9U);
-  EXPECT_EQ(store.snapshot().links.at("uplink").bytes, 40U * (7U + 9U));
+  const mc::Snapshot::LinkTotals totals = store.snapshot().links.at("uplink");
+  EXPECT_EQ(totals.messages, 7U + 9U);
+  EXPECT_EQ(totals.bytes, 40U * (7U + 9U));
+  EXPECT_DOUBLE_EQ(totals.cost, 0.5 * (7 + 9));
+  EXPECT_EQ(totals.latency_s.count, 2U);
+  EXPECT_DOUBLE_EQ(totals.latency_s.sum, 0.25 * (7 + 9));
+  {
+    const mc::MetricsStore reopened(mc::StoreOptions{.path = path});
+    const mc::Snapshot::LinkTotals rebuilt = reopened.snapshot().links.at("uplink");
+    EXPECT_EQ(rebuilt.messages, totals.messages);
+    EXPECT_DOUBLE_EQ(rebuilt.cost, totals.cost);
+    EXPECT_EQ(rebuilt.latency_s.counts, totals.latency_s.counts);
+  }
 
   // A late sample of the abandoned attempt (its writer's history, delivered after the
   // replay's) is kept out and counted, not stored and not a conflict.
@@ -88,7 +103,9 @@ TEST(LinkAttempts, AVersionTwoDatabaseIsBroughtToVersionThreeWithItsRowsAtAttemp
   }
   sqlite3* db = nullptr;
   ASSERT_EQ(sqlite3_open(path.c_str(), &db), SQLITE_OK);
-  ASSERT_EQ(sqlite3_exec(db, "ALTER TABLE links DROP COLUMN attempt; PRAGMA user_version = 2",
+  ASSERT_EQ(sqlite3_exec(db,
+                         "DROP INDEX links_by_attempt; ALTER TABLE links DROP COLUMN attempt;"
+                         " PRAGMA user_version = 2",
                          nullptr, nullptr, nullptr),
             SQLITE_OK);
   sqlite3_close(db);

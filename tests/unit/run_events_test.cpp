@@ -135,7 +135,8 @@ TEST(RunEvents, AVersionOneDatabaseIsBroughtToTheCurrentVersion) {
   sqlite3* db = nullptr;
   ASSERT_EQ(sqlite3_open(path.c_str(), &db), SQLITE_OK);
   ASSERT_EQ(sqlite3_exec(db,
-                         "DROP TABLE run_events; ALTER TABLE links DROP COLUMN attempt;"
+                         "DROP TABLE run_events; DROP INDEX links_by_attempt;"
+                         " ALTER TABLE links DROP COLUMN attempt;"
                          " PRAGMA user_version = 1",
                          nullptr, nullptr, nullptr),
             SQLITE_OK);

@@ -3,6 +3,7 @@
 // (timeouts only guard failures, nothing sleeps). Also the XML profiles (KEEP_ALL,
 // TRANSIENT_LOCAL, UDP-only, Discovery Server) and the gRPC helpers (health, reflection).
 #include <fastdds/rtps/transport/UDPv4TransportDescriptor.h>
+#include <fastrtps/utils/IPLocator.h>
 #include <gtest/gtest.h>
 #include <unistd.h>
 
@@ -541,10 +542,13 @@ TEST(Transport, ProfilesSetTheQos) {
   check(state_r.native().get_qos(), dds::TRANSIENT_LOCAL_DURABILITY_QOS, dds::KEEP_LAST_HISTORY_QOS,
         latest);
   EXPECT_EQ(state_w.native().get_qos().history().depth, 1);
-  // A metrics writer whose history a paused collector keeps full waits 20 ms, not a lockstep
-  // step's worth, before the sample is dropped and counted (service::UnsentSamples).
+  // A metrics writer whose history a paused collector keeps full waits 200 ms, not a lockstep
+  // step's worth, before the sample is dropped and counted (service::UnsentSamples); its
+  // heartbeat every 100 ms gets a collector that joins a full history to acknowledge sooner.
   for (const auto& qos : {metrics_w.native().get_qos(), link_w.native().get_qos()}) {
-    EXPECT_EQ(qos.reliability().max_blocking_time, eprosima::fastrtps::Duration_t(0, 20000000));
+    EXPECT_EQ(qos.reliability().max_blocking_time, eprosima::fastrtps::Duration_t(0, 200000000));
+    EXPECT_EQ(qos.reliable_writer_qos().times.heartbeatPeriod,
+              eprosima::fastrtps::Duration_t(0, 100000000));
   }
   // One participant may hold a writer and a reader of one topic: they match each other.
   EXPECT_TRUE(keep_all_w.wait_for_matched(1, kGuard));
@@ -590,6 +594,22 @@ TEST(Transport, ProfileSelectionFollowsTheEnvironment) {
   ASSERT_EQ(setenv(couav::transport::kProfilesFileEnv, "/elsewhere/profiles.xml", 1), 0);
   EXPECT_EQ(couav::transport::default_profiles_file(), "/elsewhere/profiles.xml");
   ASSERT_EQ(unsetenv(couav::transport::kProfilesFileEnv), 0);
+}
+
+// $COUAV_DDS_PEERS: each name that resolves becomes a unicast initial peer; one that does not
+// (a peer not started yet) is left out rather than failing the participant.
+TEST(Transport, PeersOfTheEnvironmentAreTheInitialPeersThatResolve) {
+  ASSERT_EQ(setenv(couav::transport::kPeersEnv, "localhost,no-such-peer.invalid,,10.1.2.3", 1), 0);
+  Participant p(test_domain());
+  ASSERT_EQ(unsetenv(couav::transport::kPeersEnv), 0);
+  std::vector<std::string> peers;
+  for (const auto& locator : p.native().get_qos().wire_protocol().builtin.initialPeersList) {
+    peers.push_back(eprosima::fastrtps::rtps::IPLocator::ip_to_string(locator));
+    EXPECT_EQ(locator.port, 0U);
+  }
+  EXPECT_EQ(peers, (std::vector<std::string>{"127.0.0.1", "10.1.2.3"}));
+  Participant without(test_domain());
+  EXPECT_TRUE(without.native().get_qos().wire_protocol().builtin.initialPeersList.empty());
 }
 
 TEST(Transport, LifecycleStatesAgreeBetweenIdlAndProto) {

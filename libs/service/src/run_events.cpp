@@ -64,9 +64,13 @@ std::string run_event_problem(const msg::RunEvent& event) {
   return {};
 }
 
-RunEventWriter::RunEventWriter(transport::Participant& participant, std::string source)
+RunEventWriter::RunEventWriter(transport::Participant& participant, std::string source,
+                               UnsentSamples* unsent)
     : source_(std::move(source)),
-      writer_(participant, transport::topics::kRunEvents, transport::profiles::kMetrics) {}
+      writer_(participant, transport::topics::kRunEvents, transport::profiles::kMetrics),
+      unsent_(unsent) {
+  if (unsent_ != nullptr) unsent_->track(writer_.topic());
+}
 
 void RunEventWriter::record(const RunPoint& where, const std::string& kind, std::string detail,
                             const RunFacts& facts) noexcept {
@@ -117,7 +121,11 @@ void RunEventWriter::write(const RunPoint& where, const std::string& kind, std::
   }
   const std::lock_guard lock(mutex_);
   event.ordinal(next_sequence_[where.run_id]++);
-  writer_.write(event);
+  if (unsent_ == nullptr) {
+    writer_.write(event);
+  } else if (!unsent_->write(writer_, event)) {
+    ++failures_;  // counted there too, and said once a burst
+  }
 }
 
 }  // namespace couav::service

@@ -18,6 +18,17 @@ void UnsentSamples::track(std::string_view topic) {
   topics_.try_emplace(std::string(topic));
 }
 
+bool UnsentSamples::should_try(const std::string& topic) {
+  const std::lock_guard lock(mutex_);
+  Topic& t = topics_[topic];
+  if (t.in_this_burst == 0 || std::chrono::steady_clock::now() - t.failed_at >= kRetryAfter) {
+    return true;
+  }
+  ++t.dropped;
+  ++t.in_this_burst;
+  return false;
+}
+
 void UnsentSamples::note(const std::string& topic, bool written) {
   std::string line;
   {
@@ -31,6 +42,7 @@ void UnsentSamples::note(const std::string& topic, bool written) {
       t.in_this_burst = 0;
     } else {
       ++t.dropped;
+      t.failed_at = std::chrono::steady_clock::now();
       if (t.in_this_burst++ != 0) return;
       line = node_ + ": " + topic +
              ": the writer's history is full (a matched reader, a paused or stalled metrics "

@@ -165,6 +165,37 @@ void apply_discovery_server_env(dds::DomainParticipantQos& qos) {
   }
 }
 
+// $COUAV_DDS_PEERS=host,host,...: each one's IPv4 address an initial peer (port 0: Fast DDS
+// tries the metatraffic ports of the first participant ids there), on top of the profile's.
+void apply_peers_env(dds::DomainParticipantQos& qos, const std::string& participant) {
+  const char* peers = env_or_null(kPeersEnv);
+  if (peers == nullptr) return;
+  using eprosima::fastrtps::rtps::IPLocator;
+  auto& initial = qos.wire_protocol().builtin.initialPeersList;
+  std::string text = peers;
+  std::size_t begin = 0;
+  while (begin <= text.size()) {
+    const std::size_t end = std::min(text.find(',', begin), text.size());
+    std::string host = text.substr(begin, end - begin);
+    begin = end + 1;
+    if (host.empty()) continue;
+    if (!IPLocator::isIPv4(host)) {
+      const auto resolved = IPLocator::resolveNameDNS(host);
+      if (resolved.first.empty()) {
+        std::cerr << (participant.empty() ? "couav" : participant) << ": " << kPeersEnv << ": '"
+                  << host << "' does not resolve (yet): left out of the initial peers\n";
+        continue;
+      }
+      host = *resolved.first.begin();
+    }
+    eprosima::fastrtps::rtps::Locator_t locator;
+    locator.kind = LOCATOR_KIND_UDPv4;
+    IPLocator::setIPv4(locator, host);
+    locator.port = 0;
+    initial.push_back(locator);
+  }
+}
+
 // For an entity Fast DDS refused: with DDS Security, the permissions are the likelier reason.
 std::string not_granted_hint(const Participant& participant) {
   if (participant.security_identity().empty()) return "";
@@ -307,6 +338,7 @@ Participant::Participant(std::uint32_t domain_id, std::string profile, std::stri
   }
   if (!name.empty()) qos.name(name);
   apply_discovery_server_env(qos);
+  apply_peers_env(qos, name);
   if (!keystore.empty()) {
 #if !HAVE_SECURITY
     throw TransportError("this Fast DDS was built without DDS Security: --security cannot work");

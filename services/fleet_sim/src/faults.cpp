@@ -76,6 +76,14 @@ void FleetSimNode::Impl::hand_metrics_to_collector() {
       return;
     }
   }
+  // A collector that acknowledged nothing for a whole wait (paused, its database stalled) is
+  // not waited for again until it acknowledges: only looked at, so that it does not cost the
+  // run a deadline an episode (its metrics wait in the history, or are counted as unsent).
+  if (collector_silent) {
+    collector_silent = !metrics_writer.wait_for_acknowledgments(std::chrono::milliseconds(0));
+    if (!collector_silent) std::cerr << "fleet_sim: the metrics collector acknowledges again\n";
+    return;
+  }
   bool acknowledged = false;
   while (!acknowledged && !stop_run && Clock::now() < until) {
     acknowledged = metrics_writer.wait_for_acknowledgments(kSlice);
@@ -83,7 +91,9 @@ void FleetSimNode::Impl::hand_metrics_to_collector() {
   if (!acknowledged && !stop_run) {
     std::cerr << "fleet_sim: the metrics collector did not acknowledge the episode's metrics "
                  "within "
-              << options.step_deadline.count() << " ms\n";
+              << options.step_deadline.count()
+              << " ms: not waited for again until it acknowledges\n";
+    collector_silent = true;
   }
 }
 
@@ -234,11 +244,11 @@ void FleetSimNode::Impl::keep_run_record(const FleetSim& sim) {
 
 void FleetSimNode::Impl::finish_run_record() {
   if (options.data_dir.empty() || !last_record) return;
-  RunRecord finished = *last_record;
-  finished.finished = true;
+  RunRecord over = *last_record;
+  over.finished = true;
   try {
-    util::write_file_atomically(run_record_path(), to_text(finished));
-    last_record = finished;
+    util::write_file_atomically(run_record_path(), to_text(over));
+    last_record = over;
   } catch (const std::exception& e) {
     drop_run_record();  // left unfinished, a restart would resume a run that is over
     std::cerr << "fleet_sim: the run record could not be marked finished (" << e.what()

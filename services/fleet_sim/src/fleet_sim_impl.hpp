@@ -101,6 +101,9 @@ struct FleetSimNode::Impl final : service::ManagedNode {
   std::thread resume_thread;
   bool resume_looked_for = false;
   bool no_collector = false;  // this run found no collector matched (run thread only)
+  // The collector matched but did not acknowledge an episode's metrics within a whole wait
+  // (hand_metrics_to_collector; run thread only).
+  bool collector_silent = false;
 
   // Run state, guarded by mutex.
   mutable std::mutex mutex;

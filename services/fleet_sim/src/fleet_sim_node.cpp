@@ -455,6 +455,7 @@ void FleetSimNode::Impl::run(const config::Config& cfg, const RunSpec& run_spec,
   wait_for_participants(sim);
   remember_run_writers(sim);
   no_collector = false;
+  collector_silent = false;
   const auto run_start = Clock::now();
   {
     const std::lock_guard lock(mutex);

@@ -529,7 +529,7 @@ FleetSimNode::Impl::Impl(NodeOptions o)
       link_reader(participant(), tp::kLinkResponse, options.lockstep_profile),
       metrics_writer(participant(), tp::kEpisodeMetrics, pr::kMetrics),
       info_reader(participant(), tp::kParticipantInfo, pr::kLatestState),
-      run_events(participant(), "fleet_sim") {
+      run_events(participant(), "fleet_sim", &unsent_samples()) {
   for (int g = 0; g < 4; ++g) {
     observation_writers.push_back(std::make_unique<transport::Writer<msg::Observation>>(
         participant(), tp::station_topic(tp::kObservation, g), options.lockstep_profile));

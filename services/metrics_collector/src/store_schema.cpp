@@ -67,6 +67,7 @@ CREATE TABLE links (
   attempt INTEGER NOT NULL DEFAULT 0,
   UNIQUE (run_id, episode, step, direction, station)
 );
+CREATE INDEX links_by_attempt ON links (run_id, episode, attempt);
 )sql";
 
 // A run's provenance (EventRecord): facts as "key=value" lines (keys have no '=', values no
@@ -87,9 +88,11 @@ CREATE TABLE run_events (
 );
 )sql";
 
-// Version 3: the attempt of the episode each link record is of (LinkRecord::attempt).
+// Version 3: the attempt of the episode each link record is of (LinkRecord::attempt), and the
+// index each link record's look-up of its episode's latest attempt goes through.
 constexpr const char* kLinkAttemptColumn =
-    "ALTER TABLE links ADD COLUMN attempt INTEGER NOT NULL DEFAULT 0";
+    "ALTER TABLE links ADD COLUMN attempt INTEGER NOT NULL DEFAULT 0;"
+    " CREATE INDEX links_by_attempt ON links (run_id, episode, attempt)";
 
 }  // namespace
 

@@ -393,7 +393,7 @@ SatelliteLinkNode::Impl::Impl(NodeOptions o)
       request_reader(participant(), tp::kLinkRequest, options.lockstep_profile),
       response_writer(participant(), tp::kLinkResponse, options.lockstep_profile),
       metrics_writer(participant(), tp::kLinkMetrics, pr::kLinkMetrics),
-      run_events(participant(), "satellite_link") {
+      run_events(participant(), "satellite_link", &unsent_samples()) {
   rejected_samples().track(request_reader);
   unsent_samples().track(metrics_writer.topic());
   control_service = std::make_unique<ControlService>(*this);

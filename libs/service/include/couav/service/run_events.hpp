@@ -12,6 +12,7 @@
 #include <utility>
 #include <vector>
 
+#include "couav/service/unsent_samples.hpp"
 #include "couav/transport/dds.hpp"
 #include "couav/transport/msgs.hpp"
 
@@ -47,8 +48,11 @@ using RunFacts = std::vector<std::pair<std::string, std::string>>;
 
 class RunEventWriter {
  public:
-  /// `source`: the writing participant's name, RunEvent::source.
-  RunEventWriter(transport::Participant& participant, std::string source);
+  /// `source`: the writing participant's name, RunEvent::source. With `unsent`, an event its
+  /// writer's history has no room for (a paused collector) is counted there, under the run
+  /// events topic, as the node's other metrics are; `unsent` must outlive this writer.
+  RunEventWriter(transport::Participant& participant, std::string source,
+                 UnsentSamples* unsent = nullptr);
 
   /// Writes one event at `where` (its sequence: the next of its run). `detail` longer than
   /// kMaxEventDetail is cut there. Thread-safe. Never throws: events are provenance, not the
@@ -59,7 +63,7 @@ class RunEventWriter {
   [[nodiscard]] std::uint32_t next_ordinal(const std::string& run_id) const;
   /// A run taken up by a new process (docs/RELIABILITY.md): its events go on from `next`.
   void continue_run(const std::string& run_id, std::uint32_t next);
-  /// Events not written (the middleware refused them).
+  /// Events not written (the middleware refused them, or their history had no room).
   [[nodiscard]] std::uint64_t failures() const;
 
   [[nodiscard]] int matched() const { return writer_.matched(); }
@@ -73,6 +77,7 @@ class RunEventWriter {
   std::map<std::string, std::uint32_t> next_sequence_;  // by run id
   std::uint64_t failures_ = 0;
   transport::Writer<msg::RunEvent> writer_;
+  UnsentSamples* unsent_ = nullptr;
 };
 
 }  // namespace couav::service

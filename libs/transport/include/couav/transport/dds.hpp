@@ -44,6 +44,12 @@ inline constexpr const char* kProfilesFileEnv = "COUAV_DDS_PROFILES";
 inline constexpr const char* kProfileEnv = "COUAV_DDS_PROFILE";
 /// host:port of the Discovery Server, for the couav_participant_client profile.
 inline constexpr const char* kDiscoveryServerEnv = "COUAV_DDS_DISCOVERY_SERVER";
+/// Comma-separated host names (or IPv4 addresses) of the peers a participant announces itself
+/// to by unicast, where multicast does not reach (a swarm's overlay network, with DDS Security,
+/// which the Discovery Server cannot be combined with in Fast DDS 2.9). Each is resolved when
+/// the participant is made; one that does not resolve yet (a peer not started) is left out: it
+/// announces itself to this one once it starts, which is enough to match.
+inline constexpr const char* kPeersEnv = "COUAV_DDS_PEERS";
 
 /// $COUAV_DDS_PROFILES if set; else the source tree's deploy/dds/profiles.xml if it exists;
 /// else the installed <prefix>/share/couav/dds/profiles.xml. Throws TransportError if the

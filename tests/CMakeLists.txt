@@ -137,8 +137,13 @@ if(NOT CMAKE_CXX_FLAGS MATCHES "-fsanitize")
   add_test(NAME e2e_compose COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/e2e/compose_test.sh $<TARGET_FILE:couav>)
   set_tests_properties(e2e_compose PROPERTIES LABELS e2e TIMEOUT 1200 RUN_SERIAL TRUE
                                               SKIP_RETURN_CODE 77)
+  # The stack on a single-node Docker swarm (deploy/stack.yaml, deploy/swarm.sh): a short
+  # experiment through the runner against the embedded run; the swarm left as it was found.
+  add_test(NAME e2e_swarm COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/e2e/swarm_test.sh $<TARGET_FILE:couav>)
+  set_tests_properties(e2e_swarm PROPERTIES LABELS e2e TIMEOUT 1200 RUN_SERIAL TRUE
+                                            SKIP_RETURN_CODE 77)
   # Network faults between the containers (loss and delay, a 15 s partition): label slow,
-  # which CI's test preset leaves out (about 10 minutes); run by hand with
+  # which CI's test preset leaves out (about 35 minutes); run by hand with
   # `ctest --test-dir build/release -L slow`.
   add_test(NAME e2e_network_faults
            COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/e2e/network_faults_test.sh $<TARGET_FILE:couav>)

@@ -16,6 +16,9 @@ Variants (docs/DEPLOYMENT.md, "The step in containers"):
   discovery     + deploy/compose.discovery.yaml: the Fast DDS Discovery Server, unicast
   shared-netns  every service in fleet_sim's network namespace (`network_mode: service:`):
                 containers, cgroups and UDPv4 as in default, but loopback instead of the bridge
+  swarm         deploy/stack.yaml on a single-node swarm (deploy/swarm.sh up / run / down):
+                overlay network, discovery by name, DDS Security; the swarm is left after the
+                last round if this script made it
 
   bench/compose_step.py [--rounds 3] [--eval-episodes 10] [--variants default,nohealth,...]
   bench/compose_step.py --aged 15      # one stack kept up for 15 runs: step and memory per run
@@ -44,9 +47,11 @@ KEYS = ("step_us_p50", "step_us_p90", "observe_us_p50", "actions_us_p50", "steps
 
 
 def sh(args, env=None, check=True, capture=False):
-    out = subprocess.run(args, cwd=ROOT, env=env, check=check, text=True,
-                         stdout=subprocess.PIPE if capture else subprocess.DEVNULL,
-                         stderr=subprocess.PIPE if capture else subprocess.DEVNULL)
+    out = subprocess.run(args, cwd=ROOT, env=env, check=False, text=True,
+                         stdout=subprocess.PIPE, stderr=subprocess.PIPE)
+    if check and out.returncode != 0:
+        sys.exit(f"compose_step: {' '.join(args)} failed ({out.returncode}):\n"
+                 f"{out.stdout[-3000:]}{out.stderr[-3000:]}")
     return out.stdout if capture else ""
 
 
@@ -153,6 +158,22 @@ def one_run(path, env, project):
         sh(cmd + ["down", "-v", "--remove-orphans"], env=env, check=False)
 
 
+def swarm_run(env, tmp):
+    swarm = [os.path.join(ROOT, "deploy", "swarm.sh")]
+    e = dict(env, COUAV_STACK="couavstep", COUAV_RESULTS_DIR=tmp)
+    sh(swarm + ["down", "--volumes"], env=e, check=False)
+    try:
+        sh(swarm + ["up"], env=e)
+        sh(swarm + ["run"], env=e)
+        return status_timing()
+    finally:
+        sh(swarm + ["down", "--volumes"], env=e, check=False)
+
+
+def swarm_state():
+    return sh(["docker", "info", "--format", "{{.Swarm.LocalNodeState}}"], capture=True).strip()
+
+
 def memory_by_container():
     text = sh(["docker", "stats", "--no-stream", "--format", "{{.Name}} {{.MemUsage}}"],
               capture=True)
@@ -190,15 +211,18 @@ def main():
             aged(args, env, tmp)
             return
         variants = args.variants.split(",")
-        files = {v: variant_file(v, env, tmp) for v in variants}
+        files = {v: variant_file(v, env, tmp) for v in variants if v != "swarm"}
+        swarm_before = swarm_state()
         runs = {v: [] for v in variants}
         for r in range(args.rounds):
             for v in variants:
                 t0 = time.time()
-                t = one_run(files[v], env, "couavstep")
+                t = swarm_run(env, tmp) if v == "swarm" else one_run(files[v], env, "couavstep")
                 runs[v].append(t)
                 print(json.dumps({"round": r, "variant": v, "wall_s": round(time.time() - t0, 1),
                                   **t}), flush=True)
+        if swarm_before != "active" and swarm_state() == "active":
+            sh(["docker", "swarm", "leave", "--force"], check=False)
     ref = statistics.median(t["step_us_p50"] for t in runs[variants[0]])
     print(f"\n| variant | step p50 (runs) | median | ratio to {variants[0]} | observe p50 |"
           " actions p50 |\n|---|---|---:|---:|---:|---:|")

@@ -45,6 +45,9 @@ x-couav: &couav
     COUAV_DDS_PROFILE: couav_participant_udp
     COUAV_DDS_PROFILES: /etc/couav/profiles.xml
     COUAV_DDS_PEERS: fleet_sim,satellite_link,metrics_collector,station_0,station_1,station_2,station_3
+    # Not waited for: swarm puts a task in its service's DNS only once it is healthy, which it
+    # cannot be while its participant waits (docs/DEPLOYMENT.md, "On a swarm": not yet reliable).
+    COUAV_DDS_PEERS_TIMEOUT_MS: "0"
     COUAV_GRPC_TIMEOUT_MS: ${COUAV_GRPC_TIMEOUT_MS:-60000}
     COUAV_SECURITY_DIR: /keys
     COUAV_TLS_DIR: /keys

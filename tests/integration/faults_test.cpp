@@ -107,7 +107,7 @@ struct Survived {
 // checkpoint, fleet_sim with a run record, both in a folder of the test's), `victim` killed
 // at the fault point and started again with its command line, as a supervisor would.
 Survived run_with_fault(const std::string& method, std::uint64_t seed, Victim victim,
-                        const std::string& run_id) {
+                        const std::string& run_id, bool sigterm = false) {
   const auto cfg = couav::test::small_run_config(seed);
   const couav::test::TempDir tmp;
   couav::test::Deployment d(
@@ -125,11 +125,18 @@ Survived run_with_fault(const std::string& method, std::uint64_t seed, Victim vi
   ControlClient(d.fleet->target()).start(start_request(run_id, method, kTrain, kEval, cfg.seed));
   const FaultPoint at = fault_point(run_id.c_str());
   run_until(ControlClient(d.fleet->target()), at);
+  const auto restart = [&](couav::test::ServiceProcess*& service) {
+    if (sigterm) {
+      d.terminate_and_restart(service);
+    } else {
+      d.kill_and_restart(service);
+    }
+  };
   switch (victim) {
-    case Victim::kStation2: d.kill_and_restart(d.stations[2]); break;
-    case Victim::kLink: d.kill_and_restart(d.link); break;
-    case Victim::kFleet: d.kill_and_restart(d.fleet); break;
-    case Victim::kCollector: d.kill_and_restart(d.metrics); break;
+    case Victim::kStation2: restart(d.stations[2]); break;
+    case Victim::kLink: restart(d.link); break;
+    case Victim::kFleet: restart(d.fleet); break;
+    case Victim::kCollector: restart(d.metrics); break;
   }
   const ControlClient fleet(d.fleet->target());
   // A restarted fleet_sim resumes the run it finds in its data directory (a failure guard of
@@ -168,6 +175,15 @@ TEST(Faults, AStationKilledMidEpisodeAndStartedAgainGivesTheRoundsOfTheUndisturb
   EXPECT_EQ(s.rounds, undisturbed(couav::test::small_run_config(7), "masac"));
   expect_one_fault(s, "station_agent/2 lost");
   expect_one_fault(s, "played again as attempt 1 once it was back");
+}
+
+// SIGTERM (`docker stop`, a supervisor's restart) is as a kill to the run, only sooner: the
+// station's participant leaves at once.
+TEST(Faults, AStationStoppedWithSigtermAndStartedAgainGivesTheRoundsOfTheUndisturbedRun) {
+  const Survived s = run_with_fault("masac", 14, Victim::kStation2, "station-term", true);
+  ASSERT_EQ(s.status.state(), control::RUN_STATE_DONE) << s.status.message();
+  EXPECT_EQ(s.rounds, undisturbed(couav::test::small_run_config(14), "masac"));
+  expect_one_fault(s, "station_agent/2");
 }
 
 TEST(Faults, TheSatelliteLinkKilledMidEpisodeAndStartedAgainGivesTheRoundsOfTheUndisturbedRun) {
@@ -467,4 +483,57 @@ TEST(Faults, ACollectorPausedPastItsWritersHistoriesCostsTheRunOnlyTheSamplesItC
   }
   EXPECT_EQ(static_cast<std::int64_t>(metrics.count(count).episode_samples()) + episodes_unsent,
             kTrain + kEval);
+}
+
+// satellite_link paused (SIGSTOP) past the step deadline: unlike a station's decisions, the
+// link's answer cannot be counted as missed, so the step waits up to its deadline and the run
+// fails naming the link.
+TEST(Faults, TheSatelliteLinkPausedPastTheDeadlineFailsTheRunNamingIt) {
+  const auto cfg = couav::test::small_run_config(13);
+  couav::test::Deployment d({.binary = COUAV_BINARY,
+                             .domain = couav::transport::reserve_free_domain(63),
+                             .method = "couav-pro",
+                             .stations = 4,
+                             .sets = couav::test::small_run_sets(cfg),
+                             .step_deadline_ms = 2000,
+                             .fleet_args = {},
+                             .station_args = {}});
+  const ControlClient fleet(d.fleet->target());
+  fleet.start(start_request("paused-link", "couav-pro", kTrain, kEval, cfg.seed));
+  run_until(fleet, {.episode = 0, .step = 1});
+  d.link->pause();
+  std::string failure;
+  try {
+    (void)couav::cli::wait_for_run(fleet, {});
+  } catch (const std::exception& e) {
+    failure = e.what();
+  }
+  d.link->resume();
+  EXPECT_NE(failure.find("satellite_link did not answer"), std::string::npos) << failure;
+  EXPECT_EQ(fleet.status().state(), control::RUN_STATE_FAILED);
+}
+
+// fleet_sim stopped with SIGTERM mid-run (with a run record): the run is stopped, its record
+// marked finished, so that a fleet_sim started again does not resume it.
+TEST(Faults, FleetSimStoppedWithSigtermEndsItsRunAndIsNotResumedWhenStartedAgain) {
+  const auto cfg = couav::test::small_run_config(15);
+  const couav::test::TempDir tmp;
+  couav::test::Deployment d({.binary = COUAV_BINARY,
+                             .domain = couav::transport::reserve_free_domain(64),
+                             .method = "masac",
+                             .stations = 4,
+                             .sets = couav::test::small_run_sets(cfg),
+                             .step_deadline_ms = 60000,
+                             .fleet_args = {"--data-dir", tmp.path().string()},
+                             .station_args = {}});
+  ControlClient(d.fleet->target())
+      .start(start_request("fleet-term", "masac", kTrain, kEval, cfg.seed));
+  run_until(ControlClient(d.fleet->target()), {.episode = 1, .step = 1});
+  d.terminate_and_restart(d.fleet);
+  const std::string record = couav::util::read_file(tmp.path() / "run.record");
+  EXPECT_NE(record.find("run_id fleet-term"), std::string::npos) << record;
+  EXPECT_NE(record.find("finished 1"), std::string::npos) << record;
+  const control::StatusReply status = ControlClient(d.fleet->target()).status();
+  EXPECT_NE(status.state(), control::RUN_STATE_RUNNING) << status.message();
+  EXPECT_NE(status.run_id(), "fleet-term") << status.message();
 }

@@ -57,25 +57,28 @@ ServiceProcess::ServiceProcess(const std::string& binary, std::vector<std::strin
 }
 
 ServiceProcess::~ServiceProcess() {
-  if (pid_ > 0) {
-    // SIGTERM must end a service cleanly within seconds; one that hangs fails the test.
-    kill(pid_, SIGTERM);
-    int status = 0;
-    bool ended = false;
-    for (int i = 0; i < 200 && !ended; ++i) {
-      ended = waitpid(pid_, &status, WNOHANG) == pid_;
-      if (!ended) std::this_thread::sleep_for(std::chrono::milliseconds(50));
-    }
-    if (!ended) {
-      ADD_FAILURE() << name_ << " did not end within 10 s of SIGTERM";
-      kill(pid_, SIGKILL);
-      waitpid(pid_, &status, 0);
-    } else {
-      EXPECT_TRUE(WIFEXITED(status) && WEXITSTATUS(status) == 0)
-          << name_ << ": exit status " << status;
-    }
-  }
+  if (pid_ > 0) terminate();
   if (stdout_ != nullptr) fclose(stdout_);
+}
+
+void ServiceProcess::terminate() {
+  // SIGTERM must end a service cleanly within seconds; one that hangs fails the test.
+  kill(pid_, SIGTERM);
+  int status = 0;
+  bool ended = false;
+  for (int i = 0; i < 200 && !ended; ++i) {
+    ended = waitpid(pid_, &status, WNOHANG) == pid_;
+    if (!ended) std::this_thread::sleep_for(std::chrono::milliseconds(50));  // polling the child
+  }
+  if (!ended) {
+    ADD_FAILURE() << name_ << " did not end within 10 s of SIGTERM";
+    kill(pid_, SIGKILL);
+    waitpid(pid_, &status, 0);
+  } else {
+    EXPECT_TRUE(WIFEXITED(status) && WEXITSTATUS(status) == 0)
+        << name_ << ": exit status " << status;
+  }
+  pid_ = -1;
 }
 
 void ServiceProcess::kill_hard() {

@@ -600,8 +600,10 @@ TEST(Transport, ProfileSelectionFollowsTheEnvironment) {
 // (a peer not started yet) is left out rather than failing the participant.
 TEST(Transport, PeersOfTheEnvironmentAreTheInitialPeersThatResolve) {
   ASSERT_EQ(setenv(couav::transport::kPeersEnv, "localhost,no-such-peer.invalid,,10.1.2.3", 1), 0);
+  ASSERT_EQ(setenv(couav::transport::kPeersTimeoutEnv, "400", 1), 0);  // waited for that long
   Participant p(test_domain());
   ASSERT_EQ(unsetenv(couav::transport::kPeersEnv), 0);
+  ASSERT_EQ(unsetenv(couav::transport::kPeersTimeoutEnv), 0);
   std::vector<std::string> peers;
   for (const auto& locator : p.native().get_qos().wire_protocol().builtin.initialPeersList) {
     peers.push_back(eprosima::fastrtps::rtps::IPLocator::ip_to_string(locator));

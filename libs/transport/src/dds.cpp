@@ -11,6 +11,7 @@
 
 #include <algorithm>
 #include <atomic>
+#include <chrono>
 #include <condition_variable>
 #include <cstdlib>
 #include <fastdds/dds/core/status/StatusMask.hpp>
@@ -34,6 +35,7 @@
 #include <set>
 #include <sstream>
 #include <string>
+#include <thread>
 #include <utility>
 #include <vector>
 
@@ -166,33 +168,49 @@ void apply_discovery_server_env(dds::DomainParticipantQos& qos) {
 }
 
 // $COUAV_DDS_PEERS=host,host,...: each one's IPv4 address an initial peer (port 0: Fast DDS
-// tries the metatraffic ports of the first participant ids there), on top of the profile's.
+// tries the metatraffic ports of the first participant ids there), on top of the profile's;
+// the names are resolved until all are, or $COUAV_DDS_PEERS_TIMEOUT_MS has passed.
 void apply_peers_env(dds::DomainParticipantQos& qos, const std::string& participant) {
   const char* peers = env_or_null(kPeersEnv);
   if (peers == nullptr) return;
   using eprosima::fastrtps::rtps::IPLocator;
-  auto& initial = qos.wire_protocol().builtin.initialPeersList;
-  std::string text = peers;
-  std::size_t begin = 0;
-  while (begin <= text.size()) {
+  std::vector<std::string> pending;
+  const std::string text = peers;
+  for (std::size_t begin = 0; begin <= text.size();) {
     const std::size_t end = std::min(text.find(',', begin), text.size());
-    std::string host = text.substr(begin, end - begin);
+    if (end > begin) pending.push_back(text.substr(begin, end - begin));
     begin = end + 1;
-    if (host.empty()) continue;
-    if (!IPLocator::isIPv4(host)) {
-      const auto resolved = IPLocator::resolveNameDNS(host);
-      if (resolved.first.empty()) {
-        std::cerr << (participant.empty() ? "couav" : participant) << ": " << kPeersEnv << ": '"
-                  << host << "' does not resolve (yet): left out of the initial peers\n";
-        continue;
+  }
+  long timeout_ms = 30000;
+  if (const char* t = env_or_null(kPeersTimeoutEnv)) timeout_ms = std::max(0L, std::atol(t));
+  const auto deadline = std::chrono::steady_clock::now() + std::chrono::milliseconds(timeout_ms);
+  auto& initial = qos.wire_protocol().builtin.initialPeersList;
+  while (true) {
+    std::vector<std::string> unresolved;
+    for (const std::string& host : pending) {
+      std::string address = host;
+      if (!IPLocator::isIPv4(address)) {
+        const auto resolved = IPLocator::resolveNameDNS(address);
+        if (resolved.first.empty()) {
+          unresolved.push_back(host);
+          continue;
+        }
+        address = *resolved.first.begin();
       }
-      host = *resolved.first.begin();
+      eprosima::fastrtps::rtps::Locator_t locator;
+      locator.kind = LOCATOR_KIND_UDPv4;
+      IPLocator::setIPv4(locator, address);
+      locator.port = 0;
+      initial.push_back(locator);
     }
-    eprosima::fastrtps::rtps::Locator_t locator;
-    locator.kind = LOCATOR_KIND_UDPv4;
-    IPLocator::setIPv4(locator, host);
-    locator.port = 0;
-    initial.push_back(locator);
+    pending = std::move(unresolved);
+    if (pending.empty() || std::chrono::steady_clock::now() >= deadline) break;
+    std::this_thread::sleep_for(std::chrono::milliseconds(200));  // DNS has no wait to offer
+  }
+  for (const std::string& host : pending) {
+    std::cerr << (participant.empty() ? "couav" : participant) << ": " << kPeersEnv << ": '" << host
+              << "' does not resolve after " << timeout_ms
+              << " ms: left out of the initial peers (it announces itself when it starts)\n";
   }
 }
 

@@ -43,11 +43,27 @@ class Deployment {
 
   /// Kills `service` with SIGKILL (a crash) and starts it again with the same command line;
   /// the pointers of this deployment then name the new process.
-  void kill_and_restart(ServiceProcess*& service) {
+  void kill_and_restart(ServiceProcess*& service) { restart(service, /*gently=*/false); }
+  /// The same after SIGTERM (ServiceProcess::terminate): a stop, as `docker stop` does.
+  void terminate_and_restart(ServiceProcess*& service) { restart(service, /*gently=*/true); }
+
+  [[nodiscard]] const std::string& method() const { return options_.method; }
+
+  ServiceProcess* fleet = nullptr;
+  ServiceProcess* metrics = nullptr;
+  ServiceProcess* link = nullptr;
+  std::vector<ServiceProcess*> stations;
+
+ private:
+  void restart(ServiceProcess*& service, bool gently) {
     ServiceProcess* const old = service;
     for (auto& slot : services_) {
       if (slot.process.get() != old) continue;
-      slot.process->kill_hard();
+      if (gently) {
+        slot.process->terminate();
+      } else {
+        slot.process->kill_hard();
+      }
       slot.process = std::make_unique<ServiceProcess>(options_.binary, slot.args);
       ServiceProcess* const fresh = slot.process.get();
       for (ServiceProcess** named : {&fleet, &metrics, &link}) {
@@ -61,14 +77,6 @@ class Deployment {
     }
   }
 
-  [[nodiscard]] const std::string& method() const { return options_.method; }
-
-  ServiceProcess* fleet = nullptr;
-  ServiceProcess* metrics = nullptr;
-  ServiceProcess* link = nullptr;
-  std::vector<ServiceProcess*> stations;
-
- private:
   struct Slot {
     std::vector<std::string> args;
     std::unique_ptr<ServiceProcess> process;

@@ -27,6 +27,9 @@ class ServiceProcess {
   [[nodiscard]] std::string target() const { return "127.0.0.1:" + std::to_string(port_); }
   /// SIGKILL and reap: a crash as the service sees it.
   void kill_hard();
+  /// SIGTERM and reap, as the destructor does (an orchestrator stopping the service): one that
+  /// does not end within 10 s, or ends with a non-zero status, fails the test.
+  void terminate();
   /// SIGSTOP, `how_long`, then SIGCONT: a service that is alive but late (a paused container,
   /// a starved process), as the others see it.
   void pause_for(std::chrono::milliseconds how_long);

@@ -46,10 +46,13 @@ inline constexpr const char* kProfileEnv = "COUAV_DDS_PROFILE";
 inline constexpr const char* kDiscoveryServerEnv = "COUAV_DDS_DISCOVERY_SERVER";
 /// Comma-separated host names (or IPv4 addresses) of the peers a participant announces itself
 /// to by unicast, where multicast does not reach (a swarm's overlay network, with DDS Security,
-/// which the Discovery Server cannot be combined with in Fast DDS 2.9). Each is resolved when
-/// the participant is made; one that does not resolve yet (a peer not started) is left out: it
-/// announces itself to this one once it starts, which is enough to match.
+/// which the Discovery Server cannot be combined with in Fast DDS 2.9). They are resolved when
+/// the participant is made, waiting up to $COUAV_DDS_PEERS_TIMEOUT_MS (default 30000) for every
+/// one: two peers that started together and each left the other out would never match (Fast
+/// DDS 2.9 cannot add an initial peer later). One still unresolved then (a peer not running) is
+/// left out, said on stderr: it announces itself to this one when it starts, which is enough.
 inline constexpr const char* kPeersEnv = "COUAV_DDS_PEERS";
+inline constexpr const char* kPeersTimeoutEnv = "COUAV_DDS_PEERS_TIMEOUT_MS";
 
 /// $COUAV_DDS_PROFILES if set; else the source tree's deploy/dds/profiles.xml if it exists;
 /// else the installed <prefix>/share/couav/dds/profiles.xml. Throws TransportError if the

@@ -179,15 +179,22 @@ else
   fault_id="${run_id}-fault"
   ctl_tls --target "$fleet_target" start --method "$method" --episodes "$fault_episodes" \
     --eval-episodes "$eval_episodes" --seed "$seed" --run-id "$fault_id" >/dev/null
+  # The pid first (docker-compose takes a second to answer), then the kill at once once the run
+  # is a few steps into its third episode: mid-episode, not at an episode's end, where a kill
+  # between the station's checkpoint and its record leaves it an older record (its rounds then
+  # differ by design: docs/RELIABILITY.md).
+  victim="$(compose ps -q station_2)"
+  victim_pid="$(docker inspect -f '{{.State.Pid}}' "$victim")"
   for _ in $(seq 1 600); do
     st="$(ctl_tls --target "$fleet_target" status)"
-    [ "$(sed -n 's/^episode: //p' <<<"$st" | head -1)" -ge 2 ] 2>/dev/null && break
+    ep="$(sed -n 's/^episode: //p' <<<"$st" | head -1)"
+    step="$(sed -n 's/^step: //p' <<<"$st" | head -1)"
+    [ "${ep:-0}" -ge 2 ] 2>/dev/null && [ "${step:-0}" -ge 3 ] 2>/dev/null && break
     grep -q "RUN_STATE_DONE" <<<"$st" && break
     sleep 0.05
   done
   grep -q "RUN_STATE_DONE" <<<"$st" && { echo "e2e: FAIL: the run ended before the kill"; exit 1; }
-  victim="$(compose ps -q station_2)"
-  $SUDO kill -9 "$(docker inspect -f '{{.State.Pid}}' "$victim")"
+  $SUDO kill -9 "$victim_pid"
   fault_status="$(ctl_tls --target "$fleet_target" wait --quiet)"
   grep -q "state: RUN_STATE_DONE" <<<"$fault_status" ||
     { echo "e2e: FAIL: the run with a killed station is not done: $fault_status"; exit 1; }

@@ -612,6 +612,11 @@ TEST(Transport, PeersOfTheEnvironmentAreTheInitialPeersThatResolve) {
   EXPECT_EQ(peers, (std::vector<std::string>{"127.0.0.1", "10.1.2.3"}));
   Participant without(test_domain());
   EXPECT_TRUE(without.native().get_qos().wire_protocol().builtin.initialPeersList.empty());
+  ASSERT_EQ(setenv(couav::transport::kPeersEnv, "localhost", 1), 0);
+  ASSERT_EQ(setenv(couav::transport::kPeersTimeoutEnv, "soon", 1), 0);
+  EXPECT_THROW({ const Participant refused(test_domain()); }, couav::transport::TransportError);
+  ASSERT_EQ(unsetenv(couav::transport::kPeersEnv), 0);
+  ASSERT_EQ(unsetenv(couav::transport::kPeersTimeoutEnv), 0);
 }
 
 TEST(Transport, LifecycleStatesAgreeBetweenIdlAndProto) {

@@ -182,7 +182,15 @@ void apply_peers_env(dds::DomainParticipantQos& qos, const std::string& particip
     begin = end + 1;
   }
   long timeout_ms = 30000;
-  if (const char* t = env_or_null(kPeersTimeoutEnv)) timeout_ms = std::max(0L, std::atol(t));
+  if (const char* t = env_or_null(kPeersTimeoutEnv)) {
+    char* end = nullptr;
+    const long value = std::strtol(t, &end, 10);
+    if (end == t || *end != '\0' || value < 0 || value > 3600000) {
+      throw TransportError(std::string(kPeersTimeoutEnv) + "='" + t +
+                           "': must be a number of milliseconds in 0..3600000");
+    }
+    timeout_ms = value;
+  }
   const auto deadline = std::chrono::steady_clock::now() + std::chrono::milliseconds(timeout_ms);
   auto& initial = qos.wire_protocol().builtin.initialPeersList;
   while (true) {

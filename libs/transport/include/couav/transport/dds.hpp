@@ -51,6 +51,7 @@ inline constexpr const char* kDiscoveryServerEnv = "COUAV_DDS_DISCOVERY_SERVER";
 /// one: two peers that started together and each left the other out would never match (Fast
 /// DDS 2.9 cannot add an initial peer later). One still unresolved then (a peer not running) is
 /// left out, said on stderr: it announces itself to this one when it starts, which is enough.
+/// A timeout that is not a number of milliseconds in 0..3600000 throws TransportError.
 inline constexpr const char* kPeersEnv = "COUAV_DDS_PEERS";
 inline constexpr const char* kPeersTimeoutEnv = "COUAV_DDS_PEERS_TIMEOUT_MS";
 

@@ -9,7 +9,8 @@
 # What differs from compose.yaml, and why:
 # - Discovery: multicast does not cross an overlay network, and Fast DDS 2.9 cannot combine the
 #   Discovery Server with DDS Security, so every participant announces itself by unicast to the
-#   others' service names ($COUAV_DDS_PEERS; docs/DEPLOYMENT.md). endpoint_mode dnsrr: a
+#   others' service names ($COUAV_DDS_PEERS; a node remakes its participant for a name it had
+#   to leave out, docs/DEPLOYMENT.md). endpoint_mode dnsrr: a
 #   service's name resolves to its task's address (this kernel has no IPVS, so swarm's virtual
 #   IPs and routing mesh do not work here), and published ports are host-mode ones.
 # - No encrypted overlay (no ESP in this kernel): DDS Security and gRPC mutual TLS carry the
@@ -46,7 +47,8 @@ x-couav: &couav
     COUAV_DDS_PROFILES: /etc/couav/profiles.xml
     COUAV_DDS_PEERS: fleet_sim,satellite_link,metrics_collector,station_0,station_1,station_2,station_3
     # Not waited for: swarm puts a task in its service's DNS only once it is healthy, which it
-    # cannot be while its participant waits (docs/DEPLOYMENT.md, "On a swarm": not yet reliable).
+    # cannot be while its participant waits. A name left out that resolves later and stays
+    # silent makes the node remake its participant (docs/DEPLOYMENT.md, "Discovery by name").
     COUAV_DDS_PEERS_TIMEOUT_MS: "0"
     COUAV_GRPC_TIMEOUT_MS: ${COUAV_GRPC_TIMEOUT_MS:-60000}
     COUAV_SECURITY_DIR: /keys

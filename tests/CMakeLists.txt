@@ -138,11 +138,10 @@ if(NOT CMAKE_CXX_FLAGS MATCHES "-fsanitize")
   set_tests_properties(e2e_compose PROPERTIES LABELS e2e TIMEOUT 1200 RUN_SERIAL TRUE
                                               SKIP_RETURN_CODE 77)
   # The stack on a single-node Docker swarm (deploy/stack.yaml, deploy/swarm.sh): a short
-  # experiment through the runner against the embedded run; the swarm left as it was found.
-  # Label slow (by hand), not e2e: its discovery by name does not always connect every
-  # participant yet (docs/DEPLOYMENT.md, "On a swarm"), so it fails in about 2 runs of 6.
+  # experiment through the runner against the embedded run; the swarm left as it was found
+  # (about 70 s).
   add_test(NAME e2e_swarm COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/e2e/swarm_test.sh $<TARGET_FILE:couav>)
-  set_tests_properties(e2e_swarm PROPERTIES LABELS slow TIMEOUT 1200 RUN_SERIAL TRUE
+  set_tests_properties(e2e_swarm PROPERTIES LABELS e2e TIMEOUT 1200 RUN_SERIAL TRUE
                                             SKIP_RETURN_CODE 77)
   # Network faults between the containers (loss and delay, a 15 s partition): label slow,
   # which CI's test preset leaves out (about 35 minutes); run by hand with

@@ -69,6 +69,11 @@ if ! diff <(values "${work}/embedded.csv") <(values "$export_csv") >"${work}/dif
   head -40 "${work}/diff"; exit 1
 fi
 log "the collector holds ${expected} rounds, no missed decision, the embedded run's metrics"
+# Participants made anew because a peer left out of their initial peers stayed silent once its
+# name resolved (ManagedNode's watchdog; docs/DEPLOYMENT.md, "Discovery by name").
+remade="$(for s in "${services[@]}"; do docker service logs "${COUAV_STACK}_${s}" 2>&1; done |
+  grep -c "resolves now but has not announced itself" || true)"
+log "participants made anew for a peer left out: ${remade}"
 
 # The hardening of a running task (stack deploy keeps some of compose's options only).
 : >"${work}/hardening"

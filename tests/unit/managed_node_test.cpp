@@ -102,6 +102,43 @@ class StallingNode final : public ManagedNode {
   int checks_ = 0;
 };
 
+// A node whose participant left a peer out that resolves now (unreached_peers overridden):
+// the peer stays silent for the first `silent_checks` checks (-1: for good), then announces
+// itself.
+class LeftOutPeerNode final : public ManagedNode {
+ public:
+  LeftOutPeerNode(std::uint32_t domain, int silent_checks)
+      : ManagedNode("left_out_peer_node", "test",
+                    {domain, "127.0.0.1:0", "", "", "", false, std::chrono::milliseconds(100)}),
+        silent_checks_(silent_checks) {
+    start_serving({});
+  }
+  ~LeftOutPeerNode() override { stop(); }
+
+  void wait_for_checks(int calls) {
+    std::unique_lock lock(mutex_);
+    checked_.wait_for(lock, std::chrono::seconds(30), [&] { return checks_ >= calls; });
+  }
+
+ protected:
+  std::vector<std::string> unreached_peers() override {
+    int checks = 0;
+    {
+      const std::lock_guard lock(mutex_);
+      checks = ++checks_;
+    }
+    checked_.notify_all();
+    if (silent_checks_ >= 0 && checks > silent_checks_) return {};
+    return {"fleet_sim"};
+  }
+
+ private:
+  int silent_checks_;
+  std::mutex mutex_;
+  std::condition_variable checked_;
+  int checks_ = 0;
+};
+
 grpc::Status change(int port, couav::control::Transition transition,
                     couav::control::ChangeStateReply& reply) {
   auto stub = couav::control::Lifecycle::NewStub(
@@ -220,5 +257,23 @@ TEST(ManagedNode, AStalledHandshakeWhileAPeerIsMissingAsksForANewNode) {
 TEST(ManagedNode, AStalledHandshakeWithEveryPeerMatchedChangesNothing) {
   StallingNode node(couav::transport::reserve_free_domain(150), /*missing=*/false);
   node.wait_for_checks(3);
+  EXPECT_FALSE(node.restart_requested());
+}
+
+// Two peers made before each other's names resolved never match: the node asks to be made
+// anew, with the peer as an initial peer, once the peer resolves and stays silent.
+TEST(ManagedNode, APeerLeftOutThatResolvesButStaysSilentAsksForANewNode) {
+  LeftOutPeerNode node(couav::transport::reserve_free_domain(150), /*silent_checks=*/-1);
+  node.wait();  // returns: the watchdog asked for a restart
+  EXPECT_TRUE(node.restart_requested());
+  EXPECT_FALSE(node.stopped());
+}
+
+// A left-out peer that announces itself within the grace (it had this node as its peer)
+// changes nothing.
+TEST(ManagedNode, APeerLeftOutThatAnnouncesItselfWithinTheGraceChangesNothing) {
+  LeftOutPeerNode node(couav::transport::reserve_free_domain(150), /*silent_checks=*/2);
+  node.wait_for_checks(2 + static_cast<int>(couav::service::kUnreachedPeerGrace.count() / 1000) +
+                       2);
   EXPECT_FALSE(node.restart_requested());
 }

@@ -610,8 +610,11 @@ TEST(Transport, PeersOfTheEnvironmentAreTheInitialPeersThatResolve) {
     EXPECT_EQ(locator.port, 0U);
   }
   EXPECT_EQ(peers, (std::vector<std::string>{"127.0.0.1", "10.1.2.3"}));
+  EXPECT_EQ(p.left_out_peers(), (std::vector<std::string>{"no-such-peer.invalid"}));
+  EXPECT_TRUE(p.unreached_peers().empty()) << "a name that does not resolve is not unreached yet";
   Participant without(test_domain());
   EXPECT_TRUE(without.native().get_qos().wire_protocol().builtin.initialPeersList.empty());
+  EXPECT_TRUE(without.left_out_peers().empty());
   ASSERT_EQ(setenv(couav::transport::kPeersEnv, "localhost", 1), 0);
   ASSERT_EQ(setenv(couav::transport::kPeersTimeoutEnv, "soon", 1), 0);
   EXPECT_THROW({ const Participant refused(test_domain()); }, couav::transport::TransportError);

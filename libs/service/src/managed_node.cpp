@@ -2,6 +2,7 @@
 
 #include <chrono>
 #include <iostream>
+#include <optional>
 #include <sstream>
 #include <thread>
 #include <utility>
@@ -98,8 +99,8 @@ void ManagedNode::start_serving(std::initializer_list<grpc::Service*> services) 
   server_.emplace(transport::start_server(grpc_address_, all, grpc_security_));
   port_ = server_->port();
   lifecycle_.notify();  // the state before any transition
-  if (handshake_stall_.count() > 0) {
-    watchdog_.start([this] { watch_handshakes(); }, worker_failure_handler());
+  if (handshake_stall_.count() > 0 || !participant_.left_out_peers().empty()) {
+    watchdog_.start([this] { watch_peers(); }, worker_failure_handler());
   }
 }
 
@@ -107,14 +108,34 @@ std::vector<std::string> ManagedNode::stalled_peers(std::chrono::milliseconds ag
   return participant_.stalled_peers(age);
 }
 
-void ManagedNode::watch_handshakes() {
+std::vector<std::string> ManagedNode::unreached_peers() { return participant_.unreached_peers(); }
+
+void ManagedNode::watch_peers() {
+  using Clock = std::chrono::steady_clock;
+  std::optional<Clock::time_point> unreached_since;  // the first check that found one
   while (watchdog_.running()) {
-    const auto stalled = stalled_peers(handshake_stall_);
+    const auto stalled =
+        handshake_stall_.count() > 0 ? stalled_peers(handshake_stall_) : std::vector<std::string>{};
     if (!stalled.empty() && peers_missing()) {
       std::cerr << name_ << ": the DDS Security handshake with participant " << stalled.front()
                 << " has been pending for over " << handshake_stall_.count()
                 << " ms while a peer this node needs is missing (the Fast DDS 2.9.1 stall, "
                    "docs/SECURITY.md): starting the node again with a new participant\n";
+      restart_requested_ = true;
+      return;
+    }
+    // A peer left out of the initial peers whose name now resolves, and that has still not
+    // announced itself after kUnreachedPeerGrace, was made before this node's name resolved
+    // too: neither knows the other, and only a participant made anew gets it as a peer.
+    const auto unreached = unreached_peers();
+    if (unreached.empty()) {
+      unreached_since.reset();
+    } else if (!unreached_since) {
+      unreached_since = Clock::now();
+    } else if (Clock::now() - *unreached_since >= kUnreachedPeerGrace) {
+      std::cerr << name_ << ": peer '" << unreached.front()
+                << "' resolves now but has not announced itself (each was made before the other's "
+                   "name resolved): starting the node again with it as an initial peer\n";
       restart_requested_ = true;
       return;
     }

@@ -167,12 +167,22 @@ void apply_discovery_server_env(dds::DomainParticipantQos& qos) {
   }
 }
 
+// The IPv4 addresses `host` resolves to now (itself for an address); empty when it does not.
+std::vector<std::string> resolve_ipv4(const std::string& host) {
+  using eprosima::fastrtps::rtps::IPLocator;
+  if (IPLocator::isIPv4(host)) return {host};
+  const auto resolved = IPLocator::resolveNameDNS(host);
+  return {resolved.first.begin(), resolved.first.end()};
+}
+
 // $COUAV_DDS_PEERS=host,host,...: each one's IPv4 address an initial peer (port 0: Fast DDS
 // tries the metatraffic ports of the first participant ids there), on top of the profile's;
-// the names are resolved until all are, or $COUAV_DDS_PEERS_TIMEOUT_MS has passed.
-void apply_peers_env(dds::DomainParticipantQos& qos, const std::string& participant) {
+// the names are resolved until all are, or $COUAV_DDS_PEERS_TIMEOUT_MS has passed. Returns
+// the names left out.
+std::vector<std::string> apply_peers_env(dds::DomainParticipantQos& qos,
+                                         const std::string& participant) {
   const char* peers = env_or_null(kPeersEnv);
-  if (peers == nullptr) return;
+  if (peers == nullptr) return {};
   using eprosima::fastrtps::rtps::IPLocator;
   std::vector<std::string> pending;
   const std::string text = peers;
@@ -196,18 +206,14 @@ void apply_peers_env(dds::DomainParticipantQos& qos, const std::string& particip
   while (true) {
     std::vector<std::string> unresolved;
     for (const std::string& host : pending) {
-      std::string address = host;
-      if (!IPLocator::isIPv4(address)) {
-        const auto resolved = IPLocator::resolveNameDNS(address);
-        if (resolved.first.empty()) {
-          unresolved.push_back(host);
-          continue;
-        }
-        address = *resolved.first.begin();
+      const auto addresses = resolve_ipv4(host);
+      if (addresses.empty()) {
+        unresolved.push_back(host);
+        continue;
       }
       eprosima::fastrtps::rtps::Locator_t locator;
       locator.kind = LOCATOR_KIND_UDPv4;
-      IPLocator::setIPv4(locator, address);
+      IPLocator::setIPv4(locator, addresses.front());
       locator.port = 0;
       initial.push_back(locator);
     }
@@ -218,8 +224,10 @@ void apply_peers_env(dds::DomainParticipantQos& qos, const std::string& particip
   for (const std::string& host : pending) {
     std::cerr << (participant.empty() ? "couav" : participant) << ": " << kPeersEnv << ": '" << host
               << "' does not resolve after " << timeout_ms
-              << " ms: left out of the initial peers (it announces itself when it starts)\n";
+              << " ms: left out of the initial peers (it announces itself when it starts, "
+                 "else this participant is made anew once the name resolves)\n";
   }
+  return pending;
 }
 
 // For an entity Fast DDS refused: with DDS Security, the permissions are the likelier reason.
@@ -265,6 +273,13 @@ class AuthenticationLog : public dds::DomainParticipantListener {
     const std::lock_guard lock(mutex_);
     if (info.status == Status::DISCOVERED_PARTICIPANT) {
       if (!authorized_.contains(guid)) discovered_.try_emplace(guid, Clock::now());
+      for (const auto* list : {&info.info.metatraffic_locators, &info.info.default_locators}) {
+        for (const auto& locator : list->unicast) {
+          if (locator.kind == LOCATOR_KIND_UDPv4) {
+            addresses_.insert(eprosima::fastrtps::rtps::IPLocator::toIPv4string(locator));
+          }
+        }
+      }
     } else if (info.status == Status::REMOVED_PARTICIPANT ||
                info.status == Status::DROPPED_PARTICIPANT) {
       discovered_.erase(guid);
@@ -293,6 +308,12 @@ class AuthenticationLog : public dds::DomainParticipantListener {
     return changed_.wait_for(lock, timeout, [&] { return authorized_.size() >= count; });
   }
 
+  // Whether a participant was discovered with a unicast locator at this IPv4 address.
+  bool reached(const std::string& address) const {
+    const std::lock_guard lock(mutex_);
+    return addresses_.contains(address);
+  }
+
   std::vector<std::string> stalled_peers(std::chrono::milliseconds age) const {
     const std::lock_guard lock(mutex_);
     std::vector<std::string> stalled;
@@ -316,6 +337,7 @@ class AuthenticationLog : public dds::DomainParticipantListener {
   std::map<std::string, Clock::time_point> discovered_;  // neither authorized nor refused yet
   std::set<std::string> authorized_;
   std::set<std::string> refused_;
+  std::set<std::string> addresses_;  // of every participant discovered, never forgotten
 };
 
 struct Participant::Impl {
@@ -329,6 +351,7 @@ struct Participant::Impl {
   std::string profiles_file;
   std::string security_identity;
   std::unique_ptr<AuthenticationLog> authentication_log;
+  std::vector<std::string> left_out_peers;  // names of $COUAV_DDS_PEERS that did not resolve
   dds::DomainParticipant* participant = nullptr;
   dds::Publisher* publisher = nullptr;
   dds::Subscriber* subscriber = nullptr;
@@ -364,7 +387,7 @@ Participant::Participant(std::uint32_t domain_id, std::string profile, std::stri
   }
   if (!name.empty()) qos.name(name);
   apply_discovery_server_env(qos);
-  apply_peers_env(qos, name);
+  impl_->left_out_peers = apply_peers_env(qos, name);
   if (!keystore.empty()) {
 #if !HAVE_SECURITY
     throw TransportError("this Fast DDS was built without DDS Security: --security cannot work");
@@ -408,6 +431,19 @@ bool Participant::wait_authorized(std::size_t count, std::chrono::milliseconds t
 std::vector<std::string> Participant::stalled_peers(std::chrono::milliseconds age) const {
   if (impl_->security_identity.empty()) return {};
   return impl_->authentication_log->stalled_peers(age);
+}
+const std::vector<std::string>& Participant::left_out_peers() const {
+  return impl_->left_out_peers;
+}
+std::vector<std::string> Participant::unreached_peers() const {
+  std::vector<std::string> unreached;
+  for (const std::string& host : impl_->left_out_peers) {
+    const auto addresses = resolve_ipv4(host);
+    const bool reached = std::ranges::any_of(
+        addresses, [&](const std::string& a) { return impl_->authentication_log->reached(a); });
+    if (!addresses.empty() && !reached) unreached.push_back(host);
+  }
+  return unreached;
 }
 dds::DomainParticipant& Participant::native() { return *impl_->participant; }
 dds::Publisher& Participant::publisher() { return *impl_->publisher; }

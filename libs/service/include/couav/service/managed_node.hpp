@@ -52,6 +52,10 @@ struct NodeEndpoints {
 
 /// A handshake here takes well under 2 s; one pending after this long has stalled.
 inline constexpr std::chrono::milliseconds kHandshakeStallAge{10000};
+/// A peer whose name resolves announces itself within a second of it (its participant exists
+/// before its healthcheck passes); one still silent after this long never had this node as a
+/// peer.
+inline constexpr std::chrono::milliseconds kUnreachedPeerGrace{3000};
 
 class ManagedNode {
  public:
@@ -107,6 +111,11 @@ class ManagedNode {
   /// The remote participants whose handshake has been pending at least `age` (the
   /// participant's; a test overrides it).
   [[nodiscard]] virtual std::vector<std::string> stalled_peers(std::chrono::milliseconds age);
+  /// The peers left out of the participant's initial peers that resolve now and have not
+  /// announced themselves (the participant's; a test overrides it). Checked only while the
+  /// participant left some out: one that stays unreached kUnreachedPeerGrace makes the node ask
+  /// to be made anew (restart_requested).
+  [[nodiscard]] virtual std::vector<std::string> unreached_peers();
 
   /// Starts the gRPC server with `services` and the Lifecycle service. Call once, last in the
   /// derived constructor.
@@ -149,8 +158,10 @@ class ManagedNode {
   std::atomic<bool> stopped_{false};
   std::atomic<bool> restart_requested_{false};
   std::chrono::milliseconds handshake_stall_;
-  WorkerThread watchdog_;  // checks the handshakes once a second (handshake_stall > 0)
-  void watch_handshakes();
+  // Checks the handshakes (handshake_stall > 0) and the peers left out of the initial peers
+  // (the participant's left_out_peers) once a second.
+  WorkerThread watchdog_;
+  void watch_peers();
   void announce(State state, const config::Config& cfg);
 };
 

@@ -50,7 +50,10 @@ inline constexpr const char* kDiscoveryServerEnv = "COUAV_DDS_DISCOVERY_SERVER";
 /// the participant is made, waiting up to $COUAV_DDS_PEERS_TIMEOUT_MS (default 30000) for every
 /// one: two peers that started together and each left the other out would never match (Fast
 /// DDS 2.9 cannot add an initial peer later). One still unresolved then (a peer not running) is
-/// left out, said on stderr: it announces itself to this one when it starts, which is enough.
+/// left out, said on stderr: it announces itself to this one when it starts, which is enough
+/// unless it too was made before this one's name resolved (a swarm adds a task to its DNS only
+/// once healthy): Participant::unreached_peers then names it, for its owner to make the
+/// participant anew (ManagedNode does).
 /// A timeout that is not a number of milliseconds in 0..3600000 throws TransportError.
 inline constexpr const char* kPeersEnv = "COUAV_DDS_PEERS";
 inline constexpr const char* kPeersTimeoutEnv = "COUAV_DDS_PEERS_TIMEOUT_MS";
@@ -125,6 +128,13 @@ class Participant {
   /// here takes well under 2 s; one still pending after seconds is the Fast DDS 2.9.1 stall of
   /// docs/SECURITY.md, which only a new participant (a new GUID) gets past.
   [[nodiscard]] std::vector<std::string> stalled_peers(std::chrono::milliseconds age) const;
+  /// The names of $COUAV_DDS_PEERS that did not resolve when it was made (left out of its
+  /// initial peers).
+  [[nodiscard]] const std::vector<std::string>& left_out_peers() const;
+  /// Of left_out_peers(), those that resolve now to IPv4 addresses none of which a discovered
+  /// participant announced: a peer this one may never match, since neither has the other as an
+  /// initial peer. Resolves names (DNS): not for a hot path.
+  [[nodiscard]] std::vector<std::string> unreached_peers() const;
 
   [[nodiscard]] eprosima::fastdds::dds::DomainParticipant& native();
   [[nodiscard]] eprosima::fastdds::dds::Publisher& publisher();

@@ -24,9 +24,10 @@
 # - Ordering: stack deploy ignores depends_on; the services wait for each other themselves
 #   (fleet_sim's checked start, the stations' configure) and restart_policy starts a failed
 #   task again.
-# - Placement: station agents spread over the nodes' `couav.zone` label; fleet_sim and the
-#   collector on the node labelled couav.results=true (the results volume is a node's local
-#   volume: the collector's database, the exports and fleet_sim's run record).
+# - Placement: fleet_sim and the collector on the node labelled couav.results=true (the
+#   results volume is a node's local volume: the collector's database, the exports and
+#   fleet_sim's run record); the others where the fewest tasks run (x-station-deploy says why
+#   not a spread preference).
 #
 # Environment: as compose.yaml's (COUAV_IMAGE, COUAV_METHOD, COUAV_SEED, COUAV_DDS_DOMAIN,
 # COUAV_STEP_DEADLINE_MS, COUAV_MEM_LIMIT, COUAV_STATION_MEM_LIMIT), and COUAV_KEYSTORE (an
@@ -77,13 +78,14 @@ x-on-results-node: &on-results-node
   placement:
     constraints: [node.labels.couav.results == true]
 
+# No placement preference: swarm's `spread` balances the tasks of one service, and each station
+# is a service of its own (its own identity's secrets), so a spread over couav.zone would put
+# every station in whichever zone comes first (seen: all four on one of three nodes). Without
+# it the scheduler puts each task on the node running the fewest tasks, which spreads them.
 x-station-deploy: &station-deploy
   <<: *deploy
   resources:
     limits: {memory: "${COUAV_STATION_MEM_LIMIT:-1g}"}
-  placement:
-    preferences:
-      - spread: node.labels.couav.zone
 
 # A secret mounted in an identity's enclave, readable by the image's user only.
 x-ca: &ca {uid: "10001", gid: "10001", mode: 0400}

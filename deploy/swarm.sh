@@ -64,10 +64,11 @@ ensure_labels() {
   fi
 }
 
-# Containers of the stack's running tasks on this node: "service status" lines.
+# The stack's services with their replicas, on every node: "name running/desired" lines. A
+# task with a healthcheck counts as running only once it is healthy.
 task_states() {
-  docker ps --filter "label=com.docker.stack.namespace=${stack}" \
-    --format '{{.Label "com.docker.swarm.service.name"}} {{.Status}}'
+  docker service ls --filter "label=com.docker.stack.namespace=${stack}" \
+    --format '{{.Name}} {{.Replicas}}'
 }
 
 wait_healthy() {
@@ -75,7 +76,7 @@ wait_healthy() {
   deadline=$(( $(date +%s) + ${COUAV_SWARM_UP_TIMEOUT_S:-180} ))
   while [ "$(date +%s)" -lt "$deadline" ]; do
     states="$(task_states)"
-    healthy=$(grep -c "(healthy)" <<<"$states" || true)
+    healthy=$(grep -c " 1/1$" <<<"$states" || true)
     [ "$healthy" -ge "${#services[@]}" ] && return 0
     sleep 1
   done

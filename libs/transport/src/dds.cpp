@@ -1,15 +1,19 @@
 #include "couav/transport/dds.hpp"
 
+#include <arpa/inet.h>
 #include <fastdds/rtps/attributes/ServerAttributes.h>
 #include <fastdds/rtps/common/InstanceHandle.h>
 #include <fastdds/rtps/common/Locator.h>
 #include <fastrtps/config.h>
 #include <fastrtps/utils/IPLocator.h>
 #include <fcntl.h>
+#include <ifaddrs.h>
+#include <netinet/in.h>
 #include <sys/file.h>
 #include <unistd.h>
 
 #include <algorithm>
+#include <array>
 #include <atomic>
 #include <chrono>
 #include <condition_variable>
@@ -173,6 +177,23 @@ std::vector<std::string> resolve_ipv4(const std::string& host) {
   if (IPLocator::isIPv4(host)) return {host};
   const auto resolved = IPLocator::resolveNameDNS(host);
   return {resolved.first.begin(), resolved.first.end()};
+}
+
+// The IPv4 addresses of this host's (or container's) interfaces.
+std::set<std::string> own_ipv4_addresses() {
+  std::set<std::string> own;
+  ifaddrs* list = nullptr;
+  if (getifaddrs(&list) != 0) return own;
+  for (const ifaddrs* i = list; i != nullptr; i = i->ifa_next) {
+    if (i->ifa_addr == nullptr || i->ifa_addr->sa_family != AF_INET) continue;
+    std::array<char, INET_ADDRSTRLEN> text{};
+    const auto* in = reinterpret_cast<const sockaddr_in*>(i->ifa_addr);  // NOLINT: the C API
+    if (inet_ntop(AF_INET, &in->sin_addr, text.data(), text.size()) != nullptr) {
+      own.insert(text.data());
+    }
+  }
+  freeifaddrs(list);
+  return own;
 }
 
 // $COUAV_DDS_PEERS=host,host,...: each one's IPv4 address an initial peer (port 0: Fast DDS
@@ -437,10 +458,13 @@ const std::vector<std::string>& Participant::left_out_peers() const {
 }
 std::vector<std::string> Participant::unreached_peers() const {
   std::vector<std::string> unreached;
+  const std::set<std::string> own = own_ipv4_addresses();
   for (const std::string& host : impl_->left_out_peers) {
     const auto addresses = resolve_ipv4(host);
-    const bool reached = std::ranges::any_of(
-        addresses, [&](const std::string& a) { return impl_->authentication_log->reached(a); });
+    // Its own name (a stack gives every service the same list) is never discovered.
+    const bool reached = std::ranges::any_of(addresses, [&](const std::string& a) {
+      return own.contains(a) || impl_->authentication_log->reached(a);
+    });
     if (!addresses.empty() && !reached) unreached.push_back(host);
   }
   return unreached;

@@ -71,7 +71,7 @@ task_nodes() {
   local s
   for s in "${services[@]}"; do
     docker service ps "${COUAV_STACK}_${s}" --filter desired-state=running \
-      --format "${s} {{.Node}}" 2>/dev/null | head -1
+      --format "${s} {{.Node}}" 2>/dev/null | sed -n 1p  # reads all: no SIGPIPE under pipefail
   done
 }
 

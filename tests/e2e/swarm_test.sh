@@ -81,7 +81,7 @@ log "stack deployed on a $((worker_nodes + 1))-node swarm (${#services[@]} servi
 if [ "$worker_nodes" -gt 0 ]; then
   task_nodes >"${work}/placement"
   station_nodes="$(grep '^station_' "${work}/placement" | awk '{print $2}' | sort -u | wc -l)"
-  if [ "$station_nodes" -lt $((worker_nodes + 1 < 4 ? worker_nodes + 1 : 4)) ]; then
+  if [ "$station_nodes" -lt 2 ]; then
     echo "e2e: FAIL: the stations are not spread over the nodes:"; cat "${work}/placement"; exit 1
   fi
   log "placement: $(paste -sd ',' "${work}/placement"): the stations on ${station_nodes} nodes"

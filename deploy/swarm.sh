@@ -4,8 +4,8 @@
 #
 #   deploy/swarm.sh up      swarm init on this engine if it is in none (--advertise-addr
 #                           $COUAV_SWARM_ADVERTISE, default the address of the default route),
-#                           the node labels the stack places by (couav.results=true and
-#                           couav.zone on this node when no node has them), the keystore made
+#                           the node label the stack places by (couav.results=true, and
+#                           couav.zone, on this node when no node has it), the keystore made
 #                           or updated (deploy/keystore.sh), `docker stack deploy`, and a wait
 #                           until every service's task is running and healthy (180 s at most)
 #   deploy/swarm.sh run     compose's runner (compose.yaml) on the stack's overlay network: one

@@ -144,7 +144,7 @@ if(NOT CMAKE_CXX_FLAGS MATCHES "-fsanitize")
   set_tests_properties(e2e_swarm PROPERTIES LABELS e2e TIMEOUT 1200 RUN_SERIAL TRUE
                                             SKIP_RETURN_CODE 77)
   # The same on a swarm of three simulated nodes (two Docker-in-Docker workers,
-  # tests/e2e/swarm_nodes.sh): the stations on every node; about 2 minutes, most of it loading
+  # tests/e2e/swarm_nodes.sh): the stations on more than one node; 2-3 minutes, most of it loading
   # the image into the workers. Label slow: `ctest --test-dir build/release -L slow -R nodes`.
   add_test(NAME e2e_swarm_nodes COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/e2e/swarm_test.sh $<TARGET_FILE:couav>)
   set_tests_properties(e2e_swarm_nodes PROPERTIES LABELS slow TIMEOUT 1200 RUN_SERIAL TRUE

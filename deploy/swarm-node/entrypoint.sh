@@ -7,7 +7,13 @@
 # cgroup namespace). Then dockerd, with the arguments given.
 set -e
 mount -o remount,rw /sys
-for d in /sys/fs/cgroup/*/; do umount "$d" 2>/dev/null || umount -l "$d"; done
+if [ -e /sys/fs/cgroup/cgroup.controllers ]; then
+  echo "couav-swarm-node: this entry point mounts cgroup v1 hierarchies; this host has cgroup v2" >&2
+  exit 1
+fi
+for d in /sys/fs/cgroup/*/; do
+  if mountpoint -q "$d"; then umount "$d" 2>/dev/null || umount -l "$d" || true; fi
+done
 mount -o remount,rw /sys/fs/cgroup
 for c in blkio cpu cpuacct cpuset devices freezer memory pids; do
   mkdir -p "/sys/fs/cgroup/$c"

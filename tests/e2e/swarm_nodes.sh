@@ -41,7 +41,6 @@ nodes_up() {
   docker swarm init --advertise-addr "$gateway" >/dev/null
   docker node update --label-add couav.results=true --label-add couav.zone=zone-0 \
     "$(docker info --format '{{.Swarm.NodeID}}')" >/dev/null
-  docker save -o "${work}/image.tar" "$COUAV_IMAGE"
   token="$(docker swarm join-token -q worker)"
   for i in $(seq 1 "$count"); do
     name="${project}-node${i}"
@@ -52,11 +51,10 @@ nodes_up() {
   for name in "${node_names[@]}"; do
     i=$((i + 1))
     node_engine_ready "$name"
-    docker exec -i "$name" docker load -q <"${work}/image.tar" >/dev/null
+    docker save "$COUAV_IMAGE" | docker exec -i "$name" docker load -q >/dev/null
     docker exec "$name" docker swarm join --token "$token" "${gateway}:2377" >/dev/null
     docker node update --label-add "couav.zone=zone-${i}" "$name" >/dev/null
   done
-  rm -f "${work}/image.tar"
   # Every node Ready before the stack is placed (a joining node is not a candidate yet).
   local _
   for _ in $(seq 1 60); do

@@ -51,9 +51,15 @@ before_cleanup() {
     docker stack ps "$COUAV_STACK" --no-trunc --format '{{.Name}} {{.CurrentState}} {{.Error}}'
     local s
     for s in "${services[@]}"; do
-      docker service logs --tail 20 "${COUAV_STACK}_${s}" 2>&1 | tail -20
+      timeout 30 docker service logs --tail 20 "${COUAV_STACK}_${s}" 2>&1 | tail -20
     done
     [ -n "${COUAV_E2E_KEEP:-}" ] && return 0
+  fi
+  # A runner still going (an early exit of the node-lost path): stopped, its project removed.
+  if [ -n "${runner_pid:-}" ] && kill -0 "$runner_pid" 2>/dev/null; then
+    kill "$runner_pid" 2>/dev/null
+    $SUDO "${root}/deploy/compose.sh" -p "${COUAV_STACK}-runner" -f compose.yaml \
+      -f deploy/compose.overlay.yaml down -v >/dev/null 2>&1
   fi
   $SUDO "${root}/deploy/swarm.sh" down --volumes >/dev/null 2>&1
   nodes_down
@@ -92,8 +98,8 @@ $SUDO env COUAV_KEYSTORE="$COUAV_KEYSTORE" "${root}/deploy/swarm.sh" run >"${wor
 runner_pid=$!
 if [ -n "$kill_node" ]; then
   # The node of a station on a worker, killed a few steps into the third episode.
-  victim="$(grep '^station_' "${work}/placement" | grep -v " $(hostname)$" |
-    head -1 | awk '{print $2}')"
+  victim="$(grep '^station_' "${work}/placement" | grep -F -f <(printf ' %s\n' "${node_names[@]}") |
+    awk 'NR == 1 {print $2}' || true)"
   [ -n "$victim" ] || { echo "e2e: FAIL: no station on a worker node"; exit 1; }
   killed_episode=""
   for _ in $(seq 1 1200); do
@@ -146,7 +152,8 @@ else
 fi
 # Participants made anew because a peer left out of their initial peers stayed silent once its
 # name resolved (ManagedNode's watchdog; docs/DEPLOYMENT.md, "Discovery by name").
-remade="$(for s in "${services[@]}"; do docker service logs "${COUAV_STACK}_${s}" 2>&1; done |
+# (`docker service logs` can hang: bounded.)
+remade="$(for s in "${services[@]}"; do timeout 30 docker service logs "${COUAV_STACK}_${s}" 2>&1; done |
   grep -c "resolves now but has not announced itself" || true)"
 log "participants made anew for a peer left out: ${remade}"
 

@@ -45,8 +45,9 @@ struct NodeEndpoints {
   bool insecure = false;
   /// A node whose DDS Security handshake with a peer has stayed pending this long while
   /// it misses a peer it needs (peers_missing) asks to be made anew (restart_requested), the
-  /// way past the Fast DDS 2.9.1 handshake stall (docs/SECURITY.md). 0: never (EmbeddedSystem
-  /// restarts its nodes itself). A service in its own process: kHandshakeStallAge.
+  /// way past the Fast DDS 2.9.1 handshake stall (docs/SECURITY.md). 0: never for a stall
+  /// (EmbeddedSystem restarts its nodes itself; a peer left out of $COUAV_DDS_PEERS still
+  /// counts, unreached_peers). A service in its own process: kHandshakeStallAge.
   std::chrono::milliseconds handshake_stall{0};
 };
 
@@ -74,7 +75,8 @@ class ManagedNode {
   /// Blocks until the node is stopped or its lifecycle shut down (over gRPC).
   void wait() const;
   [[nodiscard]] bool stopped() const { return stopped_; }
-  /// Whether the node asked to be stopped and made anew (NodeEndpoints::handshake_stall): its
+  /// Whether the node asked to be stopped and made anew (NodeEndpoints::handshake_stall,
+  /// unreached_peers): its
   /// wait() has returned; the caller stops it and makes a new node (a new DDS participant).
   [[nodiscard]] bool restart_requested() const { return restart_requested_; }
   /// Where the node reports every DDS sample it drops (malformed, or not of the run in

@@ -66,6 +66,31 @@ class CountingNode final : public ManagedNode {
   couav::service::WorkerThread worker_;
 };
 
+// Counts a watchdog's checks (on its thread) for a test that waits for some of them.
+class CheckCounter {
+ public:
+  // One more check; returns how many there have been.
+  int count() {
+    int checks = 0;
+    {
+      const std::lock_guard lock(mutex_);
+      checks = ++checks_;
+    }
+    checked_.notify_all();
+    return checks;
+  }
+  // Blocks until there have been `calls` checks (30 s at most).
+  void wait_for(int calls) {
+    std::unique_lock lock(mutex_);
+    checked_.wait_for(lock, std::chrono::seconds(30), [&] { return checks_ >= calls; });
+  }
+
+ private:
+  std::mutex mutex_;
+  std::condition_variable checked_;
+  int checks_ = 0;
+};
+
 // A node whose handshakes look stalled (stalled_peers overridden) and that misses a peer or not.
 class StallingNode final : public ManagedNode {
  public:
@@ -78,28 +103,19 @@ class StallingNode final : public ManagedNode {
   ~StallingNode() override { stop(); }
 
   // Blocks until the watchdog has asked `calls` times.
-  void wait_for_checks(int calls) {
-    std::unique_lock lock(mutex_);
-    checked_.wait_for(lock, std::chrono::seconds(30), [&] { return checks_ >= calls; });
-  }
+  void wait_for_checks(int calls) { checks_.wait_for(calls); }
 
  protected:
   [[nodiscard]] bool peers_missing() const override { return missing_; }
   std::vector<std::string> stalled_peers(std::chrono::milliseconds age) override {
     EXPECT_EQ(age, std::chrono::milliseconds(100));
-    {
-      const std::lock_guard lock(mutex_);
-      ++checks_;
-    }
-    checked_.notify_all();
+    checks_.count();
     return {"01.0f.00.00.00.00.00.00.00.00.00.00"};
   }
 
  private:
   bool missing_;
-  std::mutex mutex_;
-  std::condition_variable checked_;
-  int checks_ = 0;
+  CheckCounter checks_;
 };
 
 // A node whose participant left a peer out that resolves now (unreached_peers overridden):
@@ -115,28 +131,18 @@ class LeftOutPeerNode final : public ManagedNode {
   }
   ~LeftOutPeerNode() override { stop(); }
 
-  void wait_for_checks(int calls) {
-    std::unique_lock lock(mutex_);
-    checked_.wait_for(lock, std::chrono::seconds(30), [&] { return checks_ >= calls; });
-  }
+  void wait_for_checks(int calls) { checks_.wait_for(calls); }
 
  protected:
   std::vector<std::string> unreached_peers() override {
-    int checks = 0;
-    {
-      const std::lock_guard lock(mutex_);
-      checks = ++checks_;
-    }
-    checked_.notify_all();
+    const int checks = checks_.count();
     if (silent_checks_ >= 0 && checks > silent_checks_) return {};
     return {"fleet_sim"};
   }
 
  private:
   int silent_checks_;
-  std::mutex mutex_;
-  std::condition_variable checked_;
-  int checks_ = 0;
+  CheckCounter checks_;
 };
 
 grpc::Status change(int port, couav::control::Transition transition,

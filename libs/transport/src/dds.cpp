@@ -457,6 +457,7 @@ const std::vector<std::string>& Participant::left_out_peers() const {
   return impl_->left_out_peers;
 }
 std::vector<std::string> Participant::unreached_peers() const {
+  if (impl_->left_out_peers.empty()) return {};  // the watchdog asks every second
   std::vector<std::string> unreached;
   const std::set<std::string> own = own_ipv4_addresses();
   for (const std::string& host : impl_->left_out_peers) {
